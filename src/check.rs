@@ -1,0 +1,190 @@
+//! Cross-check of the analytic dynamics against the engine (`smfel check`).
+//!
+//! At seeded random states: M(q) against `mj_fullM`, C(q, q̇) q̇ + G(q) against `qfrc_bias`,
+//! inverse dynamics against `mj_inverse`, forward acceleration against `mj_forward`'s `qacc`;
+//! then the same open-loop torque profile on both plants for a few seconds, compared by the
+//! largest joint-angle difference.
+
+use nalgebra::{Matrix2, Vector2};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::dynamics::ArmParams;
+use crate::mujoco::MjError;
+use crate::plant::{AnalyticPlant, MujocoPlant, Plant, PlantError};
+
+/// Settings of a cross-check.
+#[derive(Debug, Clone, Copy)]
+pub struct CheckParams {
+    /// Number of random states.
+    pub states: usize,
+    /// Seed of the random states.
+    pub seed: u64,
+    /// Length of the open-loop trajectory comparison (s).
+    pub trajectory_s: f64,
+    /// Relative tolerance for M, bias, inverse and forward dynamics.
+    pub rel_tol: f64,
+    /// Absolute tolerance on the joint angles of the trajectory comparison (rad).
+    pub traj_tol_rad: f64,
+}
+
+impl Default for CheckParams {
+    fn default() -> Self {
+        CheckParams {
+            states: 500,
+            seed: 2022,
+            trajectory_s: 2.0,
+            rel_tol: 1e-9,
+            traj_tol_rad: 1e-9,
+        }
+    }
+}
+
+/// One row of the check's table.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CheckRow {
+    /// What was compared.
+    pub quantity: &'static str,
+    /// How the error is measured.
+    pub measure: &'static str,
+    /// Worst error seen.
+    pub worst: f64,
+    /// Tolerance.
+    pub tolerance: f64,
+}
+
+impl CheckRow {
+    /// Whether the worst error is within tolerance (NaN fails).
+    pub fn pass(&self) -> bool {
+        self.worst <= self.tolerance
+    }
+}
+
+/// Outcome of a cross-check.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CheckReport {
+    /// The parameters the analytic side read from the model.
+    pub arm: ArmParams,
+    /// One row per compared quantity.
+    pub rows: Vec<CheckRow>,
+}
+
+impl CheckReport {
+    /// Whether every row passed.
+    pub fn pass(&self) -> bool {
+        self.rows.iter().all(CheckRow::pass)
+    }
+}
+
+fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    let diff = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let scale = b.iter().map(|y| y.abs()).fold(0.0, f64::max).max(1e-300);
+    diff / scale
+}
+
+/// The open-loop torque profile used for the trajectory comparison: gravity compensation at
+/// the start pose plus two incommensurate sinusoids, so the arm swings through a large part of
+/// its workspace and the Coriolis terms matter.
+pub fn open_loop_torque(t_s: f64) -> Vector2<f64> {
+    use std::f64::consts::PI;
+    Vector2::new(
+        40.0 * (2.0 * PI * t_s / 1.6).sin(),
+        15.0 * (2.0 * PI * t_s / 0.7).cos() - 15.0,
+    )
+}
+
+/// Runs every comparison against `engine`, whose model the analytic side is built from.
+pub fn cross_check(
+    engine: &mut MujocoPlant,
+    params: &CheckParams,
+) -> Result<CheckReport, CheckError> {
+    let mut analytic = AnalyticPlant::from_model(engine.model())?;
+    let arm = *analytic.arm();
+    let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+    let (mut e_m, mut e_bias, mut e_inv, mut e_fwd) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut full_m = [0.0; 4];
+    let pi = std::f64::consts::PI;
+    for _ in 0..params.states {
+        let q = Vector2::new(rng.gen_range(-pi..pi), rng.gen_range(-pi..pi));
+        let dq = Vector2::new(rng.gen_range(-10.0..10.0), rng.gen_range(-10.0..10.0));
+        let ddq = Vector2::new(rng.gen_range(-50.0..50.0), rng.gen_range(-50.0..50.0));
+        let tau = Vector2::new(rng.gen_range(-200.0..200.0), rng.gen_range(-200.0..200.0));
+
+        let data = engine.data_mut();
+        data.reset();
+        data.qpos_mut().copy_from_slice(q.as_slice());
+        data.qvel_mut().copy_from_slice(dq.as_slice());
+        data.ctrl_mut().copy_from_slice(tau.as_slice());
+        data.forward()?;
+        data.full_mass_matrix(&mut full_m);
+        let m = arm.mass_matrix(&q);
+        // Row-major from MuJoCo; M is symmetric, so transposition does not matter, but be exact.
+        let m_engine = Matrix2::new(full_m[0], full_m[1], full_m[2], full_m[3]);
+        e_m = e_m.max(rel_err(m.as_slice(), m_engine.as_slice()));
+        e_bias = e_bias.max(rel_err(arm.bias(&q, &dq).as_slice(), data.qfrc_bias()));
+        e_fwd = e_fwd.max(rel_err(arm.forward(&q, &dq, &tau).as_slice(), data.qacc()));
+
+        data.qacc_mut().copy_from_slice(ddq.as_slice());
+        data.inverse()?;
+        e_inv = e_inv.max(rel_err(
+            arm.inverse(&q, &dq, &ddq).as_slice(),
+            data.qfrc_inverse(),
+        ));
+    }
+
+    let q0 = Vector2::new(-pi / 2.0, 0.0);
+    engine.reset(&q0, &Vector2::zeros());
+    analytic.reset(&q0, &Vector2::zeros());
+    let steps = (params.trajectory_s / engine.timestep_s()).round() as usize;
+    let mut e_traj = 0.0f64;
+    for _ in 0..steps {
+        let tau = open_loop_torque(engine.time_s());
+        engine.step(&tau)?;
+        analytic.step(&tau)?;
+        e_traj = e_traj.max((engine.q() - analytic.q()).amax());
+        if e_traj.is_nan() {
+            break;
+        }
+    }
+    let row = |quantity, measure, worst, tolerance| CheckRow {
+        quantity,
+        measure,
+        worst,
+        tolerance,
+    };
+    let rel = "max |Δ| / max |engine|";
+    Ok(CheckReport {
+        arm,
+        rows: vec![
+            row("M(q) vs mj_fullM", rel, e_m, params.rel_tol),
+            row("C(q,q̇)q̇ + G(q) vs qfrc_bias", rel, e_bias, params.rel_tol),
+            row("inverse dynamics vs mj_inverse", rel, e_inv, params.rel_tol),
+            row("forward dynamics vs qacc", rel, e_fwd, params.rel_tol),
+            row(
+                "open-loop trajectory q(t)",
+                "max |Δq| (rad)",
+                e_traj,
+                params.traj_tol_rad,
+            ),
+        ],
+    })
+}
+
+/// An error that kept the check from running to the end.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckError {
+    /// The model is not an arm the analytic side can mirror.
+    #[error(transparent)]
+    Model(#[from] crate::plant::ModelError),
+    /// The engine raised a warning.
+    #[error(transparent)]
+    Engine(#[from] MjError),
+    /// A plant failed to step.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+}
