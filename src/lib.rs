@@ -13,6 +13,13 @@
 #![warn(missing_docs)]
 
 pub mod check;
+pub mod config;
+pub mod control;
 pub mod dynamics;
+pub mod experiment;
 pub mod mujoco;
 pub mod plant;
+pub mod plot;
+pub mod record;
+pub mod sim;
+pub mod trajectory;

@@ -1,0 +1,351 @@
+//! The command-line front end: parse, call the library, map errors to messages and exit codes.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use smfel::check::{self, CheckParams};
+use smfel::config::{Config, ConfigError};
+use smfel::experiment::{self, PlantKind, RunError, RunOptions};
+use smfel::plant::MujocoPlant;
+use smfel::record::{Recorder, Row, WriteError};
+use smfel::sim::Status;
+
+/// Exit codes (also in the README).
+pub mod exit {
+    /// Success.
+    pub const OK: u8 = 0;
+    /// A check failed (`smfel check` out of tolerance).
+    pub const CHECK_FAILED: u8 = 1;
+    /// Bad usage or input: arguments, model, config.
+    pub const INPUT: u8 = 2;
+    /// The run diverged; its data up to the divergence is on disk.
+    pub const DIVERGED: u8 = 3;
+    /// An output could not be written.
+    pub const OUTPUT: u8 = 4;
+    /// Interrupted by SIGINT/SIGTERM; the data so far is on disk.
+    pub const INTERRUPTED: u8 = 130;
+}
+
+const DEFAULT_MODEL: &str = "models/two_link.xml";
+
+/// Sliding-mode feedback-error-learning neurocontrol of a two-link arm, MuJoCo in the loop.
+#[derive(Debug, Parser)]
+#[command(name = "smfel", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run the paper's experiment (the default when no command is given).
+    Run(RunArgs),
+    /// Cross-check the analytic dynamics against the MuJoCo engine.
+    Check(CheckArgs),
+    /// Print the resolved configuration as TOML.
+    Config(ConfigArgs),
+}
+
+#[derive(Debug, Args, Default)]
+struct ConfigArgs {
+    /// TOML config laid over the built-in defaults (e.g. configs/paper.toml).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Override one key, e.g. --set nn.alpha=300 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+#[derive(Debug, Args, Default)]
+struct RunArgs {
+    /// The MJCF model.
+    #[arg(default_value = DEFAULT_MODEL)]
+    model: PathBuf,
+    #[command(flatten)]
+    config: ConfigArgs,
+    /// Simulated seconds (overrides sim.duration_s).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
+    /// Overwrite results already in the output folder.
+    #[arg(long)]
+    force: bool,
+    /// The plant to drive.
+    #[arg(long, value_enum, default_value = "mujoco")]
+    plant: PlantKind,
+    /// Skip the PNG figures.
+    #[arg(long)]
+    no_plots: bool,
+}
+
+#[derive(Debug, Args)]
+struct CheckArgs {
+    /// The MJCF model.
+    #[arg(default_value = DEFAULT_MODEL)]
+    model: PathBuf,
+    /// Number of random states.
+    #[arg(long, default_value_t = CheckParams::default().states)]
+    states: usize,
+    /// Seed of the random states.
+    #[arg(long, default_value_t = CheckParams::default().seed)]
+    seed: u64,
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        None => run(RunArgs {
+            model: DEFAULT_MODEL.into(),
+            out: "out".into(),
+            ..RunArgs::default()
+        }),
+        Some(Command::Run(args)) => run(args),
+        Some(Command::Check(args)) => check(&args),
+        Some(Command::Config(args)) => print_config(&args),
+    };
+    ExitCode::from(code)
+}
+
+fn error(msg: impl std::fmt::Display) {
+    eprintln!("error: {msg}");
+}
+
+fn load_config(args: &ConfigArgs, duration: Option<f64>) -> Result<Config, ConfigError> {
+    let mut sets = args.sets.clone();
+    if let Some(d) = duration {
+        sets.push(format!("sim.duration_s={d:?}"));
+    }
+    Config::load(args.config.as_deref(), &sets)
+}
+
+fn print_config(args: &ConfigArgs) -> u8 {
+    match load_config(args, None) {
+        Ok(config) => match toml::to_string_pretty(&config) {
+            Ok(text) => {
+                print!("{text}");
+                exit::OK
+            }
+            Err(e) => {
+                error(e);
+                exit::OUTPUT
+            }
+        },
+        Err(e) => {
+            error(e);
+            exit::INPUT
+        }
+    }
+}
+
+/// Feeds the progress bar, touching it only every 1000 rows.
+struct Progress(ProgressBar, u64);
+
+impl Recorder for Progress {
+    fn record(&mut self, _row: &Row) -> Result<(), WriteError> {
+        self.1 += 1;
+        if self.1 % 1000 == 0 {
+            self.0.set_position(self.1);
+        }
+        Ok(())
+    }
+}
+
+fn run(args: RunArgs) -> u8 {
+    let config = match load_config(&args.config, args.duration) {
+        Ok(c) => c,
+        Err(e) => {
+            error(e);
+            return exit::INPUT;
+        }
+    };
+    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)) {
+        error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+        return exit::OUTPUT;
+    }
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(config.steps());
+        if let Ok(style) =
+            ProgressStyle::with_template("{bar:40} {percent:>3}% simulated {msg} eta {eta}")
+        {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let opts = RunOptions {
+        model: args.model,
+        config,
+        out_dir: args.out,
+        force: args.force,
+        plant: args.plant,
+        plots: !args.no_plots,
+    };
+    let mut progress = Progress(bar.clone(), 0);
+    let result = experiment::run(&opts, &STOP, &mut progress);
+    bar.finish_and_clear();
+    match result {
+        Ok(report) => {
+            print_report(&report);
+            match &report.summary.status {
+                Status::Completed => exit::OK,
+                Status::Diverged { step, t_s, reason } => {
+                    error(format!(
+                        "run diverged at control step {step} (t = {t_s:.3} s): {reason}; \
+                         rows up to it are in {}",
+                        report.out_dir.display()
+                    ));
+                    exit::DIVERGED
+                }
+                Status::Interrupted { step, t_s } => {
+                    error(format!(
+                        "interrupted at control step {step} (t = {t_s:.3} s); results so far are in {}",
+                        report.out_dir.display()
+                    ));
+                    exit::INTERRUPTED
+                }
+                Status::OutputFailed { error: e, .. } => {
+                    error(e);
+                    exit::OUTPUT
+                }
+            }
+        }
+        Err(e) => {
+            let code = match &e {
+                RunError::Model(_) | RunError::Incompatible { .. } | RunError::Exists { .. } => {
+                    exit::INPUT
+                }
+                RunError::Output { .. } | RunError::Plot(_) => exit::OUTPUT,
+                _ => exit::OUTPUT,
+            };
+            match &e {
+                RunError::Output {
+                    summary_written: true,
+                    ..
+                } => error(format!("{e} (summary.json records the failure)")),
+                _ => error(&e),
+            }
+            code
+        }
+    }
+}
+
+fn print_report(report: &experiment::RunReport) {
+    let s = &report.summary;
+    println!(
+        "smfel {} | MuJoCo {} | {} plant | controller {:?} | {} steps, {:.3} s simulated",
+        s.smfel_version, s.mujoco_version, s.plant, s.config.sim.controller, s.rows, s.simulated_s
+    );
+    println!();
+    let line = |claim: &str, joint: &str, paper: &str, this_run: &str, verdict: &str| {
+        println!(
+            "{}  {:>5}  {}  {}  {verdict}",
+            pad(claim, 54),
+            joint,
+            pad(paper, 36),
+            pad(this_run, 22)
+        );
+    };
+    line("metric", "joint", "paper", "this run", "verdict");
+    for c in &s.claims {
+        let verdict = if c.pass { "pass" } else { "FAIL" };
+        line(
+            &c.claim,
+            &c.joint.to_string(),
+            &c.paper,
+            &c.this_run,
+            verdict,
+        );
+    }
+    if let Some(theorem) = &s.theorem {
+        for (j, t) in theorem.iter().enumerate() {
+            let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4} s"));
+            println!(
+                "joint {}: hitting time of s_c measured {}, bound (12) {}",
+                j + 1,
+                fmt(t.hitting_time_measured_s),
+                fmt(t.hitting_time_bound_12_s)
+            );
+        }
+    }
+    println!();
+    println!("results in {}/", report.out_dir.display());
+}
+
+fn check(args: &CheckArgs) -> u8 {
+    let mut plant = match MujocoPlant::from_xml(&args.model) {
+        Ok(p) => p,
+        Err(e) => {
+            error(e);
+            return exit::INPUT;
+        }
+    };
+    let params = CheckParams {
+        states: args.states,
+        seed: args.seed,
+        ..CheckParams::default()
+    };
+    let report = match check::cross_check(&mut plant, &params) {
+        Ok(r) => r,
+        Err(e) => {
+            error(e);
+            return exit::INPUT;
+        }
+    };
+    println!(
+        "analytic two-link model vs MuJoCo {} on {} ({} random states, seed {}, {} s trajectory)",
+        smfel::mujoco::version(),
+        args.model.display(),
+        params.states,
+        params.seed,
+        params.trajectory_s
+    );
+    let a = &report.arm;
+    println!(
+        "read from the model: m1 = {} kg, m2 = {} kg, l1 = {} m, lc1 = {} m, lc2 = {} m, I1 = {:e}, I2 = {:e} kg m², g = {} m/s²",
+        a.m1, a.m2, a.l1, a.lc1, a.lc2, a.i1, a.i2, a.g
+    );
+    println!();
+    println!(
+        "{}  {}  {:>10}  {:>9}  pass",
+        pad("quantity", 32),
+        pad("measure", 24),
+        "worst",
+        "tolerance"
+    );
+    for row in &report.rows {
+        println!(
+            "{}  {}  {:>10.3e}  {:>9.0e}  {}",
+            pad(row.quantity, 32),
+            pad(row.measure, 24),
+            row.worst,
+            row.tolerance,
+            if row.pass() { "yes" } else { "NO" }
+        );
+    }
+    if report.pass() {
+        exit::OK
+    } else {
+        error("the analytic model and the engine disagree beyond tolerance");
+        exit::CHECK_FAILED
+    }
+}
+
+/// Left-aligns `text` in `width` columns, not counting combining marks (the dot of q̇).
+fn pad(text: &str, width: usize) -> String {
+    let shown = text
+        .chars()
+        .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+        .count();
+    format!("{text}{}", " ".repeat(width.saturating_sub(shown)))
+}
