@@ -258,7 +258,11 @@ fn print_report(report: &experiment::RunReport) {
     };
     line("metric", "joint", "paper", "this run", "verdict");
     for c in &s.claims {
-        let verdict = if c.pass { "pass" } else { "FAIL" };
+        let verdict = match c.pass {
+            Some(true) => "pass",
+            Some(false) => "FAIL",
+            None => "n/a",
+        };
         line(
             &c.claim,
             &c.joint.to_string(),

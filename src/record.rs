@@ -459,8 +459,8 @@ pub struct Claim {
     pub paper: String,
     /// This run's figure.
     pub this_run: String,
-    /// Whether the run supports the claim.
-    pub pass: bool,
+    /// Whether the run supports the claim; null when the run is too short to tell.
+    pub pass: Option<bool>,
 }
 
 fn fmt_opt(v: Option<f64>, scale: f64, unit: &str, digits: usize) -> String {
@@ -485,21 +485,21 @@ pub fn claims(
             joint,
             paper: "≈ 0.25 s".into(),
             this_run: fmt_opt(m.tau_c_eliminated_from_s, 1.0, "s", 3),
-            pass: m.tau_c_eliminated_from_s.is_some_and(|t| t < 1.0),
+            pass: Some(m.tau_c_eliminated_from_s.is_some_and(|t| t < 1.0)),
         });
         out.push(Claim {
             claim: format!("RMS(τc)/RMS(τ) for t ≥ {transient_s} s"),
             joint,
             paper: "≈ 0 (< 10 %)".into(),
             this_run: fmt_opt(m.tau_c_share_after, 100.0, "%", 2),
-            pass: m.tau_c_share_after.is_some_and(|s| s < 0.10),
+            pass: m.tau_c_share_after.map(|s| s < 0.10),
         });
         out.push(Claim {
             claim: format!("RMS tracking error for t ≥ {transient_s} s"),
             joint,
             paper: "follows closely (< 5 mrad)".into(),
             this_run: fmt_opt(m.rms_e_after_rad, 1e3, "mrad", 3),
-            pass: m.rms_e_after_rad.is_some_and(|e| e < 5e-3),
+            pass: m.rms_e_after_rad.map(|e| e < 5e-3),
         });
         if let Some(base) = baseline {
             let ratio = match (m.rms_s_p_after, base.metrics[j].rms_s_p_after) {
@@ -511,7 +511,7 @@ pub fn claims(
                 joint,
                 paper: "error held near s_p = 0 (< 10 %)".into(),
                 this_run: fmt_opt(ratio, 100.0, "%", 2),
-                pass: ratio.is_some_and(|r| r < 0.10),
+                pass: ratio.map(|r| r < 0.10),
             });
         }
         if let Some(th) = theorem {
@@ -521,7 +521,7 @@ pub fn claims(
                 joint,
                 paper: "sufficient for finite-time s_c = 0".into(),
                 this_run: format!("α = {} vs {:.4e}", t.alpha, t.condition_11_rhs),
-                pass: t.condition_11_holds,
+                pass: Some(t.condition_11_holds),
             });
         }
     }
