@@ -69,7 +69,7 @@ struct RunArgs {
     #[command(flatten)]
     config: ConfigArgs,
     /// Simulated seconds (overrides sim.duration_s).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "out")]

@@ -1,0 +1,376 @@
+//! Bad models, configs and output paths: one clear error line naming the file or key, the
+//! documented exit code, no panic, and nothing overwritten.
+
+mod common;
+
+use common::{assert_clean_error, run, variant};
+
+const INPUT: i32 = 2;
+const OUTPUT: i32 = 4;
+
+fn run_model(model: &std::path::Path, out: &std::path::Path) -> std::process::Output {
+    run(&[
+        "run",
+        model.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ])
+}
+
+#[test]
+fn missing_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("nope.xml");
+    let out = run_model(&model, &dir.path().join("out"));
+    assert_clean_error(&out, INPUT, &["nope.xml", "No such file"]);
+    let out = run(&["check", model.to_str().unwrap()]);
+    assert_clean_error(&out, INPUT, &["nope.xml", "No such file"]);
+}
+
+#[test]
+fn model_path_is_a_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_model(dir.path(), &dir.path().join("out"));
+    assert_clean_error(&out, INPUT, &[dir.path().to_str().unwrap(), "directory"]);
+}
+
+#[test]
+fn unreadable_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("locked.xml");
+    std::fs::write(&model, common::TWO_LINK_XML).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&model, std::fs::Permissions::from_mode(0o000)).unwrap();
+    if std::fs::File::open(&model).is_ok() {
+        // Running as root: permissions do not stop reading. A file that is not text stands in.
+        std::fs::write(&model, [0xffu8, 0xfe, 0x00, 0x01, 0x80]).unwrap();
+        let out = run_model(&model, &dir.path().join("out"));
+        assert_clean_error(&out, INPUT, &["locked.xml"]);
+        return;
+    }
+    let out = run_model(&model, &dir.path().join("out"));
+    assert_clean_error(&out, INPUT, &["locked.xml", "Permission denied"]);
+}
+
+#[test]
+fn malformed_xml() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("broken.xml");
+    std::fs::write(&model, "<mujoco><worldbody><body name=\"a\"").unwrap();
+    let out = run_model(&model, &dir.path().join("out"));
+    assert_clean_error(&out, INPUT, &["broken.xml", "XML"]);
+}
+
+#[test]
+fn valid_mjcf_that_is_not_a_two_link_arm() {
+    let dir = tempfile::tempdir().unwrap();
+    let one_joint = dir.path().join("one_joint.xml");
+    std::fs::write(
+        &one_joint,
+        r#"<mujoco><worldbody><body name="b"><joint name="j" type="hinge" axis="0 1 0"/>
+           <inertial pos="0.5 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/></body></worldbody>
+           <actuator><motor joint="j"/></actuator></mujoco>"#,
+    )
+    .unwrap();
+    let cases = [
+        (
+            one_joint,
+            vec!["one_joint.xml", "expected 2 joints", "found 1"],
+        ),
+        (
+            variant(
+                dir.path(),
+                "one_motor.xml",
+                r#"<motor name="tau2" joint="elbow" gear="1"/>"#,
+                "",
+            ),
+            vec!["one_motor.xml", "expected 2 actuators", "found 1"],
+        ),
+        (
+            variant(
+                dir.path(),
+                "slide.xml",
+                r#"<joint name="elbow" type="hinge""#,
+                r#"<joint name="elbow" type="slide""#,
+            ),
+            vec!["slide.xml", "joint 2 is a slide joint"],
+        ),
+        (
+            variant(
+                dir.path(),
+                "ball.xml",
+                r#"<joint name="shoulder" type="hinge" axis="0 -1 0" pos="0 0 0"/>"#,
+                r#"<joint name="shoulder" type="ball" pos="0 0 0"/>"#,
+            ),
+            vec!["ball.xml", "joint 1 is a ball joint"],
+        ),
+        (
+            variant(
+                dir.path(),
+                "gear.xml",
+                r#"joint="elbow" gear="1""#,
+                r#"joint="elbow" gear="2""#,
+            ),
+            vec!["gear.xml", "gear 2"],
+        ),
+        (
+            variant(
+                dir.path(),
+                "limited.xml",
+                r#"joint="elbow" gear="1""#,
+                r#"joint="elbow" gear="1" ctrllimited="true" ctrlrange="-1 1""#,
+            ),
+            vec!["limited.xml", "control-limited"],
+        ),
+    ];
+    for (model, needles) in cases {
+        let out = run_model(&model, &dir.path().join("out"));
+        assert_clean_error(&out, INPUT, &needles);
+    }
+}
+
+#[test]
+fn absurd_masses() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, mass) in [
+        ("zero.xml", "0"),
+        ("negative.xml", "-3"),
+        ("nan.xml", "nan"),
+        ("inf.xml", "inf"),
+    ] {
+        let model = variant(
+            dir.path(),
+            name,
+            r#"mass="10""#,
+            &format!(r#"mass="{mass}""#),
+        );
+        let out = run_model(&model, &dir.path().join("out"));
+        assert_clean_error(&out, INPUT, &[name, "mass"]);
+        assert!(
+            !dir.path().join("out/trajectory.csv").exists(),
+            "no run on a bad model"
+        );
+    }
+}
+
+#[test]
+fn timestep_must_divide_the_control_period() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = variant(
+        dir.path(),
+        "step3.xml",
+        r#"timestep="0.001""#,
+        r#"timestep="0.0003""#,
+    );
+    let out = run_model(&model, &dir.path().join("out"));
+    assert_clean_error(&out, INPUT, &["step3.xml", "sim.dt_s", "0.0003"]);
+    // A whole ratio runs the controller over several physics substeps.
+    let model = variant(
+        dir.path(),
+        "step2.xml",
+        r#"timestep="0.001""#,
+        r#"timestep="0.0005""#,
+    );
+    let out = run(&[
+        "run",
+        model.to_str().unwrap(),
+        "--out",
+        dir.path().join("ok").to_str().unwrap(),
+        "--no-plots",
+        "--duration",
+        "0.1",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let (_, rows) = common::read_csv(&dir.path().join("ok/trajectory.csv"));
+    assert_eq!(
+        rows.len(),
+        100,
+        "one row per 1 ms control step, not per 0.5 ms physics step"
+    );
+}
+
+fn run_config(text: Option<&str>, sets: &[&str]) -> (std::process::Output, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let mut args = vec![
+        "run".to_string(),
+        "--out".into(),
+        out_dir.to_str().unwrap().into(),
+        "--no-plots".into(),
+    ];
+    if let Some(text) = text {
+        let path = dir.path().join("cfg.toml");
+        std::fs::write(&path, text).unwrap();
+        args.push("--config".into());
+        args.push(path.to_str().unwrap().into());
+    }
+    for s in sets {
+        args.push("--set".into());
+        args.push(s.to_string());
+    }
+    let out = common::smfel().args(&args).output().unwrap();
+    (out, dir)
+}
+
+#[test]
+fn bad_configs_name_the_key() {
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "[nn]\nalpah = 3\n",
+            &["cfg.toml", "nn.alpah", "unknown field"],
+        ),
+        ("[nnn]\nalpha = 3\n", &["cfg.toml", "nnn", "unknown field"]),
+        (
+            "[nn]\nalpha = \"lots\"\n",
+            &["cfg.toml", "nn.alpha", "invalid type"],
+        ),
+        ("[nn]\nhidden = 2.5\n", &["cfg.toml", "nn.hidden"]),
+        ("[nn]\ndelta = 0.0\n", &["cfg.toml", "nn.delta", "> 0"]),
+        ("[nn]\nalpha = -1.0\n", &["cfg.toml", "nn.alpha", ">= 0"]),
+        ("[nn]\nhidden = 0\n", &["cfg.toml", "nn.hidden"]),
+        (
+            "[pd]\nkd = [100.0, 0.0]\n",
+            &["cfg.toml", "pd.kd[1]", "> 0"],
+        ),
+        ("[pd]\nkp = [1.0, 2.0, 3.0]\n", &["cfg.toml", "pd.kp"]),
+        ("[sim]\ndt_s = 0.0\n", &["cfg.toml", "sim.dt_s"]),
+        ("[sim]\ndt_s = nan\n", &["cfg.toml", "sim.dt_s", "NaN"]),
+        ("[nn]\nalpha = inf\n", &["cfg.toml", "nn.alpha", "inf"]),
+        (
+            "[nn]\nactivation = \"relu\"\n",
+            &["cfg.toml", "nn.activation", "relu"],
+        ),
+        (
+            "[nn]\ninputs = [\"e\", \"torque\"]\n",
+            &["cfg.toml", "nn.inputs", "torque"],
+        ),
+        (
+            "[trajectory]\nperiod_s = -1.6\n",
+            &["cfg.toml", "trajectory.period_s"],
+        ),
+        ("[nn\nalpha = 3\n", &["cfg.toml", "invalid TOML", "line 1"]),
+        ("", &["cfg.toml", "empty"]),
+        ("# only a comment\n\n", &["cfg.toml", "empty"]),
+    ];
+    for (text, needles) in cases {
+        let (out, dir) = run_config(Some(text), &[]);
+        assert_clean_error(&out, INPUT, needles);
+        assert!(
+            !dir.path().join("out").exists(),
+            "nothing written for {text:?}"
+        );
+    }
+}
+
+#[test]
+fn bad_set_overrides_name_the_key() {
+    let cases: &[(&str, &[&str])] = &[
+        ("nn.alpha=-5", &["nn.alpha"]),
+        ("nn.delta=0", &["nn.delta"]),
+        ("pd.kd=0", &["pd.kd[0]"]),
+        ("sim.dt_s=-0.001", &["sim.dt_s"]),
+        ("nn.nope=1", &["nn.nope", "unknown field"]),
+        ("alpha", &["--set alpha", "key=value"]),
+        ("pd.kp.x=1", &["pd.kp", "not a table"]),
+    ];
+    for (set, needles) in cases {
+        let (out, _dir) = run_config(None, &[set]);
+        assert_clean_error(&out, INPUT, needles);
+    }
+    let out = run(&[
+        "run",
+        "--duration",
+        "-1",
+        "--no-plots",
+        "--out",
+        "/nonexistent/never",
+    ]);
+    assert_clean_error(&out, INPUT, &["sim.duration_s"]);
+}
+
+#[test]
+fn config_that_is_a_directory_or_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&[
+        "run",
+        "--config",
+        dir.path().to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_clean_error(
+        &out,
+        INPUT,
+        &[dir.path().to_str().unwrap(), "cannot read config"],
+    );
+    let missing = dir.path().join("missing.toml");
+    let out = run(&["run", "--config", missing.to_str().unwrap(), "--no-plots"]);
+    assert_clean_error(&out, INPUT, &["missing.toml", "No such file"]);
+}
+
+#[test]
+fn existing_results_are_not_overwritten_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let args = [
+        "run",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--no-plots",
+        "--duration",
+        "0.05",
+    ];
+    assert_eq!(run(&args).status.code(), Some(0));
+    let before = std::fs::read(out_dir.join("trajectory.csv")).unwrap();
+    std::fs::write(out_dir.join("trajectory.csv"), b"precious").unwrap();
+    let out = run(&args);
+    assert_clean_error(&out, INPUT, &["trajectory.csv", "--force"]);
+    assert_eq!(
+        std::fs::read(out_dir.join("trajectory.csv")).unwrap(),
+        b"precious"
+    );
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    assert_eq!(run(&forced).status.code(), Some(0));
+    assert_eq!(
+        std::fs::read(out_dir.join("trajectory.csv")).unwrap(),
+        before
+    );
+}
+
+#[test]
+fn output_directory_that_cannot_be_created() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, b"x").unwrap();
+    let out = run(&[
+        "run",
+        "--out",
+        file.join("sub").to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_clean_error(&out, OUTPUT, &["a_file/sub"]);
+    let out = run(&["run", "--out", file.to_str().unwrap(), "--no-plots"]);
+    assert_clean_error(&out, OUTPUT, &["a_file", "not a directory"]);
+    let out = run(&["run", "--out", "/proc/smfel-out", "--no-plots"]);
+    assert_clean_error(&out, OUTPUT, &["/proc/smfel-out"]);
+}
+
+#[test]
+fn a_write_that_fails_midway_is_an_error_not_a_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    std::fs::create_dir(&out_dir).unwrap();
+    std::os::unix::fs::symlink("/dev/full", out_dir.join("trajectory.csv")).unwrap();
+    let out = run(&[
+        "run",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--no-plots",
+        "--force",
+    ]);
+    assert_clean_error(&out, OUTPUT, &["trajectory.csv", "No space left on device"]);
+    // The summary says so; it never claims a completed run.
+    let summary = common::summary(&out_dir);
+    assert_eq!(summary["status"]["state"], "output_failed", "{summary}");
+}

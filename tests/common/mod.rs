@@ -1,0 +1,83 @@
+//! Helpers shared by the black-box tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The paper's arm.
+pub const TWO_LINK_XML: &str = include_str!("../../models/two_link.xml");
+
+/// Path of the shipped model.
+pub fn model() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml")
+}
+
+/// The `smfel` binary, run from the crate root.
+pub fn smfel() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_smfel"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    cmd.env_remove("RUST_BACKTRACE");
+    cmd
+}
+
+/// Runs `smfel` with `args` and returns its output.
+pub fn run(args: &[&str]) -> Output {
+    smfel().args(args).output().expect("smfel binary runs")
+}
+
+/// Stderr as text.
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Asserts the failure shape every bad input must have: the given exit code, exactly one
+/// `error:` line that contains every `needle`, and no panic or backtrace.
+pub fn assert_clean_error(out: &Output, code: i32, needles: &[&str]) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(code), "exit code; stderr: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "exactly one error line, got: {err}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    for needle in needles {
+        assert!(lines[0].contains(needle), "`{needle}` missing from: {err}");
+    }
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
+}
+
+/// The shipped model with `from` replaced by `to`, written into `dir/name`.
+pub fn variant(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
+    assert!(TWO_LINK_XML.contains(from), "model has no `{from}`");
+    let path = dir.join(name);
+    std::fs::write(&path, TWO_LINK_XML.replace(from, to)).expect("write model variant");
+    path
+}
+
+/// Reads a run's trajectory.csv into rows of numbers, after checking the header.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut reader = csv::Reader::from_path(path).expect("trajectory.csv opens");
+    let header: Vec<String> = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(String::from)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| {
+            r.expect("record")
+                .iter()
+                .map(|v| v.parse::<f64>().expect("number"))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The run's summary.json.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json exists");
+    serde_json::from_str(&text).expect("summary.json parses")
+}

@@ -1,0 +1,194 @@
+//! The paper's experiment on the MuJoCo plant, judged from the run's own output files.
+
+mod common;
+
+use std::path::Path;
+
+const COLUMNS: &str = "t,q1,q2,dq1,dq2,q_des1,q_des2,dq_des1,dq_des2,e1,e2,de1,de2,tau_c1,tau_c2,tau_n1,tau_n2,tau1,tau2,s_p1,s_p2";
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn rms(values: impl Iterator<Item = f64>) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for v in values {
+        sum += v * v;
+        n += 1;
+    }
+    (sum / n as f64).sqrt()
+}
+
+fn run_preset(out: &Path, extra: &[&str]) {
+    let mut args = vec!["run", "models/two_link.xml", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let result = common::run(&args);
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+}
+
+#[test]
+fn default_preset_reproduces_the_papers_claims_on_mujoco() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    run_preset(&out, &[]);
+
+    let (header, rows) = common::read_csv(&out.join("trajectory.csv"));
+    assert_eq!(header.join(","), COLUMNS);
+    assert_eq!(rows.len(), 4000, "4 s at 1 ms");
+    let summary = common::summary(&out);
+    assert_eq!(summary["plant"], "mujoco");
+    assert_eq!(summary["status"]["state"], "completed");
+    assert_eq!(summary["config"]["nn"]["hidden"], 5);
+
+    // Start at rest at q_des(0); the log's columns agree with one another.
+    let (t, q1, qd1, e1, tc1, tn1, tau1) = (
+        col(&header, "t"),
+        col(&header, "q1"),
+        col(&header, "q_des1"),
+        col(&header, "e1"),
+        col(&header, "tau_c1"),
+        col(&header, "tau_n1"),
+        col(&header, "tau1"),
+    );
+    assert_eq!(rows[0][q1], rows[0][qd1]);
+    assert_eq!(rows[0][col(&header, "dq1")], 0.0);
+    for r in &rows {
+        assert_eq!(r[e1], r[qd1] - r[q1]);
+        assert!(
+            (r[tau1] - (r[tc1] - r[tn1])).abs() <= 1e-12 * r[tc1].abs().max(r[tn1].abs()).max(1.0)
+        );
+    }
+
+    // After t = 1 s: RMS tracking error < 5 mrad and RMS(τc) < 10 % of RMS(τ) on each joint.
+    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 1.0).collect();
+    for j in 1..=2 {
+        let (e, tc, tau) = (
+            col(&header, &format!("e{j}")),
+            col(&header, &format!("tau_c{j}")),
+            col(&header, &format!("tau{j}")),
+        );
+        let rms_e = rms(after.iter().map(|r| r[e]));
+        let share = rms(after.iter().map(|r| r[tc])) / rms(after.iter().map(|r| r[tau]));
+        assert!(rms_e < 5e-3, "joint {j}: RMS e = {rms_e} rad");
+        assert!(share < 0.10, "joint {j}: RMS τc / RMS τ = {share}");
+        // The summary reports the same figures the CSV shows.
+        let m = &summary["metrics"][j - 1];
+        assert!((m["rms_e_after_rad"].as_f64().unwrap() - rms_e).abs() < 1e-12);
+        assert!((m["tau_c_share_after"].as_f64().unwrap() - share).abs() < 1e-12);
+        // The network took over: τn carries most of the torque.
+        let tn = col(&header, &format!("tau_n{j}"));
+        assert!(rms(after.iter().map(|r| r[tn])) > 0.9 * rms(after.iter().map(|r| r[tau])));
+        // (20): s_c = τc = kD s_p with λ = kP / kD.
+        let sp = col(&header, &format!("s_p{j}"));
+        let kd = summary["config"]["pd"]["kd"][j - 1].as_f64().unwrap();
+        for r in &rows {
+            assert!((r[tc] - kd * r[sp]).abs() < 1e-9 * r[tc].abs().max(1.0));
+        }
+    }
+
+    // The qualitative claims, as the summary states them: a transient of a fraction of a
+    // second, then s_p = 0 attracting (versus PD alone with the same gains).
+    let claims = summary["claims"].as_array().unwrap();
+    let verdict = |prefix: &str, joint: u64| {
+        claims
+            .iter()
+            .find(|c| c["claim"].as_str().unwrap().starts_with(prefix) && c["joint"] == joint)
+            .unwrap_or_else(|| panic!("claim {prefix} joint {joint}"))["pass"]
+            .clone()
+    };
+    for joint in [1, 2] {
+        assert_eq!(verdict("τc eliminated", joint), true);
+        assert_eq!(verdict("s_p = 0 attracting", joint), true);
+        let elim = summary["metrics"][joint as usize - 1]["tau_c_eliminated_from_s"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            elim < 1.0,
+            "joint {joint}: τc eliminated only from {elim} s"
+        );
+    }
+    let baseline = &summary["baseline"]["metrics"];
+    for j in 0..2 {
+        let pd = baseline[j]["rms_e_after_rad"].as_f64().unwrap();
+        let ours = summary["metrics"][j]["rms_e_after_rad"].as_f64().unwrap();
+        assert!(
+            ours < 0.2 * pd,
+            "joint {}: smfel {ours} vs PD alone {pd}",
+            j + 1
+        );
+    }
+
+    // Theorem 2.2 check is reported with the measured bounds.
+    for j in 0..2 {
+        let th = &summary["theorem"][j];
+        let b = &th["bounds"];
+        let rhs = 5.0
+            * b["b_a"].as_f64().unwrap()
+            * b["b_w1"].as_f64().unwrap()
+            * b["b_xdot"].as_f64().unwrap()
+            * b["b_w2"].as_f64().unwrap()
+            + b["b_taudot"].as_f64().unwrap();
+        assert!((th["condition_11_rhs"].as_f64().unwrap() - rhs).abs() <= 1e-9 * rhs);
+        assert_eq!(th["condition_11_holds"], 300.0 > rhs);
+        assert!(th["hitting_time_measured_s"].as_f64().is_some());
+    }
+
+    // Weights in the documented layout: w1 is hidden × (inputs + bias), w2 is hidden + bias.
+    for key in ["initial_weights", "final_weights"] {
+        let w = summary[key].as_array().unwrap();
+        assert_eq!(w.len(), 2);
+        assert_eq!(w[0]["w1"].as_array().unwrap().len(), 5);
+        assert_eq!(w[0]["w1"][0].as_array().unwrap().len(), 3);
+        assert_eq!(w[0]["w2"].as_array().unwrap().len(), 6);
+    }
+    assert_ne!(summary["initial_weights"], summary["final_weights"]);
+
+    // The figures are real PNGs of a readable size.
+    for png in ["fig4_tracking.png", "fig5_phase.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{png}");
+        let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        assert!(width >= 1200, "{png} is {width} px wide");
+        assert!(bytes.len() > 50_000, "{png} has content");
+    }
+}
+
+#[test]
+fn paper_preset_alpha_25_does_not_let_the_network_take_over() {
+    // The finding the README reports: with the paper's α = 25 the PD still carries a large
+    // share of the torque on this plant.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper");
+    run_preset(&out, &["--config", "configs/paper.toml", "--no-plots"]);
+    let summary = common::summary(&out);
+    assert_eq!(summary["config"]["nn"]["alpha"], 25.0);
+    let shares: Vec<f64> = (0..2)
+        .map(|j| summary["metrics"][j]["tau_c_share_after"].as_f64().unwrap())
+        .collect();
+    assert!(shares.iter().all(|s| *s > 0.2), "τc shares {shares:?}");
+}
+
+#[test]
+fn analytic_plant_runs_the_same_experiment_to_the_same_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("mujoco"), dir.path().join("analytic"));
+    run_preset(&a, &["--no-plots", "--duration", "2"]);
+    run_preset(
+        &b,
+        &["--no-plots", "--duration", "2", "--plant", "analytic"],
+    );
+    let (_, ra) = common::read_csv(&a.join("trajectory.csv"));
+    let (_, rb) = common::read_csv(&b.join("trajectory.csv"));
+    assert_eq!(ra.len(), rb.len());
+    let worst = ra
+        .iter()
+        .zip(&rb)
+        .map(|(x, y)| (x[1] - y[1]).abs().max((x[2] - y[2]).abs()))
+        .fold(0.0, f64::max);
+    // Closed loop with learning amplifies round-off, but the plants are the same ODE.
+    assert!(worst < 1e-6, "closed-loop q differs by {worst} rad");
+    assert_eq!(common::summary(&b)["plant"], "analytic");
+}
