@@ -304,12 +304,13 @@ impl Metrics {
     /// Metrics for a run of `steps` control steps under `config`.
     pub fn new(config: &Config, steps: u64) -> Self {
         let window_len = ((config.metrics.window_s / config.sim.dt_s).round() as u64).max(1);
-        let joint = JointAcc {
+        // Each joint reserves its own windows (a clone would drop the reserved capacity).
+        let joint = || JointAcc {
             window_rms: Vec::with_capacity(steps.div_ceil(window_len) as usize + 1),
             ..JointAcc::default()
         };
         Metrics {
-            joints: [joint.clone(), joint],
+            joints: [joint(), joint()],
             transient_s: config.metrics.transient_s,
             elim_fraction: config.metrics.elim_fraction,
             delta: config.nn.delta,
