@@ -393,6 +393,7 @@ pub fn run(
             &data,
             &out.join(FIG5_PNG),
             params.lambda.into(),
+            config.metrics.transient_s,
             &format!("Phase plane (Fig. 5): {tag}"),
         )?;
     }

@@ -128,6 +128,17 @@ struct Series<'s> {
     points: &'s [(f64, f64)],
 }
 
+impl<'s> Series<'s> {
+    fn new(label: String, color: RGBColor, dashed: bool, points: &'s [(f64, f64)]) -> Self {
+        Series {
+            label,
+            color,
+            dashed,
+            points,
+        }
+    }
+}
+
 fn panel(
     area: &Area<'_>,
     title: &str,
@@ -158,7 +169,9 @@ fn panel(
     for s in series {
         let style = ShapeStyle::from(s.color).stroke_width(2);
         let pts = s.points.iter().copied();
-        let drawn = if s.dashed {
+        let drawn = if s.points.len() == 1 {
+            chart.draw_series(pts.map(|p| Circle::new(p, 6, ShapeStyle::from(s.color).filled())))
+        } else if s.dashed {
             chart.draw_series(DashedLineSeries::new(pts, 8, 6, style))
         } else {
             chart.draw_series(LineSeries::new(pts, style))
@@ -207,12 +220,7 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
             let tc = pick(&|r| if j == 0 { r.tau_c1 } else { r.tau_c2 });
             let tn = pick(&|r| if j == 0 { r.tau_n1 } else { r.tau_n2 });
             let tau = pick(&|r| if j == 0 { r.tau1 } else { r.tau2 });
-            let s = |label: String, color, dashed, points| Series {
-                label,
-                color,
-                dashed,
-                points,
-            };
+            let s = Series::new;
             panel(
                 &cells[j],
                 &format!("Joint {n}: angle"),
@@ -252,8 +260,15 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
     })
 }
 
-/// Draws Fig. 5 (phase plane e–ė with s_p = 0) of a run from its rows.
-pub fn fig5(rows: &[Row], png: &Path, lambda: [f64; 2], title: &str) -> Result<(), PlotError> {
+/// Draws Fig. 5 (phase plane e–ė with s_p = 0) of a run from its rows, the transient
+/// (t < `transient_s`) and the rest of the run in two colours.
+pub fn fig5(
+    rows: &[Row],
+    png: &Path,
+    lambda: [f64; 2],
+    transient_s: f64,
+    title: &str,
+) -> Result<(), PlotError> {
     ensure_font()?;
     let draw = || -> Result<(), String> {
         let root = BitMapBackend::new(png, (1600, 700)).into_drawing_area();
@@ -277,22 +292,23 @@ pub fn fig5(rows: &[Row], png: &Path, lambda: [f64; 2], title: &str) -> Result<(
                 .map(|e| (e, -l * e))
                 .filter(|p| der.contains(&p.1))
                 .collect();
+            let split = rows
+                .iter()
+                .position(|r| r.t >= transient_s)
+                .unwrap_or(rows.len());
+            let (before, after) = pts.split_at(split);
             let start = [pts[0]];
-            let s = |label: String, color, dashed, points| Series {
-                label,
-                color,
-                dashed,
-                points,
-            };
+            let s = Series::new;
             panel(
                 &cells[j],
                 &format!("Joint {n}: phase plane (λ = {l})"),
                 &format!("e{n} (rad)"),
                 &format!("ė{n} (rad/s)"),
                 &[
-                    s(format!("(e{n}, ė{n})"), ACTUAL, false, &pts),
+                    s(format!("t < {transient_s} s"), ACTUAL, false, before),
+                    s(format!("t ≥ {transient_s} s"), TAU_N, false, after),
                     s(format!("s_p{n} = ė{n} + λ e{n} = 0"), DESIRED, true, &line),
-                    s("start".into(), BLACK, false, &start),
+                    s("start (t = 0)".into(), BLACK, false, &start),
                 ],
                 Some(er),
             )?;

@@ -87,7 +87,7 @@ fn non_finite_torque_stops_the_run() {
 fn interrupt_with(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("out");
-    let mut child = common::smfel()
+    let child = common::smfel()
         .args([
             "run",
             "--duration",
