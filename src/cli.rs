@@ -14,6 +14,7 @@ use smfel::experiment::{self, PlantKind, RunError, RunOptions};
 use smfel::plant::MujocoPlant;
 use smfel::record::{Recorder, Row, WriteError};
 use smfel::sim::Status;
+use smfel::study::{self, SweepError, SweepOptions};
 
 /// Exit codes (also in the README).
 pub mod exit {
@@ -47,6 +48,8 @@ enum Command {
     Run(RunArgs),
     /// Cross-check the analytic dynamics against the MuJoCo engine.
     Check(CheckArgs),
+    /// Run the experiment once per value of one config key, in parallel.
+    Sweep(SweepArgs),
     /// Print the resolved configuration as TOML.
     Config(ConfigArgs),
 }
@@ -86,6 +89,36 @@ struct RunArgs {
 }
 
 #[derive(Debug, Args)]
+struct SweepArgs {
+    /// The MJCF model.
+    #[arg(default_value = DEFAULT_MODEL)]
+    model: PathBuf,
+    #[command(flatten)]
+    config: ConfigArgs,
+    /// The dotted config key to sweep, e.g. nn.alpha.
+    #[arg(long, value_name = "KEY")]
+    param: String,
+    /// Comma-separated values, e.g. 25,100,300.
+    #[arg(long, value_name = "V1,V2,...", value_delimiter = ',', num_args = 1.., allow_negative_numbers = true)]
+    values: Vec<String>,
+    /// Simulated seconds of each run (overrides sim.duration_s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// Output folder: sweep.csv and one folder per value.
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    /// Overwrite results already there.
+    #[arg(long)]
+    force: bool,
+    /// The plant to drive.
+    #[arg(long, value_enum, default_value = "mujoco")]
+    plant: PlantKind,
+    /// Also draw every run's figures.
+    #[arg(long)]
+    plots: bool,
+}
+
+#[derive(Debug, Args)]
 struct CheckArgs {
     /// The MJCF model.
     #[arg(default_value = DEFAULT_MODEL)]
@@ -111,6 +144,7 @@ pub fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::Check(args)) => check(&args),
+        Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Config(args)) => print_config(&args),
     };
     ExitCode::from(code)
@@ -168,9 +202,8 @@ fn run(args: RunArgs) -> u8 {
             return exit::INPUT;
         }
     };
-    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)) {
-        error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
-        return exit::OUTPUT;
+    if let Err(code) = install_stop_handler() {
+        return code;
     }
     let bar = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(config.steps());
@@ -237,6 +270,94 @@ fn run(args: RunArgs) -> u8 {
             }
             code
         }
+    }
+}
+
+fn install_stop_handler() -> Result<(), u8> {
+    ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)).map_err(|e| {
+        error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+        exit::OUTPUT
+    })
+}
+
+fn run_error_code(e: &RunError) -> u8 {
+    match e {
+        RunError::Model(_) | RunError::Incompatible { .. } | RunError::Exists { .. } => exit::INPUT,
+        _ => exit::OUTPUT,
+    }
+}
+
+fn sweep(args: SweepArgs) -> u8 {
+    let mut sets = args.config.sets.clone();
+    if let Some(d) = args.duration {
+        sets.push(format!("sim.duration_s={d:?}"));
+    }
+    if let Err(code) = install_stop_handler() {
+        return code;
+    }
+    let opts = SweepOptions {
+        model: args.model,
+        config: args.config.config,
+        sets,
+        param: args.param,
+        values: args.values,
+        out_dir: args.out,
+        force: args.force,
+        plant: args.plant,
+        plots: args.plots,
+    };
+    let report = match study::sweep(&opts, &STOP) {
+        Ok(r) => r,
+        Err(e) => {
+            let code = match &e {
+                SweepError::Run { source, .. } => run_error_code(source),
+                SweepError::Output(_) => exit::OUTPUT,
+                _ => exit::INPUT,
+            };
+            error(e);
+            return code;
+        }
+    };
+    let cell =
+        |v: Option<f64>, scale: f64| v.map_or("n/a".to_string(), |v| format!("{:.3}", v * scale));
+    println!(
+        "{}  {:>11}  {:>16}  {:>16}  {:>13}  {:>13}",
+        pad(&opts.param, 14),
+        "status",
+        "RMS e1/e2 mrad",
+        "τc share1/2 %",
+        "PD RMS e1",
+        "τc elim1/2 s"
+    );
+    for r in &report.rows {
+        println!(
+            "{}  {:>11}  {:>16}  {:>16}  {:>13}  {:>13}",
+            pad(&r.value, 14),
+            r.status,
+            format!("{}/{}", cell(r.rms_e1_rad, 1e3), cell(r.rms_e2_rad, 1e3)),
+            format!(
+                "{}/{}",
+                cell(r.tau_c_share1, 100.0),
+                cell(r.tau_c_share2, 100.0)
+            ),
+            cell(r.pd_rms_e1_rad, 1e3),
+            format!(
+                "{}/{}",
+                cell(r.tau_c_eliminated_from1_s, 1.0),
+                cell(r.tau_c_eliminated_from2_s, 1.0)
+            ),
+        );
+    }
+    println!();
+    println!("sweep table in {}", report.csv.display());
+    if report.interrupted {
+        error(format!(
+            "sweep interrupted; finished runs are in {}",
+            report.csv.display()
+        ));
+        exit::INTERRUPTED
+    } else {
+        exit::OK
     }
 }
 

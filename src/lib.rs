@@ -22,4 +22,5 @@ pub mod plant;
 pub mod plot;
 pub mod record;
 pub mod sim;
+pub mod study;
 pub mod trajectory;

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Regenerates every figure and number the README shows, on MuJoCo:
+#   docs/figures/default/  the default preset (α = 300), 4 s
+#   docs/figures/paper/    the paper preset (α = 25), 4 s
+#   docs/figures/alpha_sweep.csv  the α sweep of the README's findings
+#   docs/figures/long/     the default preset over 30 s (weight drift)
+# trajectory.csv files stay out of git (.gitignore); rerun this to get them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo build --release
+bin=target/release/smfel
+"$bin" run models/two_link.xml --out docs/figures/default --force
+"$bin" run models/two_link.xml --config configs/paper.toml --out docs/figures/paper --force
+"$bin" run models/two_link.xml --duration 30 --out docs/figures/long --force
+"$bin" sweep models/two_link.xml --param nn.alpha --values 25,50,100,200,300,500,1000 \
+  --out docs/figures/alpha_sweep --force
+"$bin" check models/two_link.xml > docs/figures/check.txt
