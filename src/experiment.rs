@@ -375,7 +375,7 @@ pub fn run(
     })?;
 
     if opts.plots && rows >= 2 {
-        let data = plot::read_rows(&csv_path)?;
+        let data = plot::PlotData::from_csv(&csv_path)?;
         let tag = format!(
             "{} on {}, α = {}, kP = {:?}, kD = {:?}",
             controller.name(),

@@ -81,29 +81,138 @@ fn ensure_font() -> Result<(), PlotError> {
     }
 }
 
-/// At most this many points per curve; longer runs are decimated evenly.
-const MAX_POINTS: usize = 4000;
+/// Curves are cut into at most this many buckets; each bucket keeps its minimum and its
+/// maximum sample, so chattering survives decimation instead of aliasing away.
+const MAX_BUCKETS: usize = 2000;
 
-/// Reads `csv`, keeping at most [`MAX_POINTS`] evenly spaced rows (and always the last).
-pub fn read_rows(csv: &Path) -> Result<Vec<Row>, PlotError> {
-    let fail = |reason: String| PlotError::Read {
-        path: csv.to_path_buf(),
-        reason,
-    };
-    let mut reader = csv::Reader::from_path(csv).map_err(|e| fail(e.to_string()))?;
-    let mut rows = Vec::new();
-    for row in reader.deserialize::<Row>() {
-        rows.push(row.map_err(|e| fail(e.to_string()))?);
-    }
-    if rows.len() > MAX_POINTS {
-        let stride = rows.len().div_ceil(MAX_POINTS);
-        let last = *rows.last().expect("non-empty");
-        rows = rows.into_iter().step_by(stride).collect();
-        if rows.last() != Some(&last) {
-            rows.push(last);
+type Getter = fn(&Row) -> f64;
+
+/// The time series of Fig. 4, by name.
+const SERIES: [(&str, Getter); 10] = [
+    ("q1", |r| r.q1),
+    ("q2", |r| r.q2),
+    ("q_des1", |r| r.q_des1),
+    ("q_des2", |r| r.q_des2),
+    ("tau_c1", |r| r.tau_c1),
+    ("tau_c2", |r| r.tau_c2),
+    ("tau_n1", |r| r.tau_n1),
+    ("tau_n2", |r| r.tau_n2),
+    ("tau1", |r| r.tau1),
+    ("tau2", |r| r.tau2),
+];
+
+/// A run's curves, decimated by min/max buckets.
+#[derive(Debug, Clone, Default)]
+pub struct PlotData {
+    /// (t, value) per entry of [`SERIES`].
+    series: Vec<Vec<(f64, f64)>>,
+    /// (t, e, ė) per joint: each bucket's extreme samples in e and in ė.
+    phase: [Vec<(f64, f64, f64)>; 2],
+    t_first: f64,
+    t_last: f64,
+}
+
+#[derive(Clone, Copy)]
+struct Extremes {
+    lo: (f64, f64),
+    hi: (f64, f64),
+}
+
+impl PlotData {
+    /// Reads a run's `trajectory.csv` (two passes: count, then bucket).
+    pub fn from_csv(csv: &Path) -> Result<Self, PlotError> {
+        let fail = |reason: String| PlotError::Read {
+            path: csv.to_path_buf(),
+            reason,
+        };
+        let open = || csv::Reader::from_path(csv).map_err(|e| fail(e.to_string()));
+        let n = open()?.records().count();
+        let bucket = n.div_ceil(MAX_BUCKETS).max(1);
+        let mut data = PlotData {
+            series: vec![Vec::with_capacity(2 * MAX_BUCKETS + 2); SERIES.len()],
+            ..PlotData::default()
+        };
+        let mut ext: Vec<Extremes> = Vec::new();
+        let mut phase_ext: [[Option<(f64, f64, f64)>; 4]; 2] = [[None; 4]; 2];
+        for (i, row) in open()?.deserialize::<Row>().enumerate() {
+            let row = row.map_err(|e| fail(e.to_string()))?;
+            if i == 0 {
+                data.t_first = row.t;
+            }
+            data.t_last = row.t;
+            let first_in_bucket = i % bucket == 0;
+            for (k, (_, get)) in SERIES.iter().enumerate() {
+                let v = get(&row);
+                if first_in_bucket {
+                    if ext.len() <= k {
+                        ext.push(Extremes {
+                            lo: (row.t, v),
+                            hi: (row.t, v),
+                        });
+                    }
+                    ext[k] = Extremes {
+                        lo: (row.t, v),
+                        hi: (row.t, v),
+                    };
+                } else {
+                    let e = &mut ext[k];
+                    if v < e.lo.1 {
+                        e.lo = (row.t, v);
+                    }
+                    if v > e.hi.1 {
+                        e.hi = (row.t, v);
+                    }
+                }
+            }
+            for (j, slots) in phase_ext.iter_mut().enumerate() {
+                let s = row.joint(j);
+                let p = (row.t, s.e, s.de);
+                if first_in_bucket {
+                    *slots = [Some(p); 4];
+                } else {
+                    let keep = |slot: &mut Option<(f64, f64, f64)>, better: bool| {
+                        if better {
+                            *slot = Some(p);
+                        }
+                    };
+                    let cur = *slots;
+                    keep(&mut slots[0], cur[0].is_some_and(|c| s.e < c.1));
+                    keep(&mut slots[1], cur[1].is_some_and(|c| s.e > c.1));
+                    keep(&mut slots[2], cur[2].is_some_and(|c| s.de < c.2));
+                    keep(&mut slots[3], cur[3].is_some_and(|c| s.de > c.2));
+                }
+            }
+            let last_in_bucket = (i + 1) % bucket == 0 || i + 1 == n;
+            if last_in_bucket {
+                for (k, e) in ext.iter().enumerate() {
+                    let (a, b) = if e.lo.0 <= e.hi.0 {
+                        (e.lo, e.hi)
+                    } else {
+                        (e.hi, e.lo)
+                    };
+                    data.series[k].push(a);
+                    if b.0 != a.0 {
+                        data.series[k].push(b);
+                    }
+                }
+                for (j, slots) in phase_ext.iter().enumerate() {
+                    let mut pts: Vec<(f64, f64, f64)> = slots.iter().flatten().copied().collect();
+                    pts.sort_by(|x, y| x.0.total_cmp(&y.0));
+                    pts.dedup_by(|x, y| x.0 == y.0);
+                    data.phase[j].extend(pts);
+                }
+            }
         }
+        Ok(data)
     }
-    Ok(rows)
+
+    fn series(&self, name: &str) -> &[(f64, f64)] {
+        let k = SERIES
+            .iter()
+            .position(|(n, _)| *n == name)
+            .expect("known series");
+        &self.series[k]
+    }
 }
 
 fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
@@ -167,7 +276,10 @@ fn panel(
         .draw()
         .map_err(|e| e.to_string())?;
     for s in series {
-        let style = ShapeStyle::from(s.color).stroke_width(2);
+        // Plotters joins thick polylines with miters, which spike at the sharp reversals of a
+        // chattering signal; dense curves are drawn one pixel wide instead.
+        let width = if s.points.len() > 800 { 1 } else { 2 };
+        let style = ShapeStyle::from(s.color).stroke_width(width);
         let pts = s.points.iter().copied();
         let drawn = if s.points.len() == 1 {
             chart.draw_series(pts.map(|p| Circle::new(p, 6, ShapeStyle::from(s.color).filled())))
@@ -200,8 +312,8 @@ const DESIRED: RGBColor = RGBColor(214, 39, 40);
 const TAU_N: RGBColor = RGBColor(44, 160, 44);
 const TAU: RGBColor = RGBColor(148, 103, 189);
 
-/// Draws Fig. 4 (tracking and torques) of a run from its rows.
-pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
+/// Draws Fig. 4 (tracking and torques) of a run.
+pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
     ensure_font()?;
     let draw = || -> Result<(), String> {
         let root = BitMapBackend::new(png, (1600, 1250)).into_drawing_area();
@@ -210,16 +322,14 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
             .titled(title, ("sans-serif", 26))
             .map_err(|e| e.to_string())?;
         let cells = root.split_evenly((3, 2));
-        let pick = |f: &dyn Fn(&Row) -> f64| rows.iter().map(|r| (r.t, f(r))).collect::<Vec<_>>();
-        let t_range =
-            rows.first().map(|r| r.t).unwrap_or(0.0)..rows.last().map(|r| r.t).unwrap_or(1.0);
+        let t_range = data.t_first..data.t_last.max(data.t_first + 1e-9);
         for j in 0..2 {
             let n = j + 1;
-            let q = pick(&|r| if j == 0 { r.q1 } else { r.q2 });
-            let qd = pick(&|r| if j == 0 { r.q_des1 } else { r.q_des2 });
-            let tc = pick(&|r| if j == 0 { r.tau_c1 } else { r.tau_c2 });
-            let tn = pick(&|r| if j == 0 { r.tau_n1 } else { r.tau_n2 });
-            let tau = pick(&|r| if j == 0 { r.tau1 } else { r.tau2 });
+            let q = data.series(&format!("q{n}"));
+            let qd = data.series(&format!("q_des{n}"));
+            let tc = data.series(&format!("tau_c{n}"));
+            let tn = data.series(&format!("tau_n{n}"));
+            let tau = data.series(&format!("tau{n}"));
             let s = Series::new;
             panel(
                 &cells[j],
@@ -227,8 +337,8 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
                 "t (s)",
                 &format!("q{n} (rad)"),
                 &[
-                    s(format!("q{n} actual"), ACTUAL, false, &q),
-                    s(format!("q_des{n} desired"), DESIRED, true, &qd),
+                    s(format!("q{n} actual"), ACTUAL, false, q),
+                    s(format!("q_des{n} desired"), DESIRED, true, qd),
                 ],
                 Some(t_range.clone()),
             )?;
@@ -237,7 +347,7 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
                 &format!("Joint {n}: PD (CFC) torque"),
                 "t (s)",
                 &format!("τc{n} (N·m)"),
-                &[s(format!("τc{n}"), ACTUAL, false, &tc)],
+                &[s(format!("τc{n}"), ACTUAL, false, tc)],
                 Some(t_range.clone()),
             )?;
             panel(
@@ -246,8 +356,8 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
                 "t (s)",
                 "torque (N·m)",
                 &[
-                    s(format!("τ{n} = τc{n} − τn{n}"), TAU, false, &tau),
-                    s(format!("τn{n}"), TAU_N, true, &tn),
+                    s(format!("τ{n} = τc{n} − τn{n}"), TAU, false, tau),
+                    s(format!("τn{n}"), TAU_N, true, tn),
                 ],
                 Some(t_range.clone()),
             )?;
@@ -263,7 +373,7 @@ pub fn fig4(rows: &[Row], png: &Path, title: &str) -> Result<(), PlotError> {
 /// Draws Fig. 5 (phase plane e–ė with s_p = 0) of a run from its rows, the transient
 /// (t < `transient_s`) and the rest of the run in two colours.
 pub fn fig5(
-    rows: &[Row],
+    data: &PlotData,
     png: &Path,
     lambda: [f64; 2],
     transient_s: f64,
@@ -279,10 +389,8 @@ pub fn fig5(
         let cells = root.split_evenly((1, 2));
         for j in 0..2 {
             let n = j + 1;
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .map(|r| if j == 0 { (r.e1, r.de1) } else { (r.e2, r.de2) })
-                .collect();
+            let phase = &data.phase[j];
+            let pts: Vec<(f64, f64)> = phase.iter().map(|p| (p.1, p.2)).collect();
             let er = range(pts.iter().map(|p| p.0));
             let der = range(pts.iter().map(|p| p.1));
             // s_p = ė + λ e = 0, clipped to the ė range of the trajectory.
@@ -292,10 +400,10 @@ pub fn fig5(
                 .map(|e| (e, -l * e))
                 .filter(|p| der.contains(&p.1))
                 .collect();
-            let split = rows
+            let split = phase
                 .iter()
-                .position(|r| r.t >= transient_s)
-                .unwrap_or(rows.len());
+                .position(|p| p.0 >= transient_s)
+                .unwrap_or(phase.len());
             let (before, after) = pts.split_at(split);
             let start = [pts[0]];
             let s = Series::new;
@@ -319,4 +427,54 @@ pub fn fig5(
         path: png.to_path_buf(),
         reason,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_the_extremes_of_a_chattering_signal() {
+        // 10 000 rows of a period-2 chatter: a stride would alias it to a constant.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        let mut w = csv::Writer::from_path(&path).unwrap();
+        for k in 0..10_000 {
+            let chatter = if k % 2 == 0 { 100.0 } else { -100.0 };
+            let row = Row {
+                t: k as f64 * 1e-3,
+                q1: 0.0,
+                q2: 0.0,
+                dq1: 0.0,
+                dq2: 0.0,
+                q_des1: 0.0,
+                q_des2: 0.0,
+                dq_des1: 0.0,
+                dq_des2: 0.0,
+                e1: chatter * 1e-3,
+                e2: 0.0,
+                de1: 0.0,
+                de2: 0.0,
+                tau_c1: chatter,
+                tau_c2: 0.0,
+                tau_n1: 0.0,
+                tau_n2: 0.0,
+                tau1: chatter,
+                tau2: 0.0,
+                s_p1: 0.0,
+                s_p2: 0.0,
+            };
+            w.serialize(row).unwrap();
+        }
+        w.flush().unwrap();
+        let data = PlotData::from_csv(&path).unwrap();
+        let tc = data.series("tau_c1");
+        assert!(tc.len() <= 2 * MAX_BUCKETS);
+        assert!(tc.iter().filter(|p| p.1 == 100.0).count() >= MAX_BUCKETS - 1);
+        assert!(tc.iter().filter(|p| p.1 == -100.0).count() >= MAX_BUCKETS - 1);
+        assert!(tc.windows(2).all(|w| w[0].0 < w[1].0), "time order");
+        let e = &data.phase[0];
+        assert!(e.iter().any(|p| p.1 > 0.0) && e.iter().any(|p| p.1 < 0.0));
+        assert_eq!((data.t_first, data.t_last), (0.0, 9.999));
+    }
 }
