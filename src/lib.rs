@@ -9,6 +9,17 @@
 //! * [`dynamics`]: the analytic arm, M(q), C(q, q̇) q̇, G(q), read from the MJCF.
 //! * [`plant`]: the [`plant::Plant`] trait, [`plant::MujocoPlant`] and [`plant::AnalyticPlant`].
 //! * [`check`]: analytic model against the engine.
+//! * [`config`]: TOML configuration with validation that names the key.
+//! * [`control`]: the [`control::Controller`] trait, PD and the paper's sliding-mode NNFC.
+//! * [`trajectory`]: the reference (24).
+//! * [`sim`]: the control loop.
+//! * [`record`]: CSV rows, metrics, the Theorem 2.2 check, claims, summary.
+//! * [`plot`]: Fig. 4 and Fig. 5.
+//! * [`experiment`]: one run end to end; [`study`]: parameter sweeps.
+//!
+//! Environment: `MUJOCO_INCLUDE_DIR`, `MUJOCO_LIB_DIR` (build time, see `build.rs`) and
+//! `SMFEL_FONT` (a TTF file for the figures).
+#![deny(unsafe_code)]
 #![forbid(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 
@@ -17,6 +28,7 @@ pub mod config;
 pub mod control;
 pub mod dynamics;
 pub mod experiment;
+#[allow(unsafe_code)] // the one module that talks to C
 pub mod mujoco;
 pub mod plant;
 pub mod plot;

@@ -1,10 +1,8 @@
 //! The per-step path allocates nothing: controller, plant step, CSV row and metrics.
 //!
-//! A counting global allocator records allocations made on this test's thread while the loop
-//! runs. One-time set-up (buffers, reserved metric windows) happens before counting starts.
+//! `allocation-counter` replaces this test binary's global allocator and counts the allocations
+//! made while the loop runs. One-time set-up (buffers, reserved metric windows) happens before.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::sync::atomic::AtomicBool;
 
 use nalgebra::Vector2;
@@ -15,44 +13,8 @@ use smfel::record::{CsvRecorder, Metrics};
 use smfel::sim::{self, SimParams, Status};
 use smfel::trajectory::Reference;
 
-struct Counting;
-
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<u64> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.with(Cell::get) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static ALLOC: Counting = Counting;
-
 fn count_allocations(f: impl FnOnce()) -> u64 {
-    COUNT.with(|c| c.set(0));
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    COUNT.with(Cell::get)
+    allocation_counter::measure(f).count_total
 }
 
 fn measure(plant: &mut impl Plant, steps: u64) -> u64 {

@@ -188,7 +188,8 @@ fn analytic_plant_runs_the_same_experiment_to_the_same_result() {
         .zip(&rb)
         .map(|(x, y)| (x[1] - y[1]).abs().max((x[2] - y[2]).abs()))
         .fold(0.0, f64::max);
-    // Closed loop with learning amplifies round-off, but the plants are the same ODE.
-    assert!(worst < 1e-6, "closed-loop q differs by {worst} rad");
+    // Closed loop with learning amplifies round-off, but the plants are the same ODE
+    // (observed: 4e-13 rad).
+    assert!(worst < 1e-9, "closed-loop q differs by {worst} rad");
     assert_eq!(common::summary(&b)["plant"], "analytic");
 }
