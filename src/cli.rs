@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use smfel::check::{self, CheckParams};
-use smfel::config::{Config, ConfigError};
+use smfel::config::Config;
 use smfel::experiment::{self, PlantKind, RunError, RunOptions};
 use smfel::plant::MujocoPlant;
 use smfel::record::{Recorder, Row, WriteError};
@@ -64,8 +64,9 @@ struct ConfigArgs {
     sets: Vec<String>,
 }
 
+/// What `run` and `sweep` share.
 #[derive(Debug, Args, Default)]
-struct RunArgs {
+struct ExperimentArgs {
     /// The MJCF model.
     #[arg(default_value = DEFAULT_MODEL)]
     model: PathBuf,
@@ -74,15 +75,32 @@ struct RunArgs {
     /// Simulated seconds (overrides sim.duration_s).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     duration: Option<f64>,
-    /// Output folder.
-    #[arg(long, value_name = "DIR", default_value = "out")]
-    out: PathBuf,
     /// Overwrite results already in the output folder.
     #[arg(long)]
     force: bool,
     /// The plant to drive.
     #[arg(long, value_enum, default_value = "mujoco")]
     plant: PlantKind,
+}
+
+impl ExperimentArgs {
+    /// The `--set` overrides, `--duration` included.
+    fn sets(&self) -> Vec<String> {
+        let mut sets = self.config.sets.clone();
+        if let Some(d) = self.duration {
+            sets.push(format!("sim.duration_s={d:?}"));
+        }
+        sets
+    }
+}
+
+#[derive(Debug, Args, Default)]
+struct RunArgs {
+    #[command(flatten)]
+    common: ExperimentArgs,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    out: PathBuf,
     /// Skip the PNG figures.
     #[arg(long)]
     no_plots: bool,
@@ -90,29 +108,17 @@ struct RunArgs {
 
 #[derive(Debug, Args)]
 struct SweepArgs {
-    /// The MJCF model.
-    #[arg(default_value = DEFAULT_MODEL)]
-    model: PathBuf,
     #[command(flatten)]
-    config: ConfigArgs,
+    common: ExperimentArgs,
     /// The dotted config key to sweep, e.g. nn.alpha.
     #[arg(long, value_name = "KEY")]
     param: String,
     /// Comma-separated values, e.g. 25,100,300.
     #[arg(long, value_name = "V1,V2,...", value_delimiter = ',', num_args = 1.., allow_negative_numbers = true)]
     values: Vec<String>,
-    /// Simulated seconds of each run (overrides sim.duration_s).
-    #[arg(long, value_name = "S", allow_negative_numbers = true)]
-    duration: Option<f64>,
     /// Output folder: sweep.csv and one folder per value.
     #[arg(long, value_name = "DIR", default_value = "out/sweep")]
     out: PathBuf,
-    /// Overwrite results already there.
-    #[arg(long)]
-    force: bool,
-    /// The plant to drive.
-    #[arg(long, value_enum, default_value = "mujoco")]
-    plant: PlantKind,
     /// Also draw every run's figures.
     #[arg(long)]
     plots: bool,
@@ -138,7 +144,10 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let code = match cli.command {
         None => run(RunArgs {
-            model: DEFAULT_MODEL.into(),
+            common: ExperimentArgs {
+                model: DEFAULT_MODEL.into(),
+                ..ExperimentArgs::default()
+            },
             out: "out".into(),
             ..RunArgs::default()
         }),
@@ -154,16 +163,8 @@ fn error(msg: impl std::fmt::Display) {
     eprintln!("error: {msg}");
 }
 
-fn load_config(args: &ConfigArgs, duration: Option<f64>) -> Result<Config, ConfigError> {
-    let mut sets = args.sets.clone();
-    if let Some(d) = duration {
-        sets.push(format!("sim.duration_s={d:?}"));
-    }
-    Config::load(args.config.as_deref(), &sets)
-}
-
 fn print_config(args: &ConfigArgs) -> u8 {
-    match load_config(args, None) {
+    match Config::load(args.config.as_deref(), &args.sets) {
         Ok(config) => match toml::to_string_pretty(&config) {
             Ok(text) => {
                 print!("{text}");
@@ -195,7 +196,7 @@ impl Recorder for Progress {
 }
 
 fn run(args: RunArgs) -> u8 {
-    let config = match load_config(&args.config, args.duration) {
+    let config = match Config::load(args.common.config.config.as_deref(), &args.common.sets()) {
         Ok(c) => c,
         Err(e) => {
             error(e);
@@ -217,11 +218,11 @@ fn run(args: RunArgs) -> u8 {
         ProgressBar::hidden()
     };
     let opts = RunOptions {
-        model: args.model,
+        model: args.common.model,
         config,
         out_dir: args.out,
-        force: args.force,
-        plant: args.plant,
+        force: args.common.force,
+        plant: args.common.plant,
         plots: !args.no_plots,
     };
     let mut progress = Progress(bar.clone(), 0);
@@ -288,22 +289,19 @@ fn run_error_code(e: &RunError) -> u8 {
 }
 
 fn sweep(args: SweepArgs) -> u8 {
-    let mut sets = args.config.sets.clone();
-    if let Some(d) = args.duration {
-        sets.push(format!("sim.duration_s={d:?}"));
-    }
     if let Err(code) = install_stop_handler() {
         return code;
     }
+    let sets = args.common.sets();
     let opts = SweepOptions {
-        model: args.model,
-        config: args.config.config,
+        model: args.common.model,
+        config: args.common.config.config,
         sets,
         param: args.param,
         values: args.values,
         out_dir: args.out,
-        force: args.force,
-        plant: args.plant,
+        force: args.common.force,
+        plant: args.common.plant,
         plots: args.plots,
     };
     let report = match study::sweep(&opts, &STOP) {
