@@ -209,7 +209,7 @@ fn run(args: RunArgs) -> u8 {
     let bar = if std::io::stderr().is_terminal() {
         let bar = ProgressBar::new(config.steps());
         if let Ok(style) =
-            ProgressStyle::with_template("{bar:40} {percent:>3}% simulated {msg} eta {eta}")
+            ProgressStyle::with_template("simulating {bar:40} {percent:>3}% eta {eta}")
         {
             bar.set_style(style);
         }
@@ -235,7 +235,7 @@ fn run(args: RunArgs) -> u8 {
                 Status::Completed => exit::OK,
                 Status::Diverged { step, t_s, reason } => {
                     error(format!(
-                        "run diverged at control step {step} (t = {t_s:.3} s): {reason}; \
+                        "run diverged during control step {step} (t = {t_s:.3} s): {reason}; \
                          rows up to it are in {}",
                         report.out_dir.display()
                     ));

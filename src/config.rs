@@ -347,7 +347,15 @@ impl Config {
         positive("sim.duration_s", self.sim.duration_s)?;
         positive("sim.dt_s", self.sim.dt_s)?;
         positive("sim.max_abs_dq_rad_s", self.sim.max_abs_dq_rad_s)?;
-        if self.sim.duration_s / self.sim.dt_s > 1e10 {
+        let steps = self.sim.duration_s / self.sim.dt_s;
+        if steps.round() < 1.0 {
+            let message = format!(
+                "must cover at least one control period sim.dt_s = {}",
+                self.sim.dt_s
+            );
+            return bad("sim.duration_s", message);
+        }
+        if steps > 1e10 {
             return bad("sim.duration_s", "more than 1e10 control steps".into());
         }
         for j in 0..2 {

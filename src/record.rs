@@ -287,7 +287,7 @@ struct JointAcc {
 }
 
 /// Streaming metrics over a run's rows; memory is one number per window and joint, reserved
-/// up front, so recording allocates nothing.
+/// up front, so recording allocates nothing (for runs of up to a million windows).
 #[derive(Debug, Clone)]
 pub struct Metrics {
     joints: [JointAcc; 2],
@@ -304,9 +304,11 @@ impl Metrics {
     /// Metrics for a run of `steps` control steps under `config`.
     pub fn new(config: &Config, steps: u64) -> Self {
         let window_len = ((config.metrics.window_s / config.sim.dt_s).round() as u64).max(1);
-        // Each joint reserves its own windows (a clone would drop the reserved capacity).
+        // Each joint reserves its own windows (a clone would drop the reserved capacity), up
+        // to a million; beyond that (runs of days) the vector grows, rarely and amortized.
+        let windows = (steps.div_ceil(window_len) as usize + 1).min(1 << 20);
         let joint = || JointAcc {
-            window_rms: Vec::with_capacity(steps.div_ceil(window_len) as usize + 1),
+            window_rms: Vec::with_capacity(windows),
             ..JointAcc::default()
         };
         Metrics {

@@ -34,10 +34,11 @@ pub struct SimParams {
 pub enum Status {
     /// All steps ran.
     Completed,
-    /// The run blew up; rows up to `step` (exclusive) are valid, and row `step − 1` is the
-    /// last step whose result was still sound.
+    /// The run blew up during control step `step`: its torque was non-finite, or the engine
+    /// failed, or the state it led to was non-finite or too fast. Its row, the last one in
+    /// the CSV, shows the state at its start and the torque that was applied.
     Diverged {
-        /// Control step at which the divergence was detected.
+        /// The control step that diverged.
         step: u64,
         /// Its start time (s).
         t_s: f64,
@@ -172,7 +173,7 @@ pub fn run(
                 dq.as_slice()
             );
             return Ok(Outcome {
-                status: diverged(k + 1, params.dt_s, reason),
+                status: diverged(k, params.dt_s, reason),
                 rows,
             });
         }
@@ -183,7 +184,7 @@ pub fn run(
                 params.max_abs_dq_rad_s
             );
             return Ok(Outcome {
-                status: diverged(k + 1, params.dt_s, reason),
+                status: diverged(k, params.dt_s, reason),
                 rows,
             });
         }

@@ -270,6 +270,10 @@ fn bad_set_overrides_name_the_key() {
         ("nn.delta=0", &["nn.delta"]),
         ("pd.kd=0", &["pd.kd[0]"]),
         ("sim.dt_s=-0.001", &["sim.dt_s"]),
+        (
+            "sim.duration_s=0.0001",
+            &["sim.duration_s", "at least one control period"],
+        ),
         ("nn.nope=1", &["nn.nope", "unknown field"]),
         ("alpha", &["--set alpha", "key=value"]),
         ("pd.kp.x=1", &["pd.kp", "not a table"]),

@@ -24,7 +24,7 @@ fn diverging_run(sets: &[&str]) -> (std::process::Output, tempfile::TempDir) {
 }
 
 fn check_diverged(out: &std::process::Output, dir: &std::path::Path, reason: &str) {
-    common::assert_clean_error(out, DIVERGED, &["diverged at control step", reason]);
+    common::assert_clean_error(out, DIVERGED, &["diverged during control step", reason]);
     let summary = common::summary(&dir.join("out"));
     let status = &summary["status"];
     assert_eq!(status["state"], "diverged", "{summary}");
@@ -33,15 +33,13 @@ fn check_diverged(out: &std::process::Output, dir: &std::path::Path, reason: &st
         "{status}"
     );
     let step = status["step"].as_u64().unwrap();
-    assert!(step > 0);
-    // Every row up to the divergence is kept: rows 0 .. step − 1 (and the step that blew up,
-    // when the engine or the torque failed during it).
-    let (_, rows) = common::read_csv(&dir.join("out/trajectory.csv"));
     assert!(
-        rows.len() as u64 == step || rows.len() as u64 == step + 1,
-        "{} rows, step {step}",
-        rows.len()
+        step > 0,
+        "the run starts at rest on the reference, so step 0 is sound"
     );
+    // Every row up to and including the step that diverged is kept.
+    let (_, rows) = common::read_csv(&dir.join("out/trajectory.csv"));
+    assert_eq!(rows.len() as u64, step + 1, "rows 0..={step}");
     assert_eq!(summary["rows"].as_u64().unwrap(), rows.len() as u64);
     for (k, r) in rows.iter().enumerate() {
         assert!(

@@ -123,6 +123,10 @@ const N_WARNINGS: usize = ffi::mjNWARNING as usize;
 const _: () = assert!(N_WARNINGS >= Warning::ALL.len());
 
 /// The most recent message MuJoCo passed to its warning hook.
+/// Exit code when MuJoCo raises a fatal error (`mju_error`). MuJoCo cannot continue after one,
+/// so the process ends at once; files still open are not flushed.
+pub const FATAL_EXIT_CODE: i32 = 5;
+
 static LAST_WARNING: Mutex<Option<String>> = Mutex::new(None);
 static INIT: Once = Once::new();
 
@@ -152,7 +156,7 @@ extern "C" fn on_error(msg: *const c_char) {
             .into_owned()
     };
     eprintln!("error: MuJoCo fatal error: {text}");
-    std::process::exit(1);
+    std::process::exit(FATAL_EXIT_CODE);
 }
 
 fn take_last_warning() -> Option<String> {
