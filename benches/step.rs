@@ -9,12 +9,14 @@
 //! Compare the three as ratios; absolute times on a shared machine mean little.
 
 use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::Vector2;
 use smfel::config::Config;
 use smfel::control::{ControlInput, Controller};
 use smfel::experiment::AnyController;
+use smfel::mujoco::Model;
 use smfel::plant::{MujocoPlant, Plant};
 use smfel::record::{CsvRecorder, Metrics};
 use smfel::sim::{self, SimParams};
@@ -28,7 +30,8 @@ fn bench(c: &mut Criterion) {
     let q0 = reference.sample(0.0).q;
     let mut group = c.benchmark_group("per_step");
 
-    let mut plant = MujocoPlant::from_xml(MODEL).unwrap();
+    let model = Arc::new(Model::from_xml(MODEL).unwrap());
+    let mut plant = MujocoPlant::new(Arc::clone(&model)).unwrap();
     plant.reset(&q0, &Vector2::zeros());
     group.bench_function("mj_step", |b| {
         b.iter(|| {
@@ -39,7 +42,7 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    let mut controller = AnyController::from_config(&config);
+    let mut controller = AnyController::from_config(&config, &model).unwrap();
     let mut t = 0.0;
     group.bench_function("controller", |b| {
         b.iter(|| {
@@ -51,6 +54,7 @@ fn bench(c: &mut Criterion) {
                 dq: r.dq,
                 q_des: r.q,
                 dq_des: r.dq,
+                ddq_des: r.ddq,
             };
             black_box(controller.update(black_box(&input)))
         })
@@ -67,7 +71,7 @@ fn bench(c: &mut Criterion) {
     let mut csv = CsvRecorder::create(std::path::Path::new("/dev/null")).unwrap();
     group.bench_function("loop_step_x2000", |b| {
         b.iter(|| {
-            let mut controller = AnyController::from_config(&config);
+            let mut controller = AnyController::from_config(&config, &model).unwrap();
             let mut metrics = Metrics::new(&config, steps);
             plant.reset(&q0, &Vector2::zeros());
             sim::run(

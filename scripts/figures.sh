@@ -4,6 +4,7 @@
 #   docs/figures/paper/    the paper preset (α = 25), 4 s
 #   docs/figures/alpha_sweep.csv  the α sweep of the README's findings
 #   docs/figures/long/     the default preset over 30 s (weight drift)
+#   docs/figures/compare*/ smfel against PD alone and computed torque (exact and wrong model)
 # trajectory.csv files stay out of git (.gitignore); rerun this to get them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,4 +16,8 @@ bin=target/release/smfel
 "$bin" run models/two_link.xml --duration 30 --out docs/figures/long --force
 "$bin" sweep models/two_link.xml --param nn.alpha --values 25,50,100,200,300,500,1000 \
   --out docs/figures/alpha_sweep --force
+"$bin" sweep models/two_link.xml --param sim.controller --values smfel,pd,computed_torque \
+  --out docs/figures/compare --force
+"$bin" sweep models/two_link.xml --param sim.controller --values computed_torque \
+  --set "computed_torque.mass_scale=[0.8, 1.2]" --out docs/figures/compare_wrong_model --force
 "$bin" check models/two_link.xml > docs/figures/check.txt

@@ -320,7 +320,7 @@ fn sweep(args: SweepArgs) -> u8 {
         |v: Option<f64>, scale: f64| v.map_or("n/a".to_string(), |v| format!("{:.3}", v * scale));
     println!(
         "{}  {:>11}  {:>16}  {:>16}  {:>13}  {:>13}",
-        pad(&opts.param, 14),
+        pad(&opts.param, 16),
         "status",
         "RMS e1/e2 mrad",
         "τc share1/2 %",
@@ -330,7 +330,7 @@ fn sweep(args: SweepArgs) -> u8 {
     for r in &report.rows {
         println!(
             "{}  {:>11}  {:>16}  {:>16}  {:>13}  {:>13}",
-            pad(&r.value, 14),
+            pad(&r.value, 16),
             r.status,
             format!("{}/{}", cell(r.rms_e1_rad, 1e3), cell(r.rms_e2_rad, 1e3)),
             format!(

@@ -20,12 +20,14 @@ pub const PAPER_TOML: &str = include_str!("../configs/paper.toml");
 
 /// Which controller a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum ControllerKind {
     /// PD + NNFC trained by the sliding-mode law: the paper's scheme.
     Smfel,
     /// The PD law alone (the CFC without the network), for comparison.
     Pd,
+    /// Computed torque on the analytic model, the classical model-based alternative.
+    ComputedTorque,
 }
 
 /// A full run configuration.
@@ -42,6 +44,19 @@ pub struct Config {
     pub trajectory: Sinusoid,
     /// How the summary's metrics are measured.
     pub metrics: MetricsConfig,
+    /// The computed-torque comparison controller.
+    pub computed_torque: ComputedTorqueConfig,
+}
+
+/// `[computed_torque]`: the model-based alternative, τ = M̂(q)(q̈_des + kD ė + kP e) + Ĉq̇ + Ĝ
+/// with the `[pd]` gains as outer-loop gains (1/s², 1/s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComputedTorqueConfig {
+    /// The controller's belief about the link masses, as multiples of the model's m1, m2
+    /// (default 1: a perfect model); a number sets both.
+    #[serde(deserialize_with = "per_joint")]
+    pub mass_scale: [f64; 2],
 }
 
 /// `[sim]`: the loop.
@@ -396,6 +411,12 @@ impl Config {
         finite("trajectory.phase_rad", self.trajectory.phase_rad)?;
         non_negative("metrics.transient_s", self.metrics.transient_s)?;
         positive("metrics.window_s", self.metrics.window_s)?;
+        for j in 0..2 {
+            positive(
+                &format!("computed_torque.mass_scale[{j}]"),
+                self.computed_torque.mass_scale[j],
+            )?;
+        }
         let f = self.metrics.elim_fraction;
         if !(f.is_finite() && f > 0.0 && f <= 1.0) {
             return bad(

@@ -10,9 +10,11 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Config, ControllerKind};
+use crate::control::computed_torque::ComputedTorque;
 use crate::control::pd::Pd;
 use crate::control::smfel::{LawParams, Network, NetworkWeights, Smfel};
 use crate::control::{ControlInput, ControlOutput, Controller};
+use crate::dynamics::ArmParams;
 use crate::mujoco::Model;
 use crate::plant::{AnalyticPlant, ModelError, MujocoPlant, Plant, PlantError};
 use crate::plot::{self, PlotError};
@@ -162,17 +164,26 @@ pub enum AnyController {
     Smfel(Box<Smfel>),
     /// PD alone.
     Pd(Pd),
+    /// Computed torque on the (believed) analytic model.
+    ComputedTorque(ComputedTorque),
 }
 
 impl AnyController {
-    /// Builds the controller of `config` (initial weights drawn from `nn.seed`).
-    pub fn from_config(config: &Config) -> Self {
+    /// Builds the controller of `config` for `model` (initial weights drawn from `nn.seed`;
+    /// computed torque reads its analytic model from the MJCF).
+    pub fn from_config(config: &Config, model: &Model) -> Result<Self, ModelError> {
         let pd = Pd {
             kp: Vector2::from(config.pd.kp),
             kd: Vector2::from(config.pd.kd),
         };
-        match config.sim.controller {
+        Ok(match config.sim.controller {
             ControllerKind::Pd => AnyController::Pd(pd),
+            ControllerKind::ComputedTorque => {
+                let mut arm = ArmParams::from_model(model)?;
+                arm.m1 *= config.computed_torque.mass_scale[0];
+                arm.m2 *= config.computed_torque.mass_scale[1];
+                AnyController::ComputedTorque(ComputedTorque { model: arm, pd })
+            }
             ControllerKind::Smfel => {
                 let nn = &config.nn;
                 let mut rng = ChaCha8Rng::seed_from_u64(nn.seed);
@@ -193,13 +204,13 @@ impl AnyController {
                 };
                 AnyController::Smfel(Box::new(Smfel::new(pd, law, nn.inputs.clone(), nets)))
             }
-        }
+        })
     }
 
     fn weights(&self) -> Option<Vec<NetworkWeights>> {
         match self {
             AnyController::Smfel(s) => Some(s.networks().iter().map(Network::weights).collect()),
-            AnyController::Pd(_) => None,
+            AnyController::Pd(_) | AnyController::ComputedTorque(_) => None,
         }
     }
 }
@@ -209,12 +220,14 @@ impl Controller for AnyController {
         match self {
             AnyController::Smfel(c) => c.name(),
             AnyController::Pd(c) => c.name(),
+            AnyController::ComputedTorque(c) => c.name(),
         }
     }
     fn update(&mut self, input: &ControlInput) -> ControlOutput {
         match self {
             AnyController::Smfel(c) => c.update(input),
             AnyController::Pd(c) => c.update(input),
+            AnyController::ComputedTorque(c) => c.update(input),
         }
     }
 }
@@ -267,7 +280,7 @@ pub fn run(
         }
     }
 
-    let mut controller = AnyController::from_config(config);
+    let mut controller = AnyController::from_config(config, &model)?;
     let initial_weights = controller.weights();
     let reference = config.trajectory;
     plant.reset(&reference.sample(0.0).q, &Vector2::zeros());
@@ -317,7 +330,7 @@ pub fn run(
                 TheoremCheck::new(b[j], config.nn.hidden, config.nn.alpha, &joint_metrics[j])
             }))
         }
-        AnyController::Pd(_) => None,
+        AnyController::Pd(_) | AnyController::ComputedTorque(_) => None,
     };
     // The classical alternative on the same plant: PD alone with the same gains, metrics only.
     let baseline = match (&controller, &status) {
@@ -407,6 +420,7 @@ fn controller_pd(controller: &AnyController) -> &Pd {
     match controller {
         AnyController::Smfel(s) => s.pd(),
         AnyController::Pd(p) => p,
+        AnyController::ComputedTorque(c) => &c.pd,
     }
 }
 

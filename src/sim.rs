@@ -140,6 +140,7 @@ pub fn run(
             dq: plant.dq(),
             q_des: r.q,
             dq_des: r.dq,
+            ddq_des: r.ddq,
         };
         let out = controller.update(&input);
         let row = Row::new(&input, &out, &params.lambda);

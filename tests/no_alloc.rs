@@ -8,6 +8,7 @@ use std::sync::atomic::AtomicBool;
 use nalgebra::Vector2;
 use smfel::config::Config;
 use smfel::experiment::AnyController;
+use smfel::mujoco::Model;
 use smfel::plant::{AnalyticPlant, MujocoPlant, Plant};
 use smfel::record::{CsvRecorder, Metrics};
 use smfel::sim::{self, SimParams, Status};
@@ -17,9 +18,9 @@ fn count_allocations(f: impl FnOnce()) -> u64 {
     allocation_counter::measure(f).count_total
 }
 
-fn measure(plant: &mut impl Plant, steps: u64) -> u64 {
+fn measure(plant: &mut impl Plant, model: &Model, steps: u64) -> u64 {
     let config = Config::default_preset();
-    let mut controller = AnyController::from_config(&config);
+    let mut controller = AnyController::from_config(&config, model).unwrap();
     let reference = config.trajectory;
     plant.reset(&reference.sample(0.0).q, &Vector2::zeros());
     let dir = tempfile::tempdir().unwrap();
@@ -64,10 +65,11 @@ fn measure(plant: &mut impl Plant, steps: u64) -> u64 {
 fn the_control_loop_allocates_nothing_per_step() {
     let mut mujoco =
         MujocoPlant::from_xml(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml")).unwrap();
-    let n = measure(&mut mujoco, 3000);
+    let model = std::sync::Arc::clone(mujoco.model());
+    let n = measure(&mut mujoco, &model, 3000);
     assert_eq!(n, 0, "{n} allocations in 3000 steps on MuJoCo");
     let mut analytic = AnalyticPlant::from_model(mujoco.model()).unwrap();
-    let n = measure(&mut analytic, 3000);
+    let n = measure(&mut analytic, &model, 3000);
     assert_eq!(n, 0, "{n} allocations in 3000 steps on the analytic plant");
     // The counter works: an allocation on this thread is seen.
     let seen = count_allocations(|| drop(std::hint::black_box(vec![1u8; 16])));

@@ -193,3 +193,65 @@ fn analytic_plant_runs_the_same_experiment_to_the_same_result() {
     assert!(worst < 1e-9, "closed-loop q differs by {worst} rad");
     assert_eq!(common::summary(&b)["plant"], "analytic");
 }
+
+#[test]
+fn classical_alternatives_rank_as_the_readme_says() {
+    // PD alone, computed torque with the exact model and with a 20 % mass error, and the
+    // paper's scheme, all on MuJoCo with the same gains and reference.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let result = common::run(&[
+        "sweep",
+        "--param",
+        "sim.controller",
+        "--values",
+        "smfel,pd,computed_torque",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+    let wrong = dir.path().join("cmp_wrong");
+    let result = common::run(&[
+        "sweep",
+        "--param",
+        "sim.controller",
+        "--values",
+        "computed_torque",
+        "--set",
+        "computed_torque.mass_scale=[0.8, 1.2]",
+        "--out",
+        wrong.to_str().unwrap(),
+    ]);
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+    let rms = |folder: &Path, j: usize| {
+        common::summary(folder)["metrics"][j]["rms_e_after_rad"]
+            .as_f64()
+            .unwrap()
+    };
+    let (smfel, pd, ct, ct_wrong) = (
+        out.join("sim.controller=smfel"),
+        out.join("sim.controller=pd"),
+        out.join("sim.controller=computed_torque"),
+        wrong.join("sim.controller=computed_torque"),
+    );
+    for j in 0..2 {
+        assert!(
+            rms(&ct, j) < 1e-4,
+            "exact computed torque tracks to 0.1 mrad"
+        );
+        assert!(
+            rms(&ct_wrong, j) > 10.0 * rms(&ct, j),
+            "a wrong model costs accuracy"
+        );
+        assert!(
+            rms(&smfel, j) < 0.1 * rms(&pd, j),
+            "the network beats PD alone"
+        );
+    }
+    // On joint 2 the model-free scheme beats computed torque with a 20 % mass error.
+    assert!(rms(&smfel, 1) < rms(&ct_wrong, 1));
+    assert_eq!(
+        common::summary(&ct)["config"]["sim"]["controller"],
+        "computed_torque"
+    );
+}

@@ -3,10 +3,12 @@
 //! * [`pd::Pd`]: the conventional feedback controller (CFC) of the paper, τc = kD ė + kP e (2).
 //! * [`smfel::Smfel`]: the paper's scheme, τ = τc − τn (1), one neural feedback controller
 //!   (NNFC) per joint trained online by the sliding-mode learning law (10).
+//! * [`computed_torque::ComputedTorque`]: the classical model-based alternative.
 //!
 //! A controller never touches the engine: it sees a [`ControlInput`] and returns a
 //! [`ControlOutput`].
 
+pub mod computed_torque;
 pub mod pd;
 pub mod smfel;
 
@@ -25,6 +27,8 @@ pub struct ControlInput {
     pub q_des: Vector2<f64>,
     /// Desired joint velocities q̇_des (rad/s).
     pub dq_des: Vector2<f64>,
+    /// Desired joint accelerations q̈_des (rad/s²), for model-based controllers.
+    pub ddq_des: Vector2<f64>,
 }
 
 impl ControlInput {

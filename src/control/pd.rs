@@ -55,6 +55,7 @@ mod tests {
             dq: Vector2::new(0.5, 0.0),
             q_des: Vector2::new(0.0, 0.0),
             dq_des: Vector2::new(1.0, 1.0),
+            ddq_des: Vector2::zeros(),
         };
         let tau = pd.torque(&input);
         assert!((tau[0] - (100.0 * 0.5 + 1000.0 * -0.1)).abs() < 1e-12);
