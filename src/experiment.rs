@@ -257,28 +257,7 @@ pub fn run(
     })?;
 
     let out = &opts.out_dir;
-    if out.exists() && !out.is_dir() {
-        return Err(RunError::Output {
-            source: WriteError {
-                path: out.clone(),
-                source: std::io::Error::other("exists and is not a directory"),
-            },
-            summary_written: false,
-        });
-    }
-    std::fs::create_dir_all(out).map_err(|e| RunError::Output {
-        source: out_err(out)(e),
-        summary_written: false,
-    })?;
-    let csv_path = out.join(TRAJECTORY_CSV);
-    let summary_path = out.join(SUMMARY_JSON);
-    if !opts.force {
-        for path in [&csv_path, &summary_path] {
-            if path.exists() {
-                return Err(RunError::Exists { path: path.clone() });
-            }
-        }
-    }
+    let (csv_path, summary_path) = prepare_out_dir(out, opts.force)?;
 
     let mut controller = AnyController::from_config(config, &model)?;
     let initial_weights = controller.weights();
@@ -332,21 +311,9 @@ pub fn run(
         }
         AnyController::Pd(_) | AnyController::ComputedTorque(_) => None,
     };
-    // The classical alternative on the same plant: PD alone with the same gains, metrics only.
     let baseline = match (&controller, &status) {
-        (AnyController::Smfel(_), Status::Completed) => {
-            let mut pd = AnyController::Pd(*controller_pd(&controller));
-            let mut plant = AnyPlant::new(opts.plant, &model)?;
-            plant.reset(&reference.sample(0.0).q, &Vector2::zeros());
-            let mut metrics = Metrics::new(config, steps);
-            let outcome = sim::run(&mut plant, &mut pd, &reference, &params, &mut metrics, stop);
-            match outcome {
-                Ok(outcome) if outcome.status == Status::Completed => Some(Baseline {
-                    controller: "pd".into(),
-                    metrics: metrics.finish().to_vec(),
-                }),
-                _ => None,
-            }
+        (AnyController::Smfel(s), Status::Completed) => {
+            pd_baseline(*s.pd(), opts.plant, &model, config, &params, stop)?
         }
         _ => None,
     };
@@ -388,27 +355,7 @@ pub fn run(
     })?;
 
     if opts.plots && rows >= 2 {
-        let data = plot::PlotData::from_csv(&csv_path)?;
-        let tag = format!(
-            "{} on {}, α = {}, kP = {:?}, kD = {:?}",
-            controller.name(),
-            opts.model.display(),
-            config.nn.alpha,
-            config.pd.kp,
-            config.pd.kd
-        );
-        plot::fig4(
-            &data,
-            &out.join(FIG4_PNG),
-            &format!("Tracking (Fig. 4): {tag}"),
-        )?;
-        plot::fig5(
-            &data,
-            &out.join(FIG5_PNG),
-            params.lambda.into(),
-            config.metrics.transient_s,
-            &format!("Phase plane (Fig. 5): {tag}"),
-        )?;
+        draw_figures(opts, &controller, &csv_path, &params)?;
     }
     Ok(RunReport {
         summary,
@@ -416,12 +363,103 @@ pub fn run(
     })
 }
 
-fn controller_pd(controller: &AnyController) -> &Pd {
-    match controller {
-        AnyController::Smfel(s) => s.pd(),
-        AnyController::Pd(p) => p,
-        AnyController::ComputedTorque(c) => &c.pd,
+/// Creates the output folder and returns the CSV and summary paths. Without `force`, existing
+/// results are an error; with it, the previous run's files are removed first, so no stale
+/// figure survives next to new data.
+fn prepare_out_dir(out: &Path, force: bool) -> Result<(PathBuf, PathBuf), RunError> {
+    let output = |source: WriteError| RunError::Output {
+        source,
+        summary_written: false,
+    };
+    if out.exists() && !out.is_dir() {
+        return Err(output(WriteError {
+            path: out.to_path_buf(),
+            source: std::io::Error::other("exists and is not a directory"),
+        }));
     }
+    std::fs::create_dir_all(out).map_err(|e| output(out_err(out)(e)))?;
+    let csv_path = out.join(TRAJECTORY_CSV);
+    let summary_path = out.join(SUMMARY_JSON);
+    for path in [&csv_path, &summary_path] {
+        if path.exists() && !force {
+            return Err(RunError::Exists { path: path.clone() });
+        }
+    }
+    if force {
+        for name in [SUMMARY_JSON, FIG4_PNG, FIG5_PNG] {
+            let path = out.join(name);
+            if path.is_file() {
+                std::fs::remove_file(&path).map_err(|e| output(out_err(&path)(e)))?;
+            }
+        }
+    }
+    Ok((csv_path, summary_path))
+}
+
+/// The classical alternative on the same plant and reference: PD alone with the same gains,
+/// metrics only. `None` when it did not complete (interrupted, or diverged).
+fn pd_baseline(
+    pd: Pd,
+    kind: PlantKind,
+    model: &Arc<Model>,
+    config: &Config,
+    params: &SimParams,
+    stop: &AtomicBool,
+) -> Result<Option<Baseline>, RunError> {
+    let mut controller = AnyController::Pd(pd);
+    let mut plant = AnyPlant::new(kind, model)?;
+    plant.reset(&config.trajectory.sample(0.0).q, &Vector2::zeros());
+    let mut metrics = Metrics::new(config, params.steps);
+    let outcome = sim::run(
+        &mut plant,
+        &mut controller,
+        &config.trajectory,
+        params,
+        &mut metrics,
+        stop,
+    );
+    Ok(match outcome {
+        Ok(outcome) if outcome.status == Status::Completed => Some(Baseline {
+            controller: "pd".into(),
+            metrics: metrics.finish().to_vec(),
+        }),
+        _ => None,
+    })
+}
+
+fn draw_figures(
+    opts: &RunOptions,
+    controller: &AnyController,
+    csv_path: &Path,
+    params: &SimParams,
+) -> Result<(), RunError> {
+    let config = &opts.config;
+    let data = plot::PlotData::from_csv(csv_path)?;
+    let alpha = match controller {
+        AnyController::Smfel(_) => format!(", α = {}", config.nn.alpha),
+        _ => String::new(),
+    };
+    let tag = format!(
+        "{} on {}{alpha}, kP = {:?}, kD = {:?}",
+        controller.name(),
+        opts.model.display(),
+        config.pd.kp,
+        config.pd.kd
+    );
+    let out = &opts.out_dir;
+    plot::fig4(
+        &data,
+        &out.join(FIG4_PNG),
+        &format!("Tracking (Fig. 4): {tag}"),
+    )?;
+    plot::fig5(
+        &data,
+        &out.join(FIG5_PNG),
+        params.lambda.into(),
+        config.metrics.transient_s,
+        &format!("Phase plane (Fig. 5): {tag}"),
+    )?;
+    Ok(())
 }
 
 fn output_failed(rows: u64, e: &WriteError) -> Status {

@@ -378,3 +378,34 @@ fn a_write_that_fails_midway_is_an_error_not_a_success() {
     let summary = common::summary(&out_dir);
     assert_eq!(summary["status"]["state"], "output_failed", "{summary}");
 }
+
+#[test]
+fn force_leaves_no_stale_figure_next_to_new_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = out_dir.to_str().unwrap();
+    assert_eq!(
+        run(&["run", "--out", out, "--duration", "0.05"])
+            .status
+            .code(),
+        Some(0)
+    );
+    assert!(out_dir.join("fig4_tracking.png").exists());
+    assert_eq!(
+        run(&[
+            "run",
+            "--out",
+            out,
+            "--duration",
+            "0.05",
+            "--no-plots",
+            "--force"
+        ])
+        .status
+        .code(),
+        Some(0)
+    );
+    assert!(!out_dir.join("fig4_tracking.png").exists());
+    assert!(!out_dir.join("fig5_phase.png").exists());
+    assert!(out_dir.join("summary.json").exists());
+}
