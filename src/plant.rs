@@ -165,7 +165,7 @@ pub trait Plant {
     fn q(&self) -> Vector2<f64>;
     /// Joint velocities (rad/s).
     fn dq(&self) -> Vector2<f64>;
-    /// Puts the plant at rest-free state (q, q̇) at time 0.
+    /// Puts the plant in the state (q, q̇) at time 0.
     fn reset(&mut self, q: &Vector2<f64>, dq: &Vector2<f64>);
     /// Advances one physics timestep with the joint torques `tau_nm` held over it.
     fn step(&mut self, tau_nm: &Vector2<f64>) -> Result<(), PlantError>;

@@ -108,11 +108,7 @@ fn interrupt_with(signal: &str) {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    let status = std::process::Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    common::send_signal(&child, signal);
     let signalled = Instant::now();
     let out = child.wait_with_output().unwrap();
     assert!(

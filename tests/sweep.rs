@@ -114,11 +114,7 @@ fn an_interrupted_sweep_keeps_its_table() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success());
+    common::send_signal(&child, "TERM");
     let result = child.wait_with_output().unwrap();
     assert_eq!(
         result.status.code(),

@@ -81,3 +81,16 @@ pub fn summary(dir: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json exists");
     serde_json::from_str(&text).expect("summary.json parses")
 }
+
+/// Sends `signal` ("INT" or "TERM") to a child process.
+pub fn send_signal(child: &std::process::Child, signal: &str) {
+    use nix::sys::signal::{kill, Signal};
+    use nix::unistd::Pid;
+    let signal = match signal {
+        "INT" => Signal::SIGINT,
+        "TERM" => Signal::SIGTERM,
+        other => panic!("unknown signal {other}"),
+    };
+    let pid = Pid::from_raw(i32::try_from(child.id()).expect("pid fits in i32"));
+    kill(pid, signal).expect("signal delivered");
+}
