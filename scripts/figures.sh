@@ -2,7 +2,7 @@
 # Regenerates every figure and number the README shows, on MuJoCo:
 #   docs/figures/default/  the default preset (α = 300), 4 s
 #   docs/figures/paper/    the paper preset (α = 25), 4 s
-#   docs/figures/alpha_sweep.csv  the α sweep of the README's findings
+#   docs/figures/alpha_sweep/, alpha_high/  the α sweeps of the README's findings
 #   docs/figures/long/     the default preset over 30 s (weight drift)
 #   docs/figures/compare*/ smfel against PD alone and computed torque (exact and wrong model)
 # trajectory.csv files stay out of git (.gitignore); rerun this to get them.
@@ -16,6 +16,8 @@ bin=target/release/smfel
 "$bin" run models/two_link.xml --duration 30 --out docs/figures/long --force
 "$bin" sweep models/two_link.xml --param nn.alpha --values 25,50,100,200,300,500,1000 \
   --out docs/figures/alpha_sweep --force
+"$bin" sweep models/two_link.xml --param nn.alpha --values 3000,10000,100000 \
+  --set sim.max_abs_dq_rad_s=1e6 --out docs/figures/alpha_high --force
 "$bin" sweep models/two_link.xml --param sim.controller --values smfel,pd,computed_torque \
   --out docs/figures/compare --force
 "$bin" sweep models/two_link.xml --param sim.controller --values computed_torque \

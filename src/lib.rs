@@ -1,7 +1,8 @@
 //! # smfel
 //!
-//! Sliding-mode feedback-error-learning neurocontrol of a two-link arm (Topalov et al.), with
-//! MuJoCo 2.2 in the loop.
+//! Sliding-mode feedback-error-learning neurocontrol of a two-link arm, after the paper "Sliding
+//! Mode Feedback-Error-Learning Neurocontrol Strategy for a Robot Manipulator" (equation numbers
+//! in the docs are the paper's), with MuJoCo 2.2 in the loop.
 //!
 //! Data flows one way: config → plant + controller → loop → records.
 //!
