@@ -32,7 +32,13 @@ fn include_dir() -> PathBuf {
     candidates
         .into_iter()
         .find(|d| d.join("mujoco/mujoco.h").is_file())
-        .unwrap_or_else(|| panic!("smfel: MuJoCo header mujoco/mujoco.h not found; {HELP}"))
+        .unwrap_or_else(|| {
+            let tried = match env::var("MUJOCO_INCLUDE_DIR") {
+                Ok(dir) => format!("MUJOCO_INCLUDE_DIR={dir}"),
+                Err(_) => "/usr/include and /usr/local/include".into(),
+            };
+            panic!("smfel: MuJoCo header mujoco/mujoco.h not found (looked in {tried}); {HELP}")
+        })
 }
 
 fn lib_dir() -> Option<PathBuf> {

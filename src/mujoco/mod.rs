@@ -11,10 +11,11 @@
 
 mod ffi;
 
+use std::cell::RefCell;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::ptr::NonNull;
-use std::sync::{Arc, Mutex, Once};
+use std::sync::{Arc, Once};
 
 pub use ffi::mjtNum;
 
@@ -122,13 +123,17 @@ impl std::fmt::Display for Warning {
 const N_WARNINGS: usize = ffi::mjNWARNING as usize;
 const _: () = assert!(N_WARNINGS >= Warning::ALL.len());
 
-/// The most recent message MuJoCo passed to its warning hook.
 /// Exit code when MuJoCo raises a fatal error (`mju_error`). MuJoCo cannot continue after one,
 /// so the process ends at once; files still open are not flushed.
 pub const FATAL_EXIT_CODE: i32 = 5;
 
-static LAST_WARNING: Mutex<Option<String>> = Mutex::new(None);
 static INIT: Once = Once::new();
+
+thread_local! {
+    /// The last message MuJoCo passed to its warning hook on this thread. MuJoCo calls the
+    /// hook on the thread that runs the step, so parallel runs never see each other's text.
+    static LAST_WARNING: RefCell<Option<String>> = const { RefCell::new(None) };
+}
 
 extern "C" fn on_warning(msg: *const c_char) {
     // Never panic here: this runs inside MuJoCo's C frames.
@@ -139,9 +144,11 @@ extern "C" fn on_warning(msg: *const c_char) {
     let text = unsafe { CStr::from_ptr(msg) }
         .to_string_lossy()
         .into_owned();
-    if let Ok(mut slot) = LAST_WARNING.lock() {
-        *slot = Some(text);
-    }
+    let _ = LAST_WARNING.try_with(|slot| {
+        if let Ok(mut slot) = slot.try_borrow_mut() {
+            *slot = Some(text);
+        }
+    });
 }
 
 extern "C" fn on_error(msg: *const c_char) {
@@ -160,7 +167,10 @@ extern "C" fn on_error(msg: *const c_char) {
 }
 
 fn take_last_warning() -> Option<String> {
-    LAST_WARNING.lock().ok().and_then(|mut slot| slot.take())
+    LAST_WARNING
+        .try_with(|slot| slot.try_borrow_mut().ok().and_then(|mut slot| slot.take()))
+        .ok()
+        .flatten()
 }
 
 /// Checks the library version once and installs the warning/error hooks.
