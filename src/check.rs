@@ -45,18 +45,25 @@ impl Default for CheckParams {
 pub struct CheckRow {
     /// What was compared.
     pub quantity: &'static str,
-    /// How the error is measured.
-    pub measure: &'static str,
-    /// Worst error seen.
-    pub worst: f64,
-    /// Tolerance.
+    /// Unit of the absolute error.
+    pub unit: &'static str,
+    /// Worst absolute error max |analytic − engine| over all samples.
+    pub worst_abs: f64,
+    /// Worst relative error max |Δ| / max |engine| per sample, where the tolerance is relative.
+    pub worst_rel: Option<f64>,
+    /// Tolerance, on `worst_rel` when it exists, else on `worst_abs`.
     pub tolerance: f64,
 }
 
 impl CheckRow {
-    /// Whether the worst error is within tolerance (NaN fails).
+    /// The error the tolerance applies to.
+    pub fn judged(&self) -> f64 {
+        self.worst_rel.unwrap_or(self.worst_abs)
+    }
+
+    /// Whether the judged error is within tolerance (NaN fails).
     pub fn pass(&self) -> bool {
-        self.worst <= self.tolerance
+        self.judged() <= self.tolerance
     }
 }
 
@@ -76,14 +83,33 @@ impl CheckReport {
     }
 }
 
-fn rel_err(a: &[f64], b: &[f64]) -> f64 {
-    let diff = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max);
-    let scale = b.iter().map(|y| y.abs()).fold(0.0, f64::max).max(1e-300);
-    diff / scale
+/// The larger of two errors, where NaN counts as the largest (`f64::max` would drop it).
+fn worse(acc: f64, x: f64) -> f64 {
+    if acc.is_nan() || x.is_nan() {
+        f64::NAN
+    } else {
+        acc.max(x)
+    }
+}
+
+/// Running worst absolute and relative error of one compared quantity.
+#[derive(Debug, Clone, Copy, Default)]
+struct Worst {
+    abs: f64,
+    rel: f64,
+}
+
+impl Worst {
+    fn add(&mut self, analytic: &[f64], engine: &[f64]) {
+        let diff = analytic
+            .iter()
+            .zip(engine)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, worse);
+        let scale = engine.iter().map(|y| y.abs()).fold(0.0, worse).max(1e-300);
+        self.abs = worse(self.abs, diff);
+        self.rel = worse(self.rel, diff / scale);
+    }
 }
 
 /// The open-loop torque profile used for the trajectory comparison: gravity compensation at
@@ -105,7 +131,12 @@ pub fn cross_check(
     let mut analytic = AnalyticPlant::from_model(engine.model())?;
     let arm = *analytic.arm();
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-    let (mut e_m, mut e_bias, mut e_inv, mut e_fwd) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut e_m, mut e_bias, mut e_inv, mut e_fwd) = (
+        Worst::default(),
+        Worst::default(),
+        Worst::default(),
+        Worst::default(),
+    );
     let mut full_m = [0.0; 4];
     let pi = std::f64::consts::PI;
     for _ in 0..params.states {
@@ -124,16 +155,13 @@ pub fn cross_check(
         let m = arm.mass_matrix(&q);
         // Row-major from MuJoCo; M is symmetric, so transposition does not matter, but be exact.
         let m_engine = Matrix2::new(full_m[0], full_m[1], full_m[2], full_m[3]);
-        e_m = e_m.max(rel_err(m.as_slice(), m_engine.as_slice()));
-        e_bias = e_bias.max(rel_err(arm.bias(&q, &dq).as_slice(), data.qfrc_bias()));
-        e_fwd = e_fwd.max(rel_err(arm.forward(&q, &dq, &tau).as_slice(), data.qacc()));
+        e_m.add(m.as_slice(), m_engine.as_slice());
+        e_bias.add(arm.bias(&q, &dq).as_slice(), data.qfrc_bias());
+        e_fwd.add(arm.forward(&q, &dq, &tau).as_slice(), data.qacc());
 
         data.qacc_mut().copy_from_slice(ddq.as_slice());
         data.inverse()?;
-        e_inv = e_inv.max(rel_err(
-            arm.inverse(&q, &dq, &ddq).as_slice(),
-            data.qfrc_inverse(),
-        ));
+        e_inv.add(arm.inverse(&q, &dq, &ddq).as_slice(), data.qfrc_inverse());
     }
 
     let q0 = Vector2::new(-pi / 2.0, 0.0);
@@ -145,33 +173,66 @@ pub fn cross_check(
         let tau = open_loop_torque(engine.time_s());
         engine.step(&tau)?;
         analytic.step(&tau)?;
-        e_traj = e_traj.max((engine.q() - analytic.q()).amax());
+        e_traj = worse(e_traj, (engine.q() - analytic.q()).amax());
         if e_traj.is_nan() {
             break;
         }
     }
-    let row = |quantity, measure, worst, tolerance| CheckRow {
+    let row = |quantity, unit, worst: Worst| CheckRow {
         quantity,
-        measure,
-        worst,
-        tolerance,
+        unit,
+        worst_abs: worst.abs,
+        worst_rel: Some(worst.rel),
+        tolerance: params.rel_tol,
     };
-    let rel = "max |Δ| / max |engine|";
     Ok(CheckReport {
         arm,
         rows: vec![
-            row("M(q) vs mj_fullM", rel, e_m, params.rel_tol),
-            row("C(q,q̇)q̇ + G(q) vs qfrc_bias", rel, e_bias, params.rel_tol),
-            row("inverse dynamics vs mj_inverse", rel, e_inv, params.rel_tol),
-            row("forward dynamics vs qacc", rel, e_fwd, params.rel_tol),
-            row(
-                "open-loop trajectory q(t)",
-                "max |Δq| (rad)",
-                e_traj,
-                params.traj_tol_rad,
-            ),
+            row("M(q) vs mj_fullM", "kg m²", e_m),
+            row("C(q,q̇)q̇ + G(q) vs qfrc_bias", "N m", e_bias),
+            row("inverse dynamics vs mj_inverse", "N m", e_inv),
+            row("forward dynamics vs qacc", "rad/s²", e_fwd),
+            CheckRow {
+                quantity: "open-loop trajectory q(t)",
+                unit: "rad",
+                worst_abs: e_traj,
+                worst_rel: None,
+                tolerance: params.traj_tol_rad,
+            },
         ],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nan_error_is_never_hidden() {
+        assert!(worse(0.0, f64::NAN).is_nan());
+        assert!(worse(f64::NAN, 1.0).is_nan());
+        assert_eq!(worse(1.0, 2.0), 2.0);
+        let mut w = Worst::default();
+        w.add(&[1.0, f64::NAN], &[1.0, 2.0]);
+        w.add(&[1.0, 2.0], &[1.0, 2.0]);
+        assert!(w.abs.is_nan() && w.rel.is_nan());
+        let row = CheckRow {
+            quantity: "x",
+            unit: "",
+            worst_abs: w.abs,
+            worst_rel: Some(w.rel),
+            tolerance: 1.0,
+        };
+        assert!(!row.pass());
+    }
+
+    #[test]
+    fn relative_error_is_scaled_by_the_engine_value() {
+        let mut w = Worst::default();
+        w.add(&[101.0, 0.0], &[100.0, 0.0]);
+        assert_eq!(w.abs, 1.0);
+        assert!((w.rel - 0.01).abs() < 1e-15);
+    }
 }
 
 /// An error that kept the check from running to the end.

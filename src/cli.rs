@@ -440,19 +440,27 @@ fn check(args: &CheckArgs) -> u8 {
     );
     println!();
     println!(
-        "{}  {}  {:>10}  {:>9}  pass",
+        "{}  {:>20}  {:>10}  {:>9}  pass",
         pad("quantity", 32),
-        pad("measure", 24),
-        "worst",
+        "worst |Δ|",
+        "worst rel",
         "tolerance"
     );
     for row in &report.rows {
+        let abs = format!("{:.3e} {}", row.worst_abs, row.unit);
+        let rel = row
+            .worst_rel
+            .map_or("-".to_string(), |r| format!("{r:.3e}"));
+        let tol = match row.worst_rel {
+            Some(_) => format!("{:.0e} rel", row.tolerance),
+            None => format!("{:.0e} {}", row.tolerance, row.unit),
+        };
         println!(
-            "{}  {}  {:>10.3e}  {:>9.0e}  {}",
+            "{}  {}  {:>10}  {:>9}  {}",
             pad(row.quantity, 32),
-            pad(row.measure, 24),
-            row.worst,
-            row.tolerance,
+            lpad(&abs, 20),
+            rel,
+            tol,
             if row.pass() { "yes" } else { "NO" }
         );
     }
@@ -471,4 +479,11 @@ fn pad(text: &str, width: usize) -> String {
         .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
         .count();
     format!("{text}{}", " ".repeat(width.saturating_sub(shown)))
+}
+
+/// Right-aligns `text` in `width` columns, not counting combining marks.
+fn lpad(text: &str, width: usize) -> String {
+    let padded = pad(text, width);
+    let fill = padded.len() - text.len();
+    format!("{}{text}", " ".repeat(fill))
 }

@@ -21,7 +21,7 @@ fn analytic_model_matches_engine_at_random_states_and_along_a_trajectory() {
             row.pass(),
             "{} worst {} > {}",
             row.quantity,
-            row.worst,
+            row.judged(),
             row.tolerance
         );
     }
