@@ -340,7 +340,11 @@ impl Metrics {
         if partial != 0 {
             windows.push(rms(a.window_sum, partial));
         }
-        let eliminated_from = match windows.iter().rposition(|&m| m > threshold) {
+        // A NaN (from a diverged last row) counts as not eliminated.
+        let eliminated_from = match windows
+            .iter()
+            .rposition(|&m| m > threshold || m.is_nan() || threshold.is_nan())
+        {
             _ if windows.is_empty() => None,
             None => Some(0.0),
             Some(i) if i + 1 == windows.len() => None,
