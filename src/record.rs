@@ -598,3 +598,129 @@ impl Summary {
         std::fs::rename(&tmp, path).map_err(err(path))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t: f64, e: f64, tau_c: f64, tau: f64) -> Row {
+        Row {
+            t,
+            q1: 0.0,
+            q2: 0.0,
+            dq1: 0.0,
+            dq2: 0.0,
+            q_des1: e,
+            q_des2: 0.0,
+            dq_des1: 0.0,
+            dq_des2: 0.0,
+            e1: e,
+            e2: 0.0,
+            de1: 0.0,
+            de2: 0.0,
+            tau_c1: tau_c,
+            tau_c2: 0.0,
+            tau_n1: tau_c - tau,
+            tau_n2: -1.0,
+            tau1: tau,
+            tau2: 1.0,
+            s_p1: tau_c / 100.0,
+            s_p2: 0.0,
+        }
+    }
+
+    fn metrics_of(rows: impl Iterator<Item = Row>, steps: u64) -> [JointMetrics; 2] {
+        let config = Config::default_preset();
+        let mut m = Metrics::new(&config, steps);
+        for r in rows {
+            m.record(&r).unwrap();
+        }
+        m.finish()
+    }
+
+    #[test]
+    fn elimination_hitting_time_and_rms_by_hand() {
+        // 2 s at 1 ms: τc = +20 N m for 0.3 s, then −20 until 0.5 s, then 0.5 N m; τ = 50 N m.
+        let rows = (0..2000).map(|k| {
+            let t = k as f64 * 1e-3;
+            let tau_c = if t < 0.3 {
+                20.0
+            } else if t < 0.5 {
+                -20.0
+            } else {
+                0.5
+            };
+            row(t, if t >= 1.0 { 2e-3 } else { 0.1 }, tau_c, 50.0)
+        });
+        let m = &metrics_of(rows, 2000)[0];
+        assert!((m.rms_e_after_rad.unwrap() - 2e-3).abs() < 1e-15);
+        assert!((m.tau_c_share_after.unwrap() - 0.01).abs() < 1e-12);
+        assert!((m.elimination_threshold_nm - 5.0).abs() < 1e-12);
+        assert!((m.tau_c_eliminated_from_s.unwrap() - 0.5).abs() < 1e-12);
+        assert_eq!(m.reaching_start_s, Some(0.0));
+        assert_eq!(m.s_c_at_reaching_start_nm, Some(20.0));
+        assert!((m.hitting_time_s.unwrap() - 0.3).abs() < 1e-12);
+        assert!(m.max_abs_s_c_minus_kd_s_p_nm < 1e-12);
+        assert_eq!(m.max_abs_tau_c_after_nm, Some(0.5));
+    }
+
+    #[test]
+    fn a_late_burst_means_not_eliminated() {
+        let rows = (0..2000).map(|k| {
+            let t = k as f64 * 1e-3;
+            row(t, 0.0, if t > 1.95 { 30.0 } else { 0.0 }, 50.0)
+        });
+        let m = &metrics_of(rows, 2000)[0];
+        assert_eq!(m.tau_c_eliminated_from_s, None);
+        // One burst in the middle: eliminated from the end of its window.
+        let rows = (0..2000).map(|k| {
+            let t = k as f64 * 1e-3;
+            row(
+                t,
+                0.0,
+                if (1.2..1.25).contains(&t) { 30.0 } else { 0.0 },
+                50.0,
+            )
+        });
+        let m = &metrics_of(rows, 2000)[0];
+        assert!((m.tau_c_eliminated_from_s.unwrap() - 1.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn short_runs_have_no_after_transient_metrics_and_na_claims() {
+        let rows = (0..100).map(|k| row(k as f64 * 1e-3, 0.0, 1.0, 2.0));
+        let m = metrics_of(rows, 100);
+        assert_eq!(m[0].rms_e_after_rad, None);
+        let claims = claims(&m, None, None, 1.0);
+        let share = claims
+            .iter()
+            .find(|c| c.claim.starts_with("RMS(τc)"))
+            .unwrap();
+        assert_eq!(share.pass, None);
+    }
+
+    #[test]
+    fn theorem_condition_and_corrected_bound() {
+        let bounds = TheoremBounds {
+            b_x: 1.0,
+            b_xdot: 2.0,
+            b_w1: 3.0,
+            b_w2: 0.5,
+            b_a: 1.0,
+            b_taudot: 10.0,
+        };
+        let m = JointMetrics {
+            s_c_at_reaching_start_nm: Some(-6.0),
+            hitting_time_s: Some(0.01),
+            ..metrics_of(std::iter::empty(), 1)[0].clone()
+        };
+        // rhs = 5 · 1 · 3 · 2 · 0.5 + 10 = 25.
+        let held = TheoremCheck::new(bounds, 5, 40.0, &m);
+        assert_eq!(held.condition_11_rhs, 25.0);
+        assert!(held.condition_11_holds);
+        assert_eq!(held.hitting_time_bound_12_s, Some(6.0 / 15.0));
+        let failed = TheoremCheck::new(bounds, 5, 20.0, &m);
+        assert!(!failed.condition_11_holds);
+        assert_eq!(failed.hitting_time_bound_12_s, None);
+    }
+}
