@@ -20,8 +20,9 @@ use smfel::study::{self, SweepError, SweepOptions};
 pub mod exit {
     /// Success.
     pub const OK: u8 = 0;
-    /// A check failed (`smfel check` out of tolerance).
-    pub const CHECK_FAILED: u8 = 1;
+    /// A check failed (`smfel check` out of tolerance), or an internal error such as a
+    /// signal handler that cannot be installed.
+    pub const FAILURE: u8 = 1;
     /// Bad usage or input: arguments, model, config.
     pub const INPUT: u8 = 2;
     /// The run diverged; its data up to the divergence is on disk.
@@ -255,13 +256,7 @@ fn run(args: RunArgs) -> u8 {
             }
         }
         Err(e) => {
-            let code = match &e {
-                RunError::Model(_) | RunError::Incompatible { .. } | RunError::Exists { .. } => {
-                    exit::INPUT
-                }
-                RunError::Output { .. } | RunError::Plot(_) => exit::OUTPUT,
-                _ => exit::OUTPUT,
-            };
+            let code = run_error_code(&e);
             match &e {
                 RunError::Output {
                     summary_written: true,
@@ -277,10 +272,11 @@ fn run(args: RunArgs) -> u8 {
 fn install_stop_handler() -> Result<(), u8> {
     ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)).map_err(|e| {
         error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
-        exit::OUTPUT
+        exit::FAILURE
     })
 }
 
+/// Input errors are the user's to fix (2); everything else failed to write or draw (4).
 fn run_error_code(e: &RunError) -> u8 {
     match e {
         RunError::Model(_) | RunError::Incompatible { .. } | RunError::Exists { .. } => exit::INPUT,
@@ -468,7 +464,7 @@ fn check(args: &CheckArgs) -> u8 {
         exit::OK
     } else {
         error("the analytic model and the engine disagree beyond tolerance");
-        exit::CHECK_FAILED
+        exit::FAILURE
     }
 }
 
