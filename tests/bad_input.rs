@@ -192,25 +192,13 @@ fn timestep_must_divide_the_control_period() {
 
 fn run_config(text: Option<&str>, sets: &[&str]) -> (std::process::Output, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let out_dir = dir.path().join("out");
-    let mut args = vec![
-        "run".to_string(),
-        "--out".into(),
-        out_dir.to_str().unwrap().into(),
-        "--no-plots".into(),
-    ];
+    let path = dir.path().join("cfg.toml");
+    let mut extra = vec!["--no-plots"];
     if let Some(text) = text {
-        let path = dir.path().join("cfg.toml");
         std::fs::write(&path, text).unwrap();
-        args.push("--config".into());
-        args.push(path.to_str().unwrap().into());
+        extra.extend(["--config", path.to_str().unwrap()]);
     }
-    for s in sets {
-        args.push("--set".into());
-        args.push(s.to_string());
-    }
-    let out = common::smfel().args(&args).output().unwrap();
-    (out, dir)
+    (common::run_into(dir.path(), &extra, sets), dir)
 }
 
 #[test]

@@ -2,7 +2,6 @@
 
 mod common;
 
-use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 const DIVERGED: i32 = 3;
@@ -10,17 +9,7 @@ const INTERRUPTED: i32 = 130;
 
 fn diverging_run(sets: &[&str]) -> (std::process::Output, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
-    let out_dir = dir.path().join("out");
-    let mut args = vec![
-        "run".to_string(),
-        "--out".into(),
-        out_dir.to_str().unwrap().into(),
-    ];
-    for s in sets {
-        args.push("--set".into());
-        args.push(s.to_string());
-    }
-    (common::smfel().args(&args).output().unwrap(), dir)
+    (common::run_into(dir.path(), &[], sets), dir)
 }
 
 fn check_diverged(out: &std::process::Output, dir: &std::path::Path, reason: &str) {
@@ -85,29 +74,17 @@ fn non_finite_torque_stops_the_run() {
 fn interrupt_with(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("out");
-    let child = common::smfel()
-        .args([
-            "run",
-            "--duration",
-            "100000",
-            "--no-plots",
-            "--out",
-            out_dir.to_str().unwrap(),
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = common::spawn(&[
+        "run",
+        "--duration",
+        "100000",
+        "--no-plots",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
     // Wait until rows are being written, then signal.
     let csv = out_dir.join("trajectory.csv");
-    let start = Instant::now();
-    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 200_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "run did not start writing"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    common::wait_until_written(&csv, 200_000);
     common::send_signal(&child, signal);
     let signalled = Instant::now();
     let out = child.wait_with_output().unwrap();

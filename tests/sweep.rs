@@ -3,9 +3,6 @@
 
 mod common;
 
-use std::process::Stdio;
-use std::time::{Duration, Instant};
-
 #[test]
 fn sweep_writes_one_row_and_one_folder_per_value_in_order() {
     let dir = tempfile::tempdir().unwrap();
@@ -89,31 +86,18 @@ fn a_bad_value_is_refused_before_anything_runs() {
 fn an_interrupted_sweep_keeps_its_table() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sweep");
-    let child = common::smfel()
-        .args([
-            "sweep",
-            "--param",
-            "nn.alpha",
-            "--values",
-            "200,300",
-            "--duration",
-            "100000",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let csv = out.join("nn.alpha=200/trajectory.csv");
-    let start = Instant::now();
-    while std::fs::metadata(&csv).map(|m| m.len()).unwrap_or(0) < 200_000 {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "sweep did not start"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child = common::spawn(&[
+        "sweep",
+        "--param",
+        "nn.alpha",
+        "--values",
+        "200,300",
+        "--duration",
+        "100000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    common::wait_until_written(&out.join("nn.alpha=200/trajectory.csv"), 200_000);
     common::send_signal(&child, "TERM");
     let result = child.wait_with_output().unwrap();
     assert_eq!(

@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// The paper's arm.
 pub const TWO_LINK_XML: &str = include_str!("../../models/two_link.xml");
@@ -93,4 +94,38 @@ pub fn send_signal(child: &std::process::Child, signal: &str) {
     };
     let pid = Pid::from_raw(i32::try_from(child.id()).expect("pid fits in i32"));
     kill(pid, signal).expect("signal delivered");
+}
+
+/// Runs `smfel run --out DIR/out EXTRA... --set SET...` and returns its output.
+pub fn run_into(dir: &Path, extra: &[&str], sets: &[&str]) -> Output {
+    let out_dir = dir.join("out");
+    let mut cmd = smfel();
+    cmd.arg("run").arg("--out").arg(&out_dir).args(extra);
+    for s in sets {
+        cmd.arg("--set").arg(s);
+    }
+    cmd.output().expect("smfel binary runs")
+}
+
+/// Starts `smfel` with `args` in the background, output captured.
+pub fn spawn(args: &[&str]) -> Child {
+    smfel()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("smfel binary starts")
+}
+
+/// Waits (at most a minute) until `path` holds at least `bytes` bytes.
+pub fn wait_until_written(path: &Path, bytes: u64) {
+    let start = Instant::now();
+    while std::fs::metadata(path).map(|m| m.len()).unwrap_or(0) < bytes {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "{} was not written",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
