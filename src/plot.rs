@@ -312,16 +312,33 @@ const DESIRED: RGBColor = RGBColor(214, 39, 40);
 const TAU_N: RGBColor = RGBColor(44, 160, 44);
 const TAU: RGBColor = RGBColor(148, 103, 189);
 
-/// Draws Fig. 4 (tracking and torques) of a run.
-pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
+/// One PNG: white background, a title, a grid of `(rows, cols)` panels filled by `body`.
+fn figure(
+    png: &Path,
+    size: (u32, u32),
+    title: &str,
+    grid: (usize, usize),
+    body: impl FnOnce(&[Area<'_>]) -> Result<(), String>,
+) -> Result<(), PlotError> {
     ensure_font()?;
     let draw = || -> Result<(), String> {
-        let root = BitMapBackend::new(png, (1600, 1250)).into_drawing_area();
+        let root = BitMapBackend::new(png, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let root = root
             .titled(title, ("sans-serif", 26))
             .map_err(|e| e.to_string())?;
-        let cells = root.split_evenly((3, 2));
+        body(&root.split_evenly(grid))?;
+        root.present().map_err(|e| e.to_string())
+    };
+    draw().map_err(|reason| PlotError::Draw {
+        path: png.to_path_buf(),
+        reason,
+    })
+}
+
+/// Draws Fig. 4 (tracking and torques) of a run.
+pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
+    figure(png, (1600, 1250), title, (3, 2), |cells| {
         let t_range = data.t_first..data.t_last.max(data.t_first + 1e-9);
         for j in 0..2 {
             let n = j + 1;
@@ -362,11 +379,7 @@ pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
                 Some(t_range.clone()),
             )?;
         }
-        root.present().map_err(|e| e.to_string())
-    };
-    draw().map_err(|reason| PlotError::Draw {
-        path: png.to_path_buf(),
-        reason,
+        Ok(())
     })
 }
 
@@ -379,14 +392,7 @@ pub fn fig5(
     transient_s: f64,
     title: &str,
 ) -> Result<(), PlotError> {
-    ensure_font()?;
-    let draw = || -> Result<(), String> {
-        let root = BitMapBackend::new(png, (1600, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let root = root
-            .titled(title, ("sans-serif", 26))
-            .map_err(|e| e.to_string())?;
-        let cells = root.split_evenly((1, 2));
+    figure(png, (1600, 700), title, (1, 2), |cells| {
         for j in 0..2 {
             let n = j + 1;
             let phase = &data.phase[j];
@@ -421,11 +427,7 @@ pub fn fig5(
                 Some(er),
             )?;
         }
-        root.present().map_err(|e| e.to_string())
-    };
-    draw().map_err(|reason| PlotError::Draw {
-        path: png.to_path_buf(),
-        reason,
+        Ok(())
     })
 }
 
