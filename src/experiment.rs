@@ -115,6 +115,8 @@ pub const FIG5_PNG: &str = "fig5_phase.png";
 /// The networks' diagnostics per step, when `log.network = true` (see
 /// [`crate::control::fel::NETWORK_DIAGNOSTICS`]).
 pub const NETWORK_CSV: &str = "network.csv";
+/// The figure of the networks' diagnostics, drawn from `network.csv` when it is written.
+pub const NETWORK_PNG: &str = "network.png";
 
 /// A run that could not start or could not save its results.
 #[derive(Debug, thiserror::Error)]
@@ -536,12 +538,13 @@ pub fn metrics_params(config: &Config, bound: &Bound) -> MetricsParams {
 
 /// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
 /// written only when asked for (`log.network`); a previous run's is removed otherwise.
-pub const OUTPUTS: [&str; 5] = [
+pub const OUTPUTS: [&str; 6] = [
     TRAJECTORY_CSV,
     SUMMARY_JSON,
     FIG4_PNG,
     FIG5_PNG,
     NETWORK_CSV,
+    NETWORK_PNG,
 ];
 
 fn output_error(source: WriteError) -> RunError {
@@ -609,9 +612,11 @@ pub fn run(
         tau_c,
     );
     let network_csv = out.path(NETWORK_CSV);
+    let mut network_tmp = None;
     let mut network_log = match (&network_stats, config.log.network) {
         (Some(_), true) => {
-            let (file, _) = out.create(NETWORK_CSV).map_err(output_error)?;
+            let (file, tmp) = out.create(NETWORK_CSV).map_err(output_error)?;
+            network_tmp = Some(tmp);
             Some(
                 NetworkLog::from_file(file, &network_csv, dof, diagnostics)
                     .map_err(output_error)?,
@@ -732,6 +737,9 @@ pub fn run(
             &mut out,
             stop,
         ));
+        if let Some(tmp) = &network_tmp {
+            outputs.push(draw_network_figure(tmp, dof, &mut out, stop));
+        }
         if outputs.iter().any(|o| o.state == "skipped") && stop.load(Ordering::Relaxed) {
             status = interrupted(rows, params.dt_s, Phase::Figures);
         }
@@ -1013,6 +1021,44 @@ fn draw_figures(
         });
     }
     states
+}
+
+/// Draws `network.png` from the staged `network.csv`; a failure is recorded and its file
+/// discarded, a signal skips it.
+fn draw_network_figure(
+    network_csv: &Path,
+    dof: usize,
+    out: &mut OutputDir,
+    stop: &AtomicBool,
+) -> OutputState {
+    let state = |state: &str, reason: Option<String>| OutputState {
+        file: NETWORK_PNG.into(),
+        state: state.into(),
+        reason,
+    };
+    if stop.load(Ordering::Relaxed) {
+        return state("skipped", Some("interrupted".into()));
+    }
+    let drawn = plot::ColumnCurves::from_csv(network_csv, &plot::network_figure_columns(dof))
+        .map_err(|e| e.to_string())
+        .and_then(|data| {
+            let (_, tmp) = out.create(NETWORK_PNG).map_err(|e| e.to_string())?;
+            plot::network_figure(
+                &data,
+                dof,
+                SATURATION_THRESHOLD,
+                &tmp,
+                "What the networks do (network.csv)",
+            )
+            .map_err(|e| e.to_string())
+        });
+    match drawn {
+        Ok(()) => state("written", None),
+        Err(reason) => {
+            out.discard(NETWORK_PNG);
+            state("failed", Some(reason))
+        }
+    }
 }
 
 fn output_failed(rows: u64, e: &WriteError) -> Status {

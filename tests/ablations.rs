@@ -336,3 +336,34 @@ fn bad_ablation_keys_are_refused_naming_the_key() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn the_network_figure_is_drawn_from_network_csv_only_when_it_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_plots = |name: &str, sets: &[&str]| {
+        let out = dir.path().join(name);
+        let mut cmd = common::smfel();
+        cmd.args(["run", "models/two_link.xml", "--no-baseline", "--out"])
+            .arg(&out);
+        for s in sets {
+            cmd.arg("--set").arg(s);
+        }
+        let result = cmd.output().expect("smfel runs");
+        assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+        out
+    };
+    let with = run_plots("with", &["sim.duration_s=0.5", "log.network=true"]);
+    let png = std::fs::read(with.join("network.png")).expect("network.png");
+    assert_eq!(&png[1..4], b"PNG");
+    // One row of panels per joint: 60 + 380 · 2 pixels high (IHDR height, big-endian).
+    let height = u32::from_be_bytes([png[20], png[21], png[22], png[23]]);
+    assert_eq!(height, 60 + 380 * 2);
+    let s = common::summary(&with);
+    assert!(s["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|o| o["file"] == "network.png" && o["state"] == "written"));
+    let plain = run_plots("plain", &["sim.duration_s=0.5"]);
+    assert!(!plain.join("network.png").exists());
+}
