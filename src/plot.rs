@@ -755,7 +755,8 @@ impl ColumnCurves {
             .map(|n| col(n))
             .collect::<Result<Vec<_>, _>>()?;
         // Per column: the current bucket's (min, max) samples, then the closed points.
-        let mut open_bucket: Vec<Option<((f64, f64), (f64, f64))>> = vec![None; cols.len()];
+        type Extremes = Option<((f64, f64), (f64, f64))>;
+        let mut open_bucket: Vec<Extremes> = vec![None; cols.len()];
         let mut points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); cols.len()];
         let mut record = csv::StringRecord::new();
         let mut i = 0usize;
