@@ -19,6 +19,7 @@ use crate::control::pd::Pd;
 use crate::control::pid::Pid;
 use crate::control::smc::Smc;
 use crate::control::{ControlInput, ControlOutput, Controller};
+use crate::dynamics::Dynamics;
 use crate::log::network::NetworkParams;
 use crate::log::{CsvLog, Metrics, MetricsParams, NetworkLog, NetworkStats, NetworkSummary};
 use crate::mujoco::Model;
@@ -28,6 +29,7 @@ use crate::plot::{self, PlotError};
 use crate::report::summary::OutputState;
 use crate::report::{self, Baseline, Summary, TheoremCheck};
 use crate::robot::Robot;
+use crate::scenario::{ScenarioReport, ScenarioSet};
 use crate::sim::{self, Observer, Phase, SimError, SimParams, Status, WriteError};
 
 /// The analytic model of an arm that the analytic plant and computed torque use: the general
@@ -241,6 +243,28 @@ impl Plant for AnyPlant {
     fn restore(&mut self, from: &Snapshot) {
         self.inner_mut().restore(from)
     }
+    fn add_payload(
+        &mut self,
+        joint: usize,
+        mass_kg: f64,
+        inertia_factor: f64,
+        inertia_iso_kgm2: f64,
+    ) -> Result<(), PlantError> {
+        self.inner_mut()
+            .add_payload(joint, mass_kg, inertia_factor, inertia_iso_kgm2)
+    }
+    fn joint_friction(&self, joint: usize) -> (f64, f64) {
+        self.inner().joint_friction(joint)
+    }
+    fn set_joint_friction(
+        &mut self,
+        joint: usize,
+        damping: f64,
+        frictionloss_nm: f64,
+    ) -> Result<(), PlantError> {
+        self.inner_mut()
+            .set_joint_friction(joint, damping, frictionloss_nm)
+    }
 }
 
 /// The controller a config asks for.
@@ -273,6 +297,7 @@ impl AnyController {
             ControllerKind::ComputedTorque => {
                 let mut belief = analytic_model(model)?;
                 scale_links(&mut belief, &bound.mass_scale);
+                inform(&mut belief, config, model);
                 AnyController::ComputedTorque(Box::new(ComputedTorque::new(Box::new(belief), pd)))
             }
             ControllerKind::Smfel => {
@@ -388,6 +413,40 @@ fn fel<L: LearningLaw>(config: &Config, pd: Pd, laws: Vec<L>) -> Fel<L> {
     }
 }
 
+/// With `scenario.model_error.informed`, tells the believed model what it can model of the
+/// other scenarios: a payload present from the start and the added viscous damping.
+fn inform(belief: &mut AnalyticModel, config: &Config, model: &Model) {
+    let informed = config
+        .scenario
+        .model_error
+        .as_ref()
+        .is_some_and(|m| m.informed);
+    let set = config.scenario.bind(
+        &config.origin,
+        model.path(),
+        &belief.robot().clone(),
+        config.sim.dt_s,
+    );
+    let (true, Ok(set)) = (informed, set) else {
+        return;
+    };
+    if let Some(p) = set.payload.filter(|p| p.at_s <= 0.0) {
+        Dynamics::add_payload(
+            belief,
+            p.joint,
+            p.mass_kg,
+            p.inertia_factor,
+            p.inertia_iso_kgm2,
+        );
+    }
+    if let Some(f) = set.friction {
+        for (j, d) in f.damping.iter().enumerate() {
+            let now = belief.damping_nominal(j);
+            Dynamics::set_damping(belief, j, now + d);
+        }
+    }
+}
+
 fn scale_links(model: &mut AnalyticModel, scale: &DVector<f64>) {
     for (j, &factor) in scale.iter().enumerate() {
         if factor != 1.0 {
@@ -472,6 +531,8 @@ pub struct Setup {
     pub controller: AnyController,
     /// The loop parameters.
     pub params: SimParams,
+    /// The scenarios of `[scenario.*]`, those that act from the start already applied.
+    pub scenarios: ScenarioSet,
 }
 
 impl Setup {
@@ -487,8 +548,13 @@ impl Setup {
                 source,
             }
         })?;
+        let mut scenarios =
+            config
+                .scenario
+                .bind(&config.origin, model_path, &robot, config.sim.dt_s)?;
         let controller = AnyController::from_config(config, &bound, &model)?;
         plant.reset(bound.reference.start().as_slice(), &vec![0.0; robot.dof()]);
+        start_scenarios(&mut scenarios, &mut plant, config, kind)?;
         let params = SimParams {
             dt_s: config.sim.dt_s,
             steps: config.steps(),
@@ -502,6 +568,7 @@ impl Setup {
             plant,
             controller,
             params,
+            scenarios,
         })
     }
 
@@ -520,6 +587,23 @@ impl Setup {
             Err(_) => metrics,
         }
     }
+}
+
+/// Applies what the scenarios do from the start; a plant that cannot is a config error naming
+/// the scenario's table.
+fn start_scenarios(
+    scenarios: &mut ScenarioSet,
+    plant: &mut AnyPlant,
+    config: &Config,
+    kind: PlantKind,
+) -> Result<(), RunError> {
+    scenarios.start(plant).map_err(|(name, e)| {
+        RunError::Config(ConfigError::Key {
+            origin: config.origin.clone(),
+            key: format!("scenario.{name}"),
+            message: format!("cannot act on the {} plant: {e}", kind.name()),
+        })
+    })
 }
 
 /// The metric definitions of a run under `config` on the arm `bound` is bound to.
@@ -579,6 +663,7 @@ pub fn run(
         mut plant,
         mut controller,
         params,
+        mut scenarios,
     } = Setup::new(&opts.model, config, opts.plant)?;
 
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
@@ -586,8 +671,14 @@ pub fn run(
     let (file, csv_tmp) = out.create(TRAJECTORY_CSV).map_err(output_error)?;
     let initial_weights = controller.weights();
     let dof = robot.dof();
-    let mut csv =
-        CsvLog::from_file(file, &csv_path, dof, controller.channels()).map_err(output_error)?;
+    let mut csv = CsvLog::from_file_measured(
+        file,
+        &csv_path,
+        dof,
+        controller.channels(),
+        scenarios.changes_measurement(),
+    )
+    .map_err(output_error)?;
     let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
     let mut metrics = Metrics::new(metrics_params(config, &bound), dof, params.steps, tau_c);
     // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
@@ -629,7 +720,7 @@ pub fn run(
         &mut plant,
         &mut probe,
         &bound.reference,
-        &mut (),
+        &mut scenarios,
         &params,
         &mut (
             (&mut csv, &mut network_log),
@@ -781,6 +872,15 @@ pub fn run(
         baseline,
         claims,
         outputs,
+        scenarios: (!config.scenario.is_off()).then(|| ScenarioReport {
+            active: config
+                .scenario
+                .active()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            ..scenarios.report()
+        }),
     };
     let summary_path = out.path(SUMMARY_JSON);
     let written = out
@@ -902,6 +1002,12 @@ fn pd_baseline(
     let mut controller = pd;
     let mut plant = AnyPlant::new(kind, model, robot)?;
     plant.reset(bound.reference.start().as_slice(), &vec![0.0; robot.dof()]);
+    // The same scenarios (their seeds too) as the run it is compared with.
+    let mut scenarios =
+        config
+            .scenario
+            .bind(&config.origin, model.path(), robot, config.sim.dt_s)?;
+    start_scenarios(&mut scenarios, &mut plant, config, kind)?;
     let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
     let mut metrics = Metrics::new(
         metrics_params(config, bound),
@@ -916,7 +1022,7 @@ fn pd_baseline(
         &mut plant,
         &mut controller,
         &bound.reference,
-        &mut (),
+        &mut scenarios,
         params,
         &mut metrics,
         stop,

@@ -130,6 +130,11 @@ pub struct Step<'a> {
     pub applied: &'a [f64],
     /// s_p = ė + λ e (3), per joint (rad/s).
     pub s_p: &'a DVector<f64>,
+    /// The plant's true joint angles at the start of the step (rad): `input.q` unless a
+    /// scenario changes what is measured (sensor noise).
+    pub q_true: &'a [f64],
+    /// The plant's true joint velocities at the start of the step (rad/s).
+    pub dq_true: &'a [f64],
 }
 
 /// Per-step bookkeeping: logs, metrics, progress bars. Must not allocate per step.
@@ -301,6 +306,8 @@ pub fn run<P: Plant>(
             output: &output,
             applied: plant.applied_torque(),
             s_p: &s_p,
+            q_true: plant.q(),
+            dq_true: plant.dq(),
         };
         observer
             .observe(&step)

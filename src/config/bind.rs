@@ -17,7 +17,7 @@ pub struct Bound {
     pub pd: Pd,
     /// The reference.
     pub reference: Sinusoid,
-    /// `computed_torque.mass_scale` per joint.
+    /// `computed_torque.mass_scale` times `scenario.model_error.mass_scale`, per joint.
     pub mass_scale: DVector<f64>,
     /// `nn.alpha` per joint (N m/s).
     pub alpha: DVector<f64>,
@@ -115,7 +115,12 @@ impl Config {
             mass_scale: r(
                 "computed_torque.mass_scale",
                 &self.computed_torque.mass_scale,
-            )?,
+            )?
+            .component_mul(&self.scenario.belief_scale(
+                &self.origin,
+                model,
+                joints,
+            )?),
             alpha: r("nn.alpha", &self.nn.alpha)?,
             delta: r("nn.delta", &self.nn.delta)?,
         })

@@ -22,11 +22,13 @@ use crate::control::fel::network::{Activation, Input};
 pub mod ablations;
 pub mod bind;
 pub mod layers;
+pub mod scenario;
 
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
 
 pub use self::bind::Bound;
 pub use self::layers::preset_for;
+pub use self::scenario::ScenarioConfig;
 
 /// The built-in defaults, for any arm.
 pub const DEFAULT_TOML: &str = include_str!("../../configs/default.toml");
@@ -83,6 +85,9 @@ pub struct Config {
     /// Optional per-step files.
     #[serde(default)]
     pub log: LogConfig,
+    /// Scenarios acting on the plant or the signals (`[scenario.*]`, all off by default).
+    #[serde(default, skip_serializing_if = "ScenarioConfig::is_off")]
+    pub scenario: ScenarioConfig,
     /// Where the values came from (the last layer: a file, "… with --set"), for messages.
     #[serde(skip)]
     pub origin: String,
@@ -477,6 +482,7 @@ impl Config {
             &self.computed_torque.mass_scale,
             &positive,
         )?;
+        self.scenario.validate(origin)?;
         let f = self.metrics.elim_fraction;
         if !(f.is_finite() && f > 0.0 && f <= 1.0) {
             return bad(

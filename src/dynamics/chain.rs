@@ -176,6 +176,12 @@ impl Chain {
         self.robot.bodies[b].inertia *= factor;
     }
 
+    /// Damping D of joint `joint` as the model believes it (N m s/rad), before the passive
+    /// flag: what [`Dynamics::set_damping`] last set, or the model's.
+    pub fn damping_nominal(&self, joint: usize) -> f64 {
+        self.robot.joints[joint].damping
+    }
+
     fn check_len(&self, what: &str, s: &[f64]) {
         let n = self.joint_body.len();
         assert!(
@@ -300,6 +306,55 @@ fn parallel_axis(d: &Vector3<f64>) -> Matrix3<f64> {
 impl Dynamics for Chain {
     fn dof(&self) -> usize {
         self.joint_body.len()
+    }
+
+    fn add_payload(
+        &mut self,
+        joint: usize,
+        mass_kg: f64,
+        inertia_factor: f64,
+        inertia_iso_kgm2: f64,
+    ) -> bool {
+        let b = self.joint_body[joint];
+        let iso = Matrix3::identity() * inertia_iso_kgm2;
+        self.links[b].mass += mass_kg;
+        self.links[b].inertia = self.links[b].inertia * inertia_factor + iso;
+        self.robot.bodies[b].mass = self.links[b].mass;
+        self.robot.bodies[b].inertia = self.links[b].inertia;
+        true
+    }
+
+    fn set_damping(&mut self, joint: usize, damping: f64) -> bool {
+        self.robot.joints[joint].damping = damping;
+        self.damping[joint] = self.robot.effective_damping(joint);
+        true
+    }
+
+    fn params(&self, into: &mut Vec<f64>) {
+        into.clear();
+        for link in &self.links {
+            into.push(link.mass);
+            into.extend_from_slice(link.inertia.as_slice());
+        }
+        for j in &self.robot.joints {
+            into.push(j.damping);
+        }
+    }
+
+    fn set_params(&mut self, from: &[f64]) {
+        let nb = self.links.len();
+        if from.len() != nb * 10 + self.joint_body.len() {
+            return;
+        }
+        for (b, chunk) in from[..nb * 10].chunks_exact(10).enumerate() {
+            self.links[b].mass = chunk[0];
+            self.links[b].inertia.copy_from_slice(&chunk[1..]);
+            self.robot.bodies[b].mass = chunk[0];
+            self.robot.bodies[b].inertia = self.links[b].inertia;
+        }
+        for (j, &d) in from[nb * 10..].iter().enumerate() {
+            self.set_damping(j, d);
+        }
     }
 
     fn mass_matrix(&mut self, q: &[f64], m: &mut DMatrix<f64>) {

@@ -50,6 +50,35 @@ pub trait Dynamics: Send + std::fmt::Debug {
     /// Kinetic + potential energy (potential relative to any fixed reference), for invariant
     /// tests (J).
     fn energy(&mut self, q: &[f64], dq: &[f64]) -> f64;
+
+    /// A payload on the body that joint `joint` moves (a scenario): its mass grows by
+    /// `mass_kg` (kg, at its centre of mass) and its rotational inertia about the centre of
+    /// mass becomes `inertia_factor` · I + `inertia_iso_kgm2` · 1 (kg m²). `false`: this
+    /// model cannot change (the default).
+    fn add_payload(
+        &mut self,
+        joint: usize,
+        mass_kg: f64,
+        inertia_factor: f64,
+        inertia_iso_kgm2: f64,
+    ) -> bool {
+        let _ = (joint, mass_kg, inertia_factor, inertia_iso_kgm2);
+        false
+    }
+    /// Sets the viscous damping D of joint `joint` (N m s/rad; a scenario). `false`: this model
+    /// cannot (the default).
+    fn set_damping(&mut self, joint: usize, damping: f64) -> bool {
+        let _ = (joint, damping);
+        false
+    }
+    /// The parameters the scenario mutators change, for a snapshot (empty by default).
+    fn params(&self, into: &mut Vec<f64>) {
+        into.clear();
+    }
+    /// Restores parameters saved by [`Dynamics::params`] of the same model.
+    fn set_params(&mut self, from: &[f64]) {
+        let _ = from;
+    }
 }
 
 /// Classical fourth-order Runge–Kutta on (q, q̇) with τ held over the step, allocation-free

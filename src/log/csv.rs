@@ -33,6 +33,20 @@ pub fn columns(dof: usize, channels: &[&str]) -> Vec<String> {
     names
 }
 
+/// The header of a log that also records the measured state (a scenario changes what the
+/// controller sees): [`columns`], then `q_meas_j, dq_meas_j`. In such a log `q, dq, e, de` are
+/// the plant's true state and error; the controller saw `q_meas, dq_meas` (and the errors
+/// from them).
+pub fn columns_with_measured(dof: usize, channels: &[&str]) -> Vec<String> {
+    let mut names = columns(dof, channels);
+    for prefix in ["q_meas", "dq_meas"] {
+        for j in 1..=dof {
+            names.push(format!("{prefix}{j}"));
+        }
+    }
+    names
+}
+
 /// Streams steps to a CSV file (buffered). The header is written on creation, so even a run
 /// that stops before its first step leaves a file pandas can read.
 #[derive(Debug)]
@@ -41,6 +55,7 @@ pub struct CsvLog {
     writer: Option<csv::Writer<File>>,
     dof: usize,
     channels: usize,
+    measured: bool,
 }
 
 impl CsvLog {
@@ -68,9 +83,39 @@ impl CsvLog {
             writer: None,
             dof,
             channels: channels.len(),
+            measured: false,
         };
         writer
             .write_record(columns(dof, channels))
+            .map_err(|e| log.csv_err(e))?;
+        log.writer = Some(writer);
+        Ok(log)
+    }
+
+    /// Like [`CsvLog::from_file`], with the measured-state columns of
+    /// [`columns_with_measured`] when `measured` is set.
+    pub fn from_file_measured(
+        file: File,
+        path: &Path,
+        dof: usize,
+        channels: &[&str],
+        measured: bool,
+    ) -> Result<Self, WriteError> {
+        if !measured {
+            return Self::from_file(file, path, dof, channels);
+        }
+        let mut writer = csv::WriterBuilder::new()
+            .buffer_capacity(1 << 16)
+            .from_writer(file);
+        let mut log = CsvLog {
+            path: path.to_path_buf(),
+            writer: None,
+            dof,
+            channels: channels.len(),
+            measured: true,
+        };
+        writer
+            .write_record(columns_with_measured(dof, channels))
             .map_err(|e| log.csv_err(e))?;
         log.writer = Some(writer);
         Ok(log)
@@ -109,21 +154,40 @@ impl CsvLog {
         &self.path
     }
 
-    fn write_step(w: &mut csv::Writer<File>, step: &Step<'_>, channels: usize) -> csv::Result<()> {
+    fn write_step(
+        w: &mut csv::Writer<File>,
+        step: &Step<'_>,
+        channels: usize,
+        measured: bool,
+    ) -> csv::Result<()> {
         let mut buf = ryu::Buffer::new();
         let mut field = |w: &mut csv::Writer<File>, v: f64| w.write_field(buf.format(v));
         let input = step.input;
         field(w, input.t_s)?;
-        for group in [
-            &input.q,
-            &input.dq,
-            &input.q_des,
-            &input.dq_des,
-            &input.e,
-            &input.de,
-        ] {
-            for &v in group.iter() {
+        if measured {
+            for &v in step.q_true.iter().chain(step.dq_true) {
                 field(w, v)?;
+            }
+            for &v in input.q_des.iter().chain(input.dq_des.iter()) {
+                field(w, v)?;
+            }
+            for (d, x) in [(&input.q_des, step.q_true), (&input.dq_des, step.dq_true)] {
+                for (&d, &x) in d.iter().zip(x) {
+                    field(w, d - x)?;
+                }
+            }
+        } else {
+            for group in [
+                &input.q,
+                &input.dq,
+                &input.q_des,
+                &input.dq_des,
+                &input.e,
+                &input.de,
+            ] {
+                for &v in group.iter() {
+                    field(w, v)?;
+                }
             }
         }
         for k in 0..channels {
@@ -136,6 +200,11 @@ impl CsvLog {
         }
         for &v in step.s_p.iter() {
             field(w, v)?;
+        }
+        if measured {
+            for &v in input.q.iter().chain(input.dq.iter()) {
+                field(w, v)?;
+            }
         }
         w.write_record(None::<&[u8]>)
     }
@@ -153,9 +222,9 @@ fn ignore_unsupported(e: std::io::Error) -> std::io::Result<()> {
 impl Observer for CsvLog {
     fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
         debug_assert_eq!(step.applied.len(), self.dof);
-        let channels = self.channels;
+        let (channels, measured) = (self.channels, self.measured);
         let result = match self.writer.as_mut() {
-            Some(w) => Self::write_step(w, step, channels),
+            Some(w) => Self::write_step(w, step, channels, measured),
             None => return Ok(()),
         };
         result.map_err(|e| self.csv_err(e))

@@ -350,7 +350,8 @@ impl Observer for Metrics {
         }
         for j in 0..self.joints.len() {
             let s = JointSample {
-                e: step.input.e[j],
+                // The true tracking error (the measured one differs under sensor noise).
+                e: step.input.q_des[j] - step.q_true[j],
                 tau_c: tau_c.map_or(0.0, |c| c[j]),
                 tau: step.applied[j],
                 s_p: step.s_p[j],
@@ -447,6 +448,8 @@ mod tests {
                 output: &out,
                 applied: out.tau.as_slice(),
                 s_p: &s_p,
+                q_true: input.q.as_slice(),
+                dq_true: input.dq.as_slice(),
             };
             m.observe(&step).unwrap();
         }
@@ -622,6 +625,8 @@ mod tests {
                 output: &out,
                 applied: out.tau.as_slice(),
                 s_p: &s_p,
+                q_true: input.q.as_slice(),
+                dq_true: input.dq.as_slice(),
             };
             m.observe(&step).unwrap();
         }

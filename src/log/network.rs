@@ -399,6 +399,8 @@ mod tests {
                 output: &out,
                 applied: out.tau.as_slice(),
                 s_p: &s_p,
+                q_true: input.q.as_slice(),
+                dq_true: input.dq.as_slice(),
             };
             stats.observe(&step).unwrap();
         }

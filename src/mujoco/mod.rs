@@ -299,10 +299,12 @@ pub struct Model {
     path: PathBuf,
 }
 
-// SAFETY: the wrapper exposes no mutation of the mjModel after loading, and MuJoCo only reads a
-// model through `const mjModel*` during simulation, so it can be sent and shared across threads.
+// SAFETY: the wrapper mutates the mjModel only through `&mut self` (the scenario mutators:
+// masses, inertias, damping, friction loss), which the borrow checker makes exclusive, and
+// MuJoCo only reads a model through `const mjModel*` during simulation, so it can be sent and
+// shared across threads.
 unsafe impl Send for Model {}
-// SAFETY: see above; all accessors take `&self` and only read.
+// SAFETY: see above; every `&self` accessor only reads.
 unsafe impl Sync for Model {}
 
 impl Model {
@@ -724,6 +726,58 @@ impl Model {
         unsafe { slice(self.raw().actuator_forcelimited, self.nu()) }
     }
 
+    /// A deep copy (`mj_copyModel`): the same compiled model, owned separately, so that one run
+    /// may change its masses or friction without touching another's.
+    pub fn duplicate(&self) -> Result<Model, MjError> {
+        // SAFETY: a null destination asks MuJoCo to allocate the copy; the source is a valid
+        // model owned by `self`, only read. The copy is freed by its own `Drop`.
+        let raw = unsafe { ffi::mj_copyModel(std::ptr::null_mut(), self.ptr.as_ptr()) };
+        let ptr = NonNull::new(raw).ok_or_else(|| MjError::Load {
+            path: self.path.clone(),
+            reason: "mj_copyModel failed to allocate a copy of the model".into(),
+        })?;
+        Ok(Model {
+            ptr,
+            path: self.path.clone(),
+        })
+    }
+
+    fn raw_mut(&mut self) -> &mut ffi::mjModel {
+        // SAFETY: `ptr` is a valid model owned by `self`; `&mut self` makes the borrow exclusive.
+        unsafe { self.ptr.as_mut() }
+    }
+
+    /// Body masses (kg), writable: a payload. MuJoCo reads them at every step (`mj_comPos`
+    /// builds the composite inertias from them); the constants `mj_setConst` derived from them
+    /// when the model was compiled (subtree masses, `dof_invweight0` of the constraint
+    /// regularisation) are not recomputed.
+    pub fn body_mass_mut(&mut self) -> &mut [f64] {
+        let n = self.nbody();
+        // SAFETY: body_mass holds nbody values owned by the model; exclusive through `&mut self`.
+        unsafe { slice_mut(self.raw_mut().body_mass, n) }
+    }
+    /// Principal inertias about the centre of mass in the `body_iquat` frame (kg m²),
+    /// writable; read at every step like [`Model::body_mass_mut`].
+    pub fn body_inertia_mut(&mut self) -> &mut [[f64; 3]] {
+        let n = self.nbody();
+        // SAFETY: body_inertia holds nbody x 3 values; `[f64; 3]` has the same layout;
+        // exclusive through `&mut self`.
+        unsafe { slice_mut(self.raw_mut().body_inertia.cast(), n) }
+    }
+    /// Dof damping (N m s/rad), writable; read at every step by `mj_passive`.
+    pub fn dof_damping_mut(&mut self) -> &mut [f64] {
+        let n = self.nv();
+        // SAFETY: dof_damping holds nv values; exclusive through `&mut self`.
+        unsafe { slice_mut(self.raw_mut().dof_damping, n) }
+    }
+    /// Dof friction loss (N m), writable; a dof with friction loss > 0 gets a friction
+    /// constraint at every step (`mj_makeConstraint` counts them anew each step).
+    pub fn dof_frictionloss_mut(&mut self) -> &mut [f64] {
+        let n = self.nv();
+        // SAFETY: dof_frictionloss holds nv values; exclusive through `&mut self`.
+        unsafe { slice_mut(self.raw_mut().dof_frictionloss, n) }
+    }
+
     /// `mjTRN_JOINT`: the actuator drives a joint.
     pub const TRN_JOINT: i32 = ffi::mjTRN_JOINT as i32;
     /// `mjDYN_NONE`: no activation dynamics, ctrl is the force.
@@ -770,6 +824,16 @@ impl Data {
     /// The model this data belongs to.
     pub fn model(&self) -> &Arc<Model> {
         &self.model
+    }
+
+    /// The model, writable. If it is shared (another [`Data`] or the caller holds it too), it
+    /// is first copied ([`Model::duplicate`]), so the change stays with this data. The copy
+    /// has the same sizes, so the data stays valid for it.
+    pub fn model_mut(&mut self) -> Result<&mut Model, MjError> {
+        if Arc::get_mut(&mut self.model).is_none() {
+            self.model = Arc::new(self.model.duplicate()?);
+        }
+        Arc::get_mut(&mut self.model).ok_or(MjError::MakeData)
     }
 
     fn raw(&self) -> &ffi::mjData {
@@ -865,6 +929,12 @@ impl Data {
     pub fn qfrc_passive(&self) -> &[f64] {
         // SAFETY: qfrc_passive holds nv values.
         unsafe { slice(self.raw().qfrc_passive, self.model.nv()) }
+    }
+    /// Constraint forces in joint space (friction loss, limits, contacts), valid after
+    /// [`Data::forward`].
+    pub fn qfrc_constraint(&self) -> &[f64] {
+        // SAFETY: qfrc_constraint holds nv values.
+        unsafe { slice(self.raw().qfrc_constraint, self.model.nv()) }
     }
     /// Actuator forces in joint space, valid after [`Data::forward`].
     pub fn qfrc_actuator(&self) -> &[f64] {

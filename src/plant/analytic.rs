@@ -21,6 +21,8 @@ pub struct AnalyticPlant<D> {
     applied: Vec<f64>,
     external: Vec<f64>,
     total: Vec<f64>,
+    /// Damping per joint as last set (N m s/rad): the robot's until a scenario changes it.
+    friction: Vec<f64>,
 }
 
 impl<D: Dynamics> AnalyticPlant<D> {
@@ -35,7 +37,6 @@ impl<D: Dynamics> AnalyticPlant<D> {
             dynamics,
             rk4: Rk4::new(n),
             timestep_s: robot.timestep_s,
-            robot,
             time_s: 0.0,
             q: vec![0.0; n],
             dq: vec![0.0; n],
@@ -43,6 +44,8 @@ impl<D: Dynamics> AnalyticPlant<D> {
             applied: vec![0.0; n],
             external: vec![0.0; n],
             total: vec![0.0; n],
+            friction: robot.joints.iter().map(|j| j.damping).collect(),
+            robot,
         }
     }
 
@@ -111,6 +114,7 @@ impl<D: Dynamics> Plant for AnalyticPlant<D> {
         copy_into(&mut into.torque, &self.ctrl);
         copy_into(&mut into.external, &self.external);
         into.engine.clear();
+        self.dynamics.params(&mut into.params);
     }
     fn restore(&mut self, from: &Snapshot) {
         self.time_s = from.time_s;
@@ -121,5 +125,49 @@ impl<D: Dynamics> Plant for AnalyticPlant<D> {
         for (j, act) in self.robot.actuators.iter().enumerate() {
             self.applied[j] = act.gear * self.ctrl[j];
         }
+        self.dynamics.set_params(&from.params);
+    }
+
+    fn add_payload(
+        &mut self,
+        joint: usize,
+        mass_kg: f64,
+        inertia_factor: f64,
+        inertia_iso_kgm2: f64,
+    ) -> Result<(), PlantError> {
+        if self
+            .dynamics
+            .add_payload(joint, mass_kg, inertia_factor, inertia_iso_kgm2)
+        {
+            Ok(())
+        } else {
+            Err(PlantError::Unsupported(
+                "this analytic model cannot change its masses".into(),
+            ))
+        }
+    }
+    fn joint_friction(&self, joint: usize) -> (f64, f64) {
+        (self.friction[joint], 0.0)
+    }
+    fn set_joint_friction(
+        &mut self,
+        joint: usize,
+        damping: f64,
+        frictionloss_nm: f64,
+    ) -> Result<(), PlantError> {
+        if frictionloss_nm != 0.0 {
+            return Err(PlantError::Unsupported(
+                "the analytic plant does not model Coulomb friction (frictionloss); use the \
+                 MuJoCo plant"
+                    .into(),
+            ));
+        }
+        if !self.dynamics.set_damping(joint, damping) {
+            return Err(PlantError::Unsupported(
+                "this analytic model cannot change its damping".into(),
+            ));
+        }
+        self.friction[joint] = damping;
+        Ok(())
     }
 }

@@ -31,6 +31,9 @@ pub enum PlantError {
     /// The engine raised a warning (it may have reset the state).
     #[error(transparent)]
     Engine(#[from] MjError),
+    /// The plant cannot do what a scenario asks (e.g. Coulomb friction on the analytic plant).
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// A saved plant state: everything a later [`Plant::step`] depends on.
@@ -48,6 +51,9 @@ pub struct Snapshot {
     pub external: Vec<f64>,
     /// Engine-internal state the plant needs to continue bit for bit (e.g. solver warm start).
     pub engine: Vec<f64>,
+    /// The model parameters the scenarios change (masses, inertias, damping, friction loss),
+    /// so that a restore also undoes a payload or friction change.
+    pub params: Vec<f64>,
 }
 
 /// Something the control loop can drive: one torque per joint in, joint state out.
@@ -78,6 +84,40 @@ pub trait Plant {
     fn snapshot(&self, into: &mut Snapshot);
     /// Restores a state saved by [`Plant::snapshot`] of the same plant.
     fn restore(&mut self, from: &Snapshot);
+
+    /// A payload on the body joint `joint` moves (see [`crate::dynamics::Dynamics::add_payload`]):
+    /// mass + `mass_kg` at the centre of mass, rotational inertia → `inertia_factor` · I +
+    /// `inertia_iso_kgm2` · 1. The default refuses.
+    fn add_payload(
+        &mut self,
+        joint: usize,
+        mass_kg: f64,
+        inertia_factor: f64,
+        inertia_iso_kgm2: f64,
+    ) -> Result<(), PlantError> {
+        let _ = (joint, mass_kg, inertia_factor, inertia_iso_kgm2);
+        Err(PlantError::Unsupported(
+            "this plant cannot change its masses".into(),
+        ))
+    }
+    /// Joint `joint`'s viscous damping D (N m s/rad) and Coulomb friction loss (N m) as the
+    /// plant has them now.
+    fn joint_friction(&self, joint: usize) -> (f64, f64) {
+        let _ = joint;
+        (0.0, 0.0)
+    }
+    /// Sets joint `joint`'s damping D (N m s/rad) and friction loss (N m). The default refuses.
+    fn set_joint_friction(
+        &mut self,
+        joint: usize,
+        damping: f64,
+        frictionloss_nm: f64,
+    ) -> Result<(), PlantError> {
+        let _ = (joint, damping, frictionloss_nm);
+        Err(PlantError::Unsupported(
+            "this plant cannot change its friction".into(),
+        ))
+    }
 }
 
 /// How the motors of `robot` turn a joint-torque command into applied joint torque, as the

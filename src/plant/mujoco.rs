@@ -107,6 +107,7 @@ impl Plant for MujocoPlant {
         copy_into(&mut into.torque, &self.ctrl);
         copy_into(&mut into.external, self.data.qfrc_applied());
         copy_into(&mut into.engine, self.data.qacc_warmstart());
+        self.params(&mut into.params);
     }
     fn restore(&mut self, from: &Snapshot) {
         self.data.set_time_s(from.time_s);
@@ -121,6 +122,79 @@ impl Plant for MujocoPlant {
         }
         for (j, act) in self.robot.actuators.iter().enumerate() {
             self.applied[j] = act.gear * self.ctrl[j];
+        }
+        self.set_params(&from.params);
+    }
+
+    fn add_payload(
+        &mut self,
+        joint: usize,
+        mass_kg: f64,
+        inertia_factor: f64,
+        inertia_iso_kgm2: f64,
+    ) -> Result<(), PlantError> {
+        let body = self.robot.bodies[self.robot.joints[joint].body].id;
+        let model = self.data.model_mut()?;
+        model.body_mass_mut()[body] += mass_kg;
+        for i in model.body_inertia_mut()[body].iter_mut() {
+            *i = *i * inertia_factor + inertia_iso_kgm2;
+        }
+        Ok(())
+    }
+    fn joint_friction(&self, joint: usize) -> (f64, f64) {
+        let dof = self.robot.joints[joint].dof_adr;
+        let model = self.data.model();
+        (model.dof_damping()[dof], model.dof_frictionloss()[dof])
+    }
+    fn set_joint_friction(
+        &mut self,
+        joint: usize,
+        damping: f64,
+        frictionloss_nm: f64,
+    ) -> Result<(), PlantError> {
+        let dof = self.robot.joints[joint].dof_adr;
+        let model = self.data.model_mut()?;
+        model.dof_damping_mut()[dof] = damping;
+        model.dof_frictionloss_mut()[dof] = frictionloss_nm;
+        Ok(())
+    }
+}
+
+impl MujocoPlant {
+    /// The chain's masses, principal inertias, damping and friction loss, in that order.
+    fn params(&self, into: &mut Vec<f64>) {
+        into.clear();
+        let model = self.data.model();
+        for b in &self.robot.bodies {
+            into.push(model.body_mass()[b.id]);
+            into.extend_from_slice(&model.body_inertia()[b.id]);
+        }
+        for j in &self.robot.joints {
+            into.push(model.dof_damping()[j.dof_adr]);
+            into.push(model.dof_frictionloss()[j.dof_adr]);
+        }
+    }
+
+    /// Writes back what [`MujocoPlant::params`] saved, touching (and so copying a shared model)
+    /// only when a value differs.
+    fn set_params(&mut self, from: &[f64]) {
+        let mut now = Vec::with_capacity(from.len());
+        self.params(&mut now);
+        if now.len() != from.len() || now == from {
+            return;
+        }
+        let robot = Arc::clone(&self.robot);
+        let Ok(model) = self.data.model_mut() else {
+            return;
+        };
+        let nb = robot.bodies.len();
+        for (b, chunk) in robot.bodies.iter().zip(from[..nb * 4].chunks_exact(4)) {
+            model.body_mass_mut()[b.id] = chunk[0];
+            model.body_inertia_mut()[b.id].copy_from_slice(&chunk[1..]);
+        }
+        for (j, chunk) in robot.joints.iter().zip(from[nb * 4..].chunks_exact(2)) {
+            model.dof_damping_mut()[j.dof_adr] = chunk[0];
+            model.dof_frictionloss_mut()[j.dof_adr] = chunk[1];
         }
     }
 }

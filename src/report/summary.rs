@@ -56,6 +56,9 @@ pub struct Summary {
     /// Every file the run meant to write, and whether it was written.
     #[serde(default)]
     pub outputs: Vec<OutputState>,
+    /// What the scenarios (`[scenario.*]`) did, when any was on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenarios: Option<crate::scenario::ScenarioReport>,
 }
 
 /// One output file of a run and what became of it.

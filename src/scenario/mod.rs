@@ -3,6 +3,31 @@
 //!
 //! A scenario is a hook the loop calls at fixed points of every control step (see
 //! [`crate::sim`]); it never reaches inside a controller. The no-op scenario is `()`.
+//!
+//! The scenarios, each in its own file, as data (kind, where, when, how much) bound from the
+//! `[scenario.*]` config tables ([`crate::config::scenario`]):
+//!
+//! * [`payload`]: the distal link's mass and inertia change in the engine's model;
+//! * [`friction`]: joint damping and Coulomb friction in the engine's model;
+//! * [`disturbance`]: an external joint torque (`qfrc_applied`);
+//! * [`noise`]: noise and a low-pass filter on the measured state;
+//! * [`actuator`]: delay, lag and torque limit between controller and motors.
+//!
+//! [`ScenarioSet`] runs any of them together; none allocates per step.
+
+pub mod actuator;
+pub mod disturbance;
+pub mod friction;
+pub mod noise;
+pub mod payload;
+
+pub use self::actuator::ActuatorModel;
+pub use self::disturbance::{Disturbance, DisturbanceKind};
+pub use self::friction::Friction;
+pub use self::noise::SensorNoise;
+pub use self::payload::Payload;
+
+use rand::Rng;
 
 use crate::plant::{Plant, PlantError};
 
@@ -28,3 +53,121 @@ pub trait Scenario {
 
 /// No scenario: the plant as modelled, measured exactly, commanded as computed.
 impl Scenario for () {}
+
+impl<S: Scenario + ?Sized> Scenario for &mut S {
+    fn measure(&mut self, t_s: f64, q: &mut [f64], dq: &mut [f64]) {
+        (**self).measure(t_s, q, dq)
+    }
+    fn command(&mut self, t_s: f64, tau_nm: &mut [f64]) {
+        (**self).command(t_s, tau_nm)
+    }
+    fn before_step(&mut self, t_s: f64, plant: &mut dyn Plant) -> Result<(), PlantError> {
+        (**self).before_step(t_s, plant)
+    }
+}
+
+/// A standard normal sample (Box–Muller on two uniform samples), allocation-free.
+pub fn gaussian(rng: &mut impl Rng) -> f64 {
+    // u1 in (0, 1]: ln never sees 0.
+    let u1: f64 = 1.0 - rng.gen::<f64>();
+    let u2: f64 = rng.gen::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Any of the scenarios at once. Each control step: the sensor noise changes what is
+/// measured; the actuators change the command; then friction (once), the payload (once, at its
+/// time), the disturbance and the actuators' saturation count act on the plant.
+#[derive(Debug, Clone, Default)]
+pub struct ScenarioSet {
+    /// The payload.
+    pub payload: Option<Payload>,
+    /// The added friction.
+    pub friction: Option<Friction>,
+    /// The external torque.
+    pub disturbance: Option<Disturbance>,
+    /// The sensor noise.
+    pub sensor_noise: Option<SensorNoise>,
+    /// The actuators.
+    pub actuator: Option<ActuatorModel>,
+}
+
+impl ScenarioSet {
+    /// Whether no scenario is on.
+    pub fn is_empty(&self) -> bool {
+        self.payload.is_none()
+            && self.friction.is_none()
+            && self.disturbance.is_none()
+            && self.sensor_noise.is_none()
+            && self.actuator.is_none()
+    }
+
+    /// Whether what the controller sees differs from the plant's state.
+    pub fn changes_measurement(&self) -> bool {
+        self.sensor_noise.is_some()
+    }
+
+    /// Applies what acts from the start (friction, a payload at t = 0) to a plant at its
+    /// start, so that a plant that cannot do it fails here, before the loop, not in it.
+    /// `Err` names the scenario that failed (`"friction"`, `"payload"`).
+    pub fn start(&mut self, plant: &mut dyn Plant) -> Result<(), (&'static str, PlantError)> {
+        if let Some(f) = &mut self.friction {
+            f.apply(plant).map_err(|e| ("friction", e))?;
+        }
+        if let Some(p) = self.payload.as_mut().filter(|p| p.at_s <= 0.0) {
+            p.apply(plant).map_err(|e| ("payload", e))?;
+        }
+        Ok(())
+    }
+
+    /// What the summary records about the run.
+    pub fn report(&self) -> ScenarioReport {
+        ScenarioReport {
+            active: Vec::new(),
+            payload_applied: self.payload.as_ref().map(Payload::applied),
+            saturation_share: self.actuator.as_ref().map(ActuatorModel::saturation_share),
+        }
+    }
+}
+
+impl Scenario for ScenarioSet {
+    fn measure(&mut self, t_s: f64, q: &mut [f64], dq: &mut [f64]) {
+        if let Some(s) = &mut self.sensor_noise {
+            s.measure(t_s, q, dq);
+        }
+    }
+    fn command(&mut self, t_s: f64, tau_nm: &mut [f64]) {
+        if let Some(a) = &mut self.actuator {
+            a.command(t_s, tau_nm);
+        }
+    }
+    fn before_step(&mut self, t_s: f64, plant: &mut dyn Plant) -> Result<(), PlantError> {
+        if let Some(f) = &mut self.friction {
+            f.before_step(t_s, plant)?;
+        }
+        if let Some(p) = &mut self.payload {
+            p.before_step(t_s, plant)?;
+        }
+        if let Some(d) = &mut self.disturbance {
+            d.before_step(t_s, plant)?;
+        }
+        if let Some(a) = &mut self.actuator {
+            a.before_step(t_s, plant)?;
+        }
+        Ok(())
+    }
+}
+
+/// What a run's scenarios report (`summary.json`, key `scenarios`).
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct ScenarioReport {
+    /// The scenario tables that were on, in config order.
+    #[serde(default)]
+    pub active: Vec<String>,
+    /// Whether the payload arrived during the run (`None`: no payload).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_applied: Option<bool>,
+    /// Share of the control steps in which each joint's torque was saturated (the limit or
+    /// the MJCF `ctrlrange` cut it), joint 1 first (`None`: no actuator scenario).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation_share: Option<Vec<f64>>,
+}

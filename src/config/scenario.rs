@@ -1,0 +1,377 @@
+//! `[scenario.*]`: what acts on the plant or on the signals during a run (see
+//! [`crate::scenario`]). Every table is optional and off when absent; any number of them may be
+//! on at once. Every key has a default, so `--set scenario.payload.mass_kg=2` alone turns the
+//! payload on. The range checks run in [`ScenarioConfig::validate`] (with the config) and,
+//! for what needs the arm, in [`ScenarioConfig::bind`].
+
+use std::path::Path;
+
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+use super::{show, ConfigError, PerJoint};
+use crate::robot::Robot;
+use crate::scenario::{
+    ActuatorModel, Disturbance, DisturbanceKind, Friction, Payload, ScenarioSet, SensorNoise,
+};
+
+/// The scenario tables.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioConfig {
+    /// A payload on the distal link.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadConfig>,
+    /// Joint friction added to the model's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<FrictionConfig>,
+    /// An external joint torque.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<DisturbanceConfig>,
+    /// Noise (and a filter) on the measured state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor_noise: Option<SensorNoiseConfig>,
+    /// Torque limits, lag and delay between controller and motors.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorConfig>,
+    /// What the model-based controllers believe.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_error: Option<ModelErrorConfig>,
+}
+
+/// `[scenario.payload]`: the distal link (the body the last joint moves) takes on `mass_kg` at
+/// its centre of mass at time `at_s`, in the engine's model; nothing is told to the controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadConfig {
+    /// Added mass (kg, default 1; negative removes mass, the link keeps > 0).
+    #[serde(default = "one")]
+    pub mass_kg: f64,
+    /// When it arrives (s, default 0: present from the start).
+    #[serde(default)]
+    pub at_s: f64,
+    /// Rotational inertia added about the centre of mass, the same about every axis (kg m²).
+    /// Absent (the default): the link's inertia grows with its mass, I·(m + Δm)/m, as if the
+    /// payload were shaped like the link.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_kgm2: Option<f64>,
+}
+
+/// `[scenario.friction]`: viscous damping and Coulomb friction added to every joint's own
+/// (MuJoCo's `damping` and `frictionloss`), from the start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionConfig {
+    /// Added damping D per joint (N m s/rad, default 0): τ_passive = −D q̇.
+    #[serde(default = "zero")]
+    pub damping: PerJoint,
+    /// Added friction loss per joint (N m, default 0): MuJoCo's dry-friction constraint.
+    #[serde(default = "zero")]
+    pub frictionloss_nm: PerJoint,
+}
+
+/// `[scenario.disturbance]`: an external joint torque through `qfrc_applied`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceConfig {
+    /// "step" (default), "impulse", "sinusoid" or "noise".
+    #[serde(default)]
+    pub kind: DisturbanceKind,
+    /// Per joint: the step's torque, the impulse's torque over its duration, the sinusoid's
+    /// amplitude, the noise's standard deviation per control step (N m, default 10).
+    #[serde(default = "ten")]
+    pub torque_nm: PerJoint,
+    /// When it starts (s, default 0).
+    #[serde(default)]
+    pub start_s: f64,
+    /// How long it lasts (s). Absent: to the end of the run; an impulse: one control period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// The sinusoid's frequency (Hz, default 1).
+    #[serde(default = "one")]
+    pub frequency_hz: f64,
+    /// Seed of the noise (default 1).
+    #[serde(default = "seed_one")]
+    pub seed: u64,
+}
+
+/// `[scenario.sensor_noise]`: Gaussian noise on the q and q̇ the controller sees (the log keeps
+/// the true state too), then an optional first-order low-pass filter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorNoiseConfig {
+    /// Standard deviation on q per joint (rad, default 0.001).
+    #[serde(default = "milli")]
+    pub q_std_rad: PerJoint,
+    /// Standard deviation on q̇ per joint (rad/s, default 0.01).
+    #[serde(default = "centi")]
+    pub dq_std_rad_s: PerJoint,
+    /// Cut-off of the low-pass filter on the noisy q and q̇ (Hz). Absent (the default): none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cutoff_hz: Option<f64>,
+    /// Seed of the noise (default 1).
+    #[serde(default = "seed_one")]
+    pub seed: u64,
+}
+
+/// `[scenario.actuator]`: between the controller and the motors, in this order: a delay of
+/// `delay_steps` control steps, a first-order lag, a torque limit. The MJCF `ctrlrange`, where
+/// the model has one, clamps after these as always.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorConfig {
+    /// Torque limit per joint (N m), |τ| ≤ limit. Absent (the default): only the MJCF's
+    /// `ctrlrange`, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_limit_nm: Option<PerJoint>,
+    /// Time constant of the first-order lag τ̇_applied = (τ_cmd − τ_applied)/T (s, default 0:
+    /// none), discretised exactly over a control step.
+    #[serde(default)]
+    pub lag_s: f64,
+    /// Delay (control steps, default 0): the command of step k acts at step k + delay; zero
+    /// torque before.
+    #[serde(default)]
+    pub delay_steps: usize,
+}
+
+/// `[scenario.model_error]`: what the model-based controllers (computed torque) believe: each
+/// link's mass and rotational inertia as a multiple of the true one, like
+/// `computed_torque.mass_scale` (which still works; the two multiply).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelErrorConfig {
+    /// Belief per link (the body joint j moves), as a multiple of the truth (default 1).
+    #[serde(default = "one_all")]
+    pub mass_scale: PerJoint,
+    /// Tell the model the truth about the other scenarios it can model: a payload present
+    /// from the start (`at_s = 0`) and the added viscous damping (default false). A payload
+    /// that arrives later, and Coulomb friction, stay unknown.
+    #[serde(default)]
+    pub informed: bool,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn seed_one() -> u64 {
+    1
+}
+fn zero() -> PerJoint {
+    PerJoint::All(0.0)
+}
+fn ten() -> PerJoint {
+    PerJoint::All(10.0)
+}
+fn milli() -> PerJoint {
+    PerJoint::All(0.001)
+}
+fn centi() -> PerJoint {
+    PerJoint::All(0.01)
+}
+fn one_all() -> PerJoint {
+    PerJoint::All(1.0)
+}
+
+/// The longest delay `scenario.actuator.delay_steps` may ask for.
+pub const MAX_DELAY_STEPS: usize = 100_000;
+
+impl ScenarioConfig {
+    /// Whether no table is on.
+    pub fn is_off(&self) -> bool {
+        self == &ScenarioConfig::default()
+    }
+
+    /// The names of the tables that are on, in the order of the struct.
+    pub fn active(&self) -> Vec<&'static str> {
+        let mut on = Vec::new();
+        let mut add = |cond: bool, name| {
+            if cond {
+                on.push(name)
+            }
+        };
+        add(self.payload.is_some(), "payload");
+        add(self.friction.is_some(), "friction");
+        add(self.disturbance.is_some(), "disturbance");
+        add(self.sensor_noise.is_some(), "sensor_noise");
+        add(self.actuator.is_some(), "actuator");
+        add(self.model_error.is_some(), "model_error");
+        on
+    }
+
+    /// Range checks that need no arm; the first violation is reported with its key.
+    pub fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+        let bad = |key: &str, message: String| {
+            Err(ConfigError::Key {
+                origin: origin.to_string(),
+                key: format!("scenario.{key}"),
+                message,
+            })
+        };
+        let check = |key: &str, v: f64, ok: bool, what: &str| {
+            if v.is_finite() && ok {
+                Ok(())
+            } else {
+                bad(
+                    key,
+                    format!("must be a finite number {what}, got {}", show(v)),
+                )
+            }
+        };
+        let each = |key: &str, values: &PerJoint, test: &dyn Fn(f64) -> bool, what: &str| {
+            for (j, &v) in values.values().iter().enumerate() {
+                let k = match values {
+                    PerJoint::All(_) => key.to_string(),
+                    PerJoint::Each(_) => format!("{key}[{j}]"),
+                };
+                check(&k, v, test(v), what)?;
+            }
+            Ok(())
+        };
+        if let Some(p) = &self.payload {
+            check("payload.mass_kg", p.mass_kg, true, "(kg)")?;
+            check("payload.at_s", p.at_s, p.at_s >= 0.0, ">= 0")?;
+            if let Some(i) = p.inertia_kgm2 {
+                check("payload.inertia_kgm2", i, i >= 0.0, ">= 0")?;
+            }
+        }
+        if let Some(f) = &self.friction {
+            each("friction.damping", &f.damping, &|v| v >= 0.0, ">= 0")?;
+            let fl = &f.frictionloss_nm;
+            each("friction.frictionloss_nm", fl, &|v| v >= 0.0, ">= 0")?;
+        }
+        if let Some(d) = &self.disturbance {
+            each("disturbance.torque_nm", &d.torque_nm, &|_| true, "(N m)")?;
+            check("disturbance.start_s", d.start_s, d.start_s >= 0.0, ">= 0")?;
+            if let Some(t) = d.duration_s {
+                check("disturbance.duration_s", t, t > 0.0, "> 0")?;
+            }
+            let f = d.frequency_hz;
+            check("disturbance.frequency_hz", f, f > 0.0, "> 0")?;
+        }
+        if let Some(n) = &self.sensor_noise {
+            each(
+                "sensor_noise.q_std_rad",
+                &n.q_std_rad,
+                &|v| v >= 0.0,
+                ">= 0",
+            )?;
+            let dq = &n.dq_std_rad_s;
+            each("sensor_noise.dq_std_rad_s", dq, &|v| v >= 0.0, ">= 0")?;
+            if let Some(fc) = n.cutoff_hz {
+                check("sensor_noise.cutoff_hz", fc, fc > 0.0, "> 0")?;
+            }
+        }
+        if let Some(a) = &self.actuator {
+            if let Some(limit) = &a.torque_limit_nm {
+                each("actuator.torque_limit_nm", limit, &|v| v > 0.0, "> 0")?;
+            }
+            check("actuator.lag_s", a.lag_s, a.lag_s >= 0.0, ">= 0")?;
+            if a.delay_steps > MAX_DELAY_STEPS {
+                return bad(
+                    "actuator.delay_steps",
+                    format!(
+                        "must be at most {MAX_DELAY_STEPS} control steps, got {}",
+                        a.delay_steps
+                    ),
+                );
+            }
+        }
+        if let Some(m) = &self.model_error {
+            each("model_error.mass_scale", &m.mass_scale, &|v| v > 0.0, "> 0")?;
+        }
+        Ok(())
+    }
+
+    /// The scenarios for the arm `robot` (from `model`) with control period `dt_s`; per-joint
+    /// lists must have one value per joint, and a payload must leave the link a positive mass.
+    pub fn bind(
+        &self,
+        origin: &str,
+        model: &Path,
+        robot: &Robot,
+        dt_s: f64,
+    ) -> Result<ScenarioSet, ConfigError> {
+        let joints = robot.joint_names();
+        let r = |key: &str, v: &PerJoint| -> Result<DVector<f64>, ConfigError> {
+            v.resolve(origin, &format!("scenario.{key}"), model, &joints)
+        };
+        let vec = |v: DVector<f64>| v.as_slice().to_vec();
+        let n = robot.dof();
+        let mut set = ScenarioSet::default();
+        if let Some(p) = &self.payload {
+            let joint = n - 1;
+            let m = robot.bodies[robot.joints[joint].body].mass;
+            if m + p.mass_kg <= 0.0 {
+                return Err(ConfigError::Key {
+                    origin: origin.into(),
+                    key: "scenario.payload.mass_kg".into(),
+                    message: format!(
+                        "{} kg would leave the distal link '{}' of {} kg with no mass",
+                        show(p.mass_kg),
+                        robot.bodies[robot.joints[joint].body].name,
+                        show(m)
+                    ),
+                });
+            }
+            let (factor, iso) = match p.inertia_kgm2 {
+                Some(i) => (1.0, i),
+                None => ((m + p.mass_kg) / m, 0.0),
+            };
+            set.payload = Some(Payload::new(joint, p.mass_kg, factor, iso, p.at_s));
+        }
+        if let Some(f) = &self.friction {
+            set.friction = Some(Friction::new(
+                vec(r("friction.damping", &f.damping)?),
+                vec(r("friction.frictionloss_nm", &f.frictionloss_nm)?),
+            ));
+        }
+        if let Some(d) = &self.disturbance {
+            let duration = match (d.kind, d.duration_s) {
+                (_, Some(t)) => Some(t),
+                (DisturbanceKind::Impulse, None) => Some(dt_s),
+                (_, None) => None,
+            };
+            set.disturbance = Some(Disturbance::new(
+                d.kind,
+                vec(r("disturbance.torque_nm", &d.torque_nm)?),
+                d.start_s,
+                duration,
+                d.frequency_hz,
+                d.seed,
+            ));
+        }
+        if let Some(s) = &self.sensor_noise {
+            set.sensor_noise = Some(SensorNoise::new(
+                vec(r("sensor_noise.q_std_rad", &s.q_std_rad)?),
+                vec(r("sensor_noise.dq_std_rad_s", &s.dq_std_rad_s)?),
+                s.cutoff_hz,
+                dt_s,
+                s.seed,
+            ));
+        }
+        if let Some(a) = &self.actuator {
+            let limit = match &a.torque_limit_nm {
+                Some(l) => Some(vec(r("actuator.torque_limit_nm", l)?)),
+                None => None,
+            };
+            set.actuator = Some(ActuatorModel::new(n, limit, a.lag_s, a.delay_steps, dt_s));
+        }
+        Ok(set)
+    }
+
+    /// `model_error.mass_scale` per joint (1 when the table is off).
+    pub fn belief_scale(
+        &self,
+        origin: &str,
+        model: &Path,
+        joints: &[String],
+    ) -> Result<DVector<f64>, ConfigError> {
+        match &self.model_error {
+            Some(m) => {
+                m.mass_scale
+                    .resolve(origin, "scenario.model_error.mass_scale", model, joints)
+            }
+            None => Ok(DVector::from_element(joints.len(), 1.0)),
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! Sensor noise: seeded Gaussian noise on the q and q̇ the controller sees, then an optional
+//! first-order low-pass filter y_k = y_{k−1} + a (x_k − y_{k−1}), a = 1 − exp(−2π f_c dt)
+//! (started at the first sample). The plant's true state is untouched.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::{gaussian, Scenario};
+
+/// `[scenario.sensor_noise]` bound to an arm.
+#[derive(Debug, Clone)]
+pub struct SensorNoise {
+    q_std_rad: Vec<f64>,
+    dq_std_rad_s: Vec<f64>,
+    /// The filter coefficient a, if filtered.
+    alpha: Option<f64>,
+    rng: ChaCha8Rng,
+    yq: Vec<f64>,
+    ydq: Vec<f64>,
+    started: bool,
+}
+
+impl SensorNoise {
+    /// Noise of these standard deviations per joint, filtered at `cutoff_hz` if given, for a
+    /// loop of period `dt_s`.
+    pub fn new(
+        q_std_rad: Vec<f64>,
+        dq_std_rad_s: Vec<f64>,
+        cutoff_hz: Option<f64>,
+        dt_s: f64,
+        seed: u64,
+    ) -> Self {
+        let n = q_std_rad.len();
+        SensorNoise {
+            q_std_rad,
+            dq_std_rad_s,
+            alpha: cutoff_hz.map(|fc| 1.0 - (-std::f64::consts::TAU * fc * dt_s).exp()),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            yq: vec![0.0; n],
+            ydq: vec![0.0; n],
+            started: false,
+        }
+    }
+}
+
+impl Scenario for SensorNoise {
+    fn measure(&mut self, _t_s: f64, q: &mut [f64], dq: &mut [f64]) {
+        for j in 0..q.len() {
+            q[j] += self.q_std_rad[j] * gaussian(&mut self.rng);
+            dq[j] += self.dq_std_rad_s[j] * gaussian(&mut self.rng);
+        }
+        if let Some(a) = self.alpha {
+            if !self.started {
+                self.yq.copy_from_slice(q);
+                self.ydq.copy_from_slice(dq);
+            }
+            for j in 0..q.len() {
+                self.yq[j] += a * (q[j] - self.yq[j]);
+                self.ydq[j] += a * (dq[j] - self.ydq[j]);
+                q[j] = self.yq[j];
+                dq[j] = self.ydq[j];
+            }
+        }
+        self.started = true;
+    }
+}
