@@ -53,6 +53,40 @@ enum Command {
     Sweep(SweepArgs),
     /// Print the resolved configuration of a model as TOML.
     Config(PrintConfigArgs),
+    /// Run controllers × scenarios × seeds (default: every controller under every scenario
+    /// kind, seeds 1..3) in parallel and write compare.csv, its summary and figures.
+    Compare(CompareArgs),
+}
+
+#[derive(Debug, Args)]
+struct CompareArgs {
+    #[command(flatten)]
+    common: ExperimentArgs,
+    /// Controllers, comma-separated (default: all), e.g. pd,smfel,computed_torque.
+    #[arg(long, value_name = "C1,C2,...")]
+    controllers: Option<String>,
+    /// Scenario kinds with their default magnitudes, comma-separated (default: all), from
+    /// nominal, payload, friction, disturbance, sensor_noise, actuator, model_error.
+    #[arg(long, value_name = "S1,S2,...")]
+    scenarios: Option<String>,
+    /// Seeds: a range (1..3, inclusive) or a list (1,2,3) (default 1..3).
+    #[arg(long, value_name = "A..B|S1,S2,...")]
+    seeds: Option<String>,
+    /// A study TOML: controllers, seeds, set, [[scenario]] tables (flags override it).
+    #[arg(long, value_name = "FILE")]
+    study: Option<PathBuf>,
+    /// Success threshold on the max-joint RMS e after the transient (rad).
+    #[arg(long, value_name = "RAD", default_value_t = smfel::compare::DEFAULT_THRESHOLD_RAD)]
+    threshold: f64,
+    /// Half-width of the settling band of the error envelope (rad).
+    #[arg(long, value_name = "RAD", default_value_t = smfel::compare::DEFAULT_SETTLE_BAND_RAD)]
+    settle_band: f64,
+    /// Output folder: the tables, the figures, and cells/ with one run folder per cell.
+    #[arg(long, value_name = "DIR", default_value = "out/compare")]
+    out: PathBuf,
+    /// Also draw every cell's Fig. 4 and Fig. 5.
+    #[arg(long)]
+    cell_plots: bool,
 }
 
 #[derive(Debug, Args)]
@@ -215,6 +249,7 @@ pub fn main() -> ExitCode {
         Some(Command::Check(args)) => check(&args),
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Config(args)) => print_config(&args),
+        Some(Command::Compare(args)) => compare(args),
     };
     ExitCode::from(code)
 }
@@ -727,4 +762,156 @@ mod tests {
             ["25", "100", "[1000, 1000]", "[500,500]", "'a,b'", "x"]
         );
     }
+}
+
+/// `smfel compare`: the study from the defaults, the study file and the flags, then the table.
+fn compare(args: CompareArgs) -> u8 {
+    use smfel::compare::{self, CompareError, CompareOptions};
+    if let Err(code) = install_stop_handler() {
+        return code;
+    }
+    let sets = args.common.sets();
+    let fail = |e: CompareError| {
+        let code = match &e {
+            CompareError::Output(_) | CompareError::OutputDir(OutputError::Io(_)) => exit::OUTPUT,
+            _ => exit::INPUT,
+        };
+        error(e);
+        code
+    };
+    for (flag, v) in [
+        ("--threshold", args.threshold),
+        ("--settle-band", args.settle_band),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            error(format!("{flag} must be a finite number > 0, got {v}"));
+            return exit::INPUT;
+        }
+    }
+    let model = args.common.model.clone();
+    let config = match Config::load_for_model(&model, args.common.config.config.as_deref(), &sets) {
+        Ok((c, _)) => c,
+        Err(e) => {
+            error(e);
+            return exit::INPUT;
+        }
+    };
+    let mut study = match compare::default_study(&model, &config) {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
+    if let Some(path) = &args.study {
+        study = match compare::read_study(path, &model, &config, study) {
+            Ok(s) => s,
+            Err(e) => return fail(e),
+        };
+    }
+    let list = |s: &str| -> Vec<String> {
+        s.split(',')
+            .map(|x| x.trim().to_string())
+            .filter(|x| !x.is_empty())
+            .collect()
+    };
+    if let Some(c) = &args.controllers {
+        let mut kinds = Vec::new();
+        for name in list(c) {
+            let parsed = toml::Value::String(name.clone())
+                .try_into::<smfel::config::ControllerKind>()
+                .ok();
+            match parsed {
+                Some(k) => kinds.push(k),
+                None => {
+                    error(format!(
+                        "--controllers: unknown controller `{}`; the controllers are {}",
+                        smfel::config::clip(&name),
+                        compare::CONTROLLERS
+                            .map(compare::controller_name)
+                            .join(", ")
+                    ));
+                    return exit::INPUT;
+                }
+            }
+        }
+        if kinds.is_empty() {
+            error("--controllers: give at least one");
+            return exit::INPUT;
+        }
+        study.controllers = kinds;
+    }
+    if let Some(s) = &args.scenarios {
+        study.scenarios = match compare::scenarios_by_name(&model, &config, &list(s)) {
+            Ok(v) if !v.is_empty() => v,
+            Ok(_) => {
+                error("--scenarios: give at least one");
+                return exit::INPUT;
+            }
+            Err(e) => return fail(e),
+        };
+    }
+    if let Some(spec) = &args.seeds {
+        match study::seed_values(spec) {
+            Ok(v) => study.seeds = v.iter().filter_map(|s| s.parse().ok()).collect(),
+            Err(e) => {
+                error(e);
+                return exit::INPUT;
+            }
+        }
+    }
+    let total = study.controllers.len() * study.scenarios.len() * study.seeds.len();
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(total as u64);
+        if let Ok(style) = ProgressStyle::with_template("cells {bar:40} {pos}/{len} eta {eta}") {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let opts = CompareOptions {
+        model,
+        config: args.common.config.config.clone(),
+        sets,
+        study,
+        out_dir: args.out,
+        force: args.common.force,
+        plant: args.common.plant,
+        cell_plots: args.cell_plots,
+        threshold_rad: args.threshold,
+        settle_band_rad: args.settle_band,
+    };
+    let tick = || bar.inc(1);
+    let report = compare::compare(&opts, &STOP, &tick);
+    bar.finish_and_clear();
+    let report = match report {
+        Ok(r) => r,
+        Err(e) => return fail(e),
+    };
+    let mut text = report.table.clone();
+    for c in report.cells.iter().filter(|c| c.status != "completed") {
+        text += &format!(
+            "\n{} / {} / seed {}: {}{}",
+            c.scenario,
+            compare::controller_name(c.controller),
+            c.seed,
+            c.status,
+            c.reason
+                .as_ref()
+                .map(|r| format!(" ({r})"))
+                .unwrap_or_default()
+        );
+    }
+    text += &format!("\n\nstudy in {}\n", report.out_dir.display());
+    let printed = print_out(&text);
+    for e in &report.figure_errors {
+        error(format!("figure not drawn: {e}"));
+    }
+    let code = if report.interrupted {
+        exit::INTERRUPTED
+    } else if report.cells.iter().any(|c| c.status == "failed") || !report.figure_errors.is_empty()
+    {
+        exit::OUTPUT
+    } else {
+        exit::OK
+    };
+    after_print(printed, code)
 }

@@ -25,8 +25,8 @@
 //! * [`nonfinite`]: NaN and ±∞ in `summary.json` as `"NaN"`, `"inf"`, never `null`.
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
 //! * [`plot`]: Fig. 4 and Fig. 5.
-//! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`check`]: the analytic
-//!   model against the engine.
+//! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`compare`]: controllers
+//!   × scenarios × seeds; [`check`]: the analytic model against the engine.
 //!
 //! Features: `cli` (default) builds the `smfel` binary and its command-line crates (clap,
 //! indicatif, ctrlc); a library user can turn it off with `default-features = false`.
@@ -48,6 +48,7 @@
 pub use nalgebra;
 
 pub mod check;
+pub mod compare;
 pub mod config;
 pub mod control;
 pub mod dynamics;

@@ -1,10 +1,11 @@
 //! What a run logs while it goes: the per-step CSV ([`csv::CsvLog`]) and the streaming
 //! metrics ([`metrics::Metrics`]), and what the networks do ([`network`]: `network.csv` and
-//! its summary). All are [`crate::sim::Observer`]s.
+//! its summary), the benchmark figures of `smfel compare` ([`robustness`]). All are [`crate::sim::Observer`]s.
 
 pub mod csv;
 pub mod metrics;
 pub mod network;
+pub mod robustness;
 
 pub use self::csv::{columns, CsvLog};
 pub use self::metrics::{JointMetrics, Metrics, MetricsParams};
