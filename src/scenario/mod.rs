@@ -113,8 +113,16 @@ impl ScenarioSet {
         if let Some(f) = &mut self.friction {
             f.apply(plant).map_err(|e| ("friction", e))?;
         }
-        if let Some(p) = self.payload.as_mut().filter(|p| p.at_s <= 0.0) {
-            p.apply(plant).map_err(|e| ("payload", e))?;
+        if let Some(p) = &mut self.payload {
+            if p.at_s <= 0.0 {
+                p.apply(plant).map_err(|e| ("payload", e))?;
+            } else {
+                // A change that changes nothing, now: a plant that cannot take the payload
+                // fails here, and one that must copy a shared model does it before the loop.
+                plant
+                    .add_payload(p.joint, 0.0, 1.0, 0.0)
+                    .map_err(|e| ("payload", e))?;
+            }
         }
         Ok(())
     }

@@ -1,0 +1,371 @@
+//! The scenarios act in the engine (or on the signals), as they say: a payload changes
+//! `qfrc_bias` at its step, friction changes `qfrc_passive` and the constraint force, a
+//! disturbance moves the arm as the same torque from its motors would, sensor noise changes
+//! only what the controller sees, a torque limit is never exceeded, and computed torque told
+//! the truth still tracks at its discretisation floor under payload and viscous friction.
+
+mod common;
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use smfel::config::Config;
+use smfel::control::pd::Pd;
+use smfel::control::{ControlInput, ControlOutput, Controller};
+use smfel::dynamics::Dynamics;
+use smfel::experiment::{self, PlantKind, RunOptions, Setup};
+use smfel::mujoco::Model;
+use smfel::nalgebra::DVector;
+use smfel::plant::{MujocoPlant, Plant, Snapshot};
+use smfel::robot::Robot;
+use smfel::scenario::{
+    ActuatorModel, Disturbance, DisturbanceKind, Friction, Payload, Scenario, SensorNoise,
+};
+use smfel::sim::{self, Observer, SimParams, Status, Step, WriteError};
+
+fn load() -> (Arc<Model>, Arc<Robot>) {
+    let model = Arc::new(Model::from_xml(common::model()).unwrap());
+    let robot = Arc::new(Robot::from_model(&model).unwrap());
+    (model, robot)
+}
+
+fn bias_at(plant: &mut MujocoPlant, q: &[f64], dq: &[f64]) -> Vec<f64> {
+    plant.data_mut().qpos_mut().copy_from_slice(q);
+    plant.data_mut().qvel_mut().copy_from_slice(dq);
+    plant.data_mut().forward().unwrap();
+    plant.data().qfrc_bias().to_vec()
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_payload_step_changes_qfrc_bias_at_its_step_as_the_analytic_model_predicts() {
+    let (model, robot) = load();
+    let mut plant = MujocoPlant::new(Arc::clone(&model), Arc::clone(&robot)).unwrap();
+    let (q, dq) = ([-0.7, 0.9], [1.3, -2.1]);
+    let before = bias_at(&mut plant, &q, &dq);
+    // +4 kg on the distal link (8 kg), inertia scaled with the mass, at t = 0.5 s.
+    let mut payload = Payload::new(1, 4.0, 12.0 / 8.0, 0.0, 0.5);
+    payload.before_step(0.499, &mut plant).unwrap();
+    assert_eq!(bias_at(&mut plant, &q, &dq), before, "not before its time");
+    let mut snap = Snapshot::default();
+    plant.snapshot(&mut snap);
+    payload.before_step(0.5, &mut plant).unwrap();
+    assert!(payload.applied());
+    let after = bias_at(&mut plant, &q, &dq);
+    let mut chain = experiment::analytic_model(&model).unwrap();
+    chain.add_payload(1, 4.0, 1.5, 0.0);
+    let mut expected = [0.0; 2];
+    chain.bias(&q, &dq, &mut expected);
+    assert!(max_diff(&before, &after) > 10.0, "{before:?} -> {after:?}");
+    assert!(
+        max_diff(&after, &expected) < 1e-9,
+        "engine {after:?}, analytic {expected:?}"
+    );
+    // Once only, and a restore undoes it; the shared model is untouched.
+    payload.before_step(0.6, &mut plant).unwrap();
+    assert_eq!(bias_at(&mut plant, &q, &dq), after);
+    plant.restore(&snap);
+    assert_eq!(bias_at(&mut plant, &q, &dq), before);
+    let mut other = MujocoPlant::new(Arc::clone(&model), robot).unwrap();
+    assert_eq!(bias_at(&mut other, &q, &dq), before);
+}
+
+#[test]
+fn friction_changes_qfrc_passive_and_the_constraint_force() {
+    let (model, robot) = load();
+    let mut plant = MujocoPlant::new(Arc::clone(&model), Arc::clone(&robot)).unwrap();
+    let (q, dq) = ([-0.7, 0.9], [1.5, -0.5]);
+    bias_at(&mut plant, &q, &dq);
+    let passive0 = plant.data().qfrc_passive().to_vec();
+    let constraint0 = plant.data().qfrc_constraint().to_vec();
+    assert_eq!(constraint0, vec![0.0, 0.0], "no friction loss in the model");
+    let mut friction = Friction::new(vec![3.0, 2.0], vec![4.0, 1.5]);
+    friction.before_step(0.0, &mut plant).unwrap();
+    bias_at(&mut plant, &q, &dq);
+    let passive = plant.data().qfrc_passive();
+    for j in 0..2 {
+        let d = [3.0, 2.0][j];
+        assert!(
+            (passive[j] - (passive0[j] - d * dq[j])).abs() < 1e-12,
+            "qfrc_passive {passive:?}"
+        );
+    }
+    // Dry friction opposes the motion and is bounded by the friction loss.
+    let constraint = plant.data().qfrc_constraint();
+    for j in 0..2 {
+        let limit = [4.0, 1.5][j];
+        assert!(constraint[j] != 0.0, "{constraint:?}");
+        assert!(constraint[j] * dq[j] < 0.0, "opposes q̇: {constraint:?}");
+        assert!(
+            constraint[j].abs() <= limit * (1.0 + 1e-6),
+            "{constraint:?}"
+        );
+    }
+}
+
+/// Records the true state of every step.
+#[derive(Default)]
+struct Record {
+    q_true: Vec<Vec<f64>>,
+    q_seen: Vec<Vec<f64>>,
+    applied: Vec<Vec<f64>>,
+}
+
+impl Observer for Record {
+    fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
+        self.q_true.push(step.q_true.to_vec());
+        self.q_seen.push(step.input.q.as_slice().to_vec());
+        self.applied.push(step.applied.to_vec());
+        Ok(())
+    }
+}
+
+fn run_with(scenario: &mut dyn Scenario, controller: &mut dyn Controller, steps: u64) -> Record {
+    let (model, robot) = load();
+    let mut plant = MujocoPlant::new(model, Arc::clone(&robot)).unwrap();
+    let (config, _) = Config::load_for_model(&common::model(), None, &[]).unwrap();
+    let bound = config.bind(&common::model(), &robot.joint_names()).unwrap();
+    plant.reset(bound.reference.start().as_slice(), &[0.0, 0.0]);
+    let params = SimParams {
+        dt_s: 0.001,
+        steps,
+        max_abs_dq_rad_s: 100.0,
+        lambda: DVector::from_element(2, 10.0),
+    };
+    let mut record = Record::default();
+    let outcome = sim::run(
+        &mut plant,
+        controller,
+        &bound.reference,
+        scenario,
+        &params,
+        &mut record,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert_eq!(outcome.status, Status::Completed);
+    record
+}
+
+fn pd() -> Pd {
+    Pd {
+        kp: DVector::from_element(2, 1000.0),
+        kd: DVector::from_element(2, 100.0),
+    }
+}
+
+/// Adds a fixed torque to every command: the disturbance's twin through the motors.
+struct AddToCommand([f64; 2]);
+impl Scenario for AddToCommand {
+    fn command(&mut self, _t_s: f64, tau: &mut [f64]) {
+        tau[0] += self.0[0];
+        tau[1] += self.0[1];
+    }
+}
+
+#[test]
+fn a_disturbance_moves_a_pd_arm_as_the_same_torque_from_its_motors_would() {
+    let d = [15.0, -8.0];
+    let steps = 600;
+    let mut dist = Disturbance::new(DisturbanceKind::Step, d.to_vec(), 0.2, None, 1.0, 1);
+    let disturbed = run_with(&mut dist, &mut pd(), steps);
+    let nominal = run_with(&mut (), &mut pd(), steps);
+    struct Late(AddToCommand);
+    impl Scenario for Late {
+        fn command(&mut self, t_s: f64, tau: &mut [f64]) {
+            if t_s + 1e-9 >= 0.2 {
+                self.0.command(t_s, tau)
+            }
+        }
+    }
+    let twin = run_with(&mut Late(AddToCommand(d)), &mut pd(), steps);
+    let k0 = 200;
+    assert_eq!(
+        disturbed.q_true[k0], nominal.q_true[k0],
+        "nothing before 0.2 s"
+    );
+    let moved = max_diff(
+        &disturbed.q_true[steps as usize - 1],
+        &nominal.q_true[steps as usize - 1],
+    );
+    assert!(moved > 1e-3, "the disturbance moved the arm by {moved} rad");
+    for k in 0..steps as usize {
+        let gap = max_diff(&disturbed.q_true[k], &twin.q_true[k]);
+        assert!(gap < 1e-9, "step {k}: {gap} rad from the motor-torque twin");
+    }
+    // Over the first step after it starts, the change of q̈ is M⁻¹ d (the controllers saw the
+    // same state): Δq after one step ≈ ½ M⁻¹ d dt².
+    let (model, _) = load();
+    let mut chain = experiment::analytic_model(&model).unwrap();
+    let mut m = smfel::nalgebra::DMatrix::zeros(2, 2);
+    chain.mass_matrix(&disturbed.q_true[k0], &mut m);
+    let acc = m.try_inverse().unwrap() * DVector::from_row_slice(&d);
+    let dt = 0.001;
+    for j in 0..2 {
+        let got = disturbed.q_true[k0 + 1][j] - nominal.q_true[k0 + 1][j];
+        let want = 0.5 * acc[j] * dt * dt;
+        assert!(
+            (got - want).abs() < 1e-2 * want.abs(),
+            "joint {j}: Δq {got} vs ½ M⁻¹ d dt² = {want}"
+        );
+    }
+}
+
+/// A controller that ignores what it sees.
+struct Constant;
+impl Controller for Constant {
+    fn name(&self) -> &'static str {
+        "constant"
+    }
+    fn dof(&self) -> usize {
+        2
+    }
+    fn update(&mut self, _input: &ControlInput, out: &mut ControlOutput) {
+        out.tau[0] = 40.0;
+        out.tau[1] = -10.0;
+    }
+}
+
+#[test]
+fn sensor_noise_changes_only_what_the_controller_sees() {
+    let steps = 2000;
+    let sigma = 0.002;
+    let mut noise = SensorNoise::new(vec![sigma; 2], vec![0.02; 2], None, 0.001, 7);
+    let noisy = run_with(&mut noise, &mut Constant, steps);
+    let clean = run_with(&mut (), &mut Constant, steps);
+    // The plant moves exactly as without noise: the controller ignored it.
+    assert_eq!(noisy.q_true, clean.q_true);
+    assert_eq!(clean.q_seen, clean.q_true);
+    // What the controller saw is the truth plus noise of the given size.
+    let diffs: Vec<f64> = noisy
+        .q_seen
+        .iter()
+        .zip(&noisy.q_true)
+        .flat_map(|(s, t)| s.iter().zip(t).map(|(a, b)| a - b))
+        .collect();
+    let rms = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt();
+    let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
+    assert!((rms - sigma).abs() < 0.1 * sigma, "RMS of the noise {rms}");
+    assert!(mean.abs() < 0.1 * sigma, "mean of the noise {mean}");
+    // With a PD controller the noise does reach the plant (through the controller).
+    let mut noise = SensorNoise::new(vec![sigma; 2], vec![0.02; 2], Some(50.0), 0.001, 7);
+    let pd_noisy = run_with(&mut noise, &mut pd(), 300);
+    let pd_clean = run_with(&mut (), &mut pd(), 300);
+    assert_eq!(pd_noisy.q_true[0], pd_clean.q_true[0]);
+    assert!(max_diff(&pd_noisy.q_true[299], &pd_clean.q_true[299]) > 0.0);
+}
+
+#[test]
+fn a_torque_limit_is_never_exceeded_by_the_applied_torque() {
+    let limit = [60.0, 10.0];
+    let mut act = ActuatorModel::new(2, Some(limit.to_vec()), 0.003, 1, 0.001);
+    let rec = run_with(&mut act, &mut pd(), 1500);
+    let mut hit = [false; 2];
+    for tau in &rec.applied {
+        for j in 0..2 {
+            assert!(tau[j].abs() <= limit[j], "{tau:?} beyond {limit:?}");
+            hit[j] |= tau[j].abs() == limit[j];
+        }
+    }
+    assert_eq!(hit, [true, true], "the limits were reached");
+    let share = act.saturation_share();
+    assert!(share.iter().all(|s| *s > 0.0 && *s < 1.0), "{share:?}");
+    // The delay: the first command is zero.
+    assert_eq!(rec.applied[0], vec![0.0, 0.0]);
+}
+
+fn rms_after(model: &std::path::Path, sets: &[&str], plant: PlantKind) -> f64 {
+    let dir = tempfile::tempdir().unwrap();
+    let mut all = vec![
+        "sim.controller=\"computed_torque\"",
+        "sim.duration_s=2",
+        "sim.baseline=false",
+    ];
+    all.extend_from_slice(sets);
+    let sets: Vec<String> = all.iter().map(|s| s.to_string()).collect();
+    let mut opts = RunOptions::for_model(model, None, &sets, dir.path()).unwrap();
+    opts.plots = false;
+    opts.plant = plant;
+    let report = experiment::run(&opts, &AtomicBool::new(false), &mut ()).unwrap();
+    assert_eq!(report.summary.status, Status::Completed);
+    report
+        .summary
+        .metrics
+        .iter()
+        .map(|m| m.rms_e_after_rad.unwrap())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn computed_torque_told_the_truth_tracks_as_on_a_model_built_with_payload_and_damping() {
+    // The same arm with the payload and the damping written into its MJCF: 8 + 4 kg, inertia
+    // × 1.5, damping 5 N m s/rad on both joints. Computed torque on it has an exact model.
+    let dir = tempfile::tempdir().unwrap();
+    let xml = std::fs::read_to_string(common::model()).unwrap();
+    let heavy = xml
+        .replace(
+            r#"mass="8" diaginertia="1e-6 1e-6 1e-6""#,
+            r#"mass="12" diaginertia="1.5e-6 1.5e-6 1.5e-6""#,
+        )
+        .replace(r#"pos="0 0 0"/>"#, r#"pos="0 0 0" damping="5"/>"#);
+    assert_eq!(heavy.matches(r#"damping="5""#).count(), 2);
+    let built = dir.path().join("heavy.xml");
+    std::fs::write(&built, heavy).unwrap();
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/two_link.toml"),
+        built.with_extension("toml"),
+    )
+    .unwrap();
+    let payload = "scenario.payload={mass_kg = 4.0}";
+    let damping = "scenario.friction={damping = 5.0}";
+    let told = "scenario.model_error={informed = true}";
+    let model = common::model();
+    for plant in [PlantKind::Mujoco, PlantKind::Analytic] {
+        let reference = rms_after(&built, &[], plant);
+        let informed = rms_after(&model, &[payload, damping, told], plant);
+        let unknown = rms_after(&model, &[payload, damping], plant);
+        // Told the truth, the scenarios run is the built-in model's run to numerical precision
+        // (its error is the floor of the zero-order hold of τ over the 1 ms step).
+        assert!(
+            (informed - reference).abs() <= 1e-6 * reference,
+            "{plant:?}: told the truth {informed} rad vs the built-in model {reference} rad"
+        );
+        assert!(
+            unknown > 10.0 * reference,
+            "{plant:?}: not told, {unknown} rad vs {reference} rad"
+        );
+    }
+    // Coulomb friction, which the analytic model cannot know: even told the rest, the error
+    // stays well above the floor, bounded by the outer loop.
+    let nominal = rms_after(&model, &[], PlantKind::Mujoco);
+    let coulomb = rms_after(
+        &model,
+        &["scenario.friction={frictionloss_nm = 5.0}", told],
+        PlantKind::Mujoco,
+    );
+    assert!(coulomb > 10.0 * nominal, "{coulomb} vs {nominal}");
+    assert!(coulomb < 0.05, "{coulomb}");
+}
+
+#[test]
+fn the_analytic_plant_refuses_coulomb_friction_by_name() {
+    let (config, _) = Config::load_for_model(
+        &common::model(),
+        None,
+        &["scenario.friction.frictionloss_nm=1".into()],
+    )
+    .unwrap();
+    let err = Setup::new(&common::model(), &config, PlantKind::Analytic).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("scenario.friction") && msg.contains("Coulomb"),
+        "{msg}"
+    );
+    assert!(Setup::new(&common::model(), &config, PlantKind::Mujoco).is_ok());
+}
