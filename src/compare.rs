@@ -464,7 +464,7 @@ pub fn read_study(
                     CompareError::Study(format!(
                         "{origin}: key `scenario[{i}].{}`: {}",
                         e.path(),
-                        crate::config::clip_message(&e.inner().to_string())
+                        crate::config::clip_message(e.inner().message())
                     ))
                 })?
             };

@@ -693,3 +693,131 @@ fn config_checks_the_model_as_a_run_does() {
     assert_eq!(kp.len(), 6, "{text}");
     assert_eq!(kp[0].as_float(), Some(430.0));
 }
+
+#[test]
+fn bad_scenario_keys_name_the_key() {
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "scenario.payload.mass_kg=nan",
+            &["scenario.payload.mass_kg", "NaN"],
+        ),
+        (
+            "scenario.payload.mass_kg=-8",
+            &["scenario.payload.mass_kg", "no mass"],
+        ),
+        (
+            "scenario.payload.at_s=-1",
+            &["scenario.payload.at_s", ">= 0"],
+        ),
+        (
+            "scenario.payload.weight=1",
+            &["scenario.payload.weight", "unknown field"],
+        ),
+        ("scenario.wind.speed=1", &["scenario.wind", "unknown field"]),
+        (
+            "scenario.friction.damping=[1, 2, 3]",
+            &["scenario.friction.damping", "3 values"],
+        ),
+        (
+            "scenario.friction.frictionloss_nm=-1",
+            &["scenario.friction.frictionloss_nm", ">= 0"],
+        ),
+        (
+            "scenario.disturbance.kind=\"earthquake\"",
+            &["scenario.disturbance.kind", "earthquake"],
+        ),
+        (
+            "scenario.disturbance.duration_s=0",
+            &["scenario.disturbance.duration_s", "> 0"],
+        ),
+        (
+            "scenario.sensor_noise.q_std_rad=[0.1, -1]",
+            &["scenario.sensor_noise.q_std_rad[1]", ">= 0"],
+        ),
+        (
+            "scenario.sensor_noise.cutoff_hz=0",
+            &["scenario.sensor_noise.cutoff_hz", "> 0"],
+        ),
+        (
+            "scenario.actuator.torque_limit_nm=0",
+            &["scenario.actuator.torque_limit_nm", "> 0"],
+        ),
+        (
+            "scenario.actuator.lag_s=inf",
+            &["scenario.actuator.lag_s", "inf"],
+        ),
+        (
+            "scenario.actuator.delay_steps=-1",
+            &["scenario.actuator.delay_steps"],
+        ),
+        (
+            "scenario.actuator.delay_steps=1000000",
+            &["scenario.actuator.delay_steps", "at most"],
+        ),
+        (
+            "scenario.model_error.mass_scale=0",
+            &["scenario.model_error.mass_scale", "> 0"],
+        ),
+    ];
+    for (set, needles) in cases {
+        let (out, dir) = run_config(None, &[set]);
+        assert_clean_error(&out, INPUT, needles);
+        assert!(
+            !dir.path().join("out").exists(),
+            "nothing written for {set}"
+        );
+    }
+    // What the analytic plant cannot model is refused by name.
+    let (out, _dir) = run_config(None, &["scenario.friction.frictionloss_nm=1"]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let dir = tempfile::tempdir().unwrap();
+    let out = common::run_into(
+        dir.path(),
+        &["--no-plots", "--plant", "analytic"],
+        &["scenario.friction.frictionloss_nm=1"],
+    );
+    assert_clean_error(&out, INPUT, &["scenario.friction", "Coulomb"]);
+}
+
+#[test]
+fn bad_compare_arguments_and_studies_name_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("cmp");
+    let o = out_dir.to_str().unwrap();
+    let out = run(&["compare", "--out", o, "--controllers", "pd,lqr"]);
+    assert_clean_error(&out, INPUT, &["--controllers", "lqr"]);
+    let out = run(&["compare", "--out", o, "--scenarios", "nominal,wind"]);
+    assert_clean_error(&out, INPUT, &["unknown scenario kind", "wind"]);
+    let out = run(&["compare", "--out", o, "--seeds", "3..1"]);
+    assert_clean_error(&out, INPUT, &["--seeds"]);
+    let out = run(&["compare", "--out", o, "--threshold", "0"]);
+    assert_clean_error(&out, INPUT, &["--threshold"]);
+    let cases: &[(&str, &[&str])] = &[
+        ("controllers = [\"lqr\"]\n", &["study.toml", "lqr"]),
+        ("seeds = []\n", &["study.toml", "seeds"]),
+        ("sedes = [1]\n", &["study.toml", "sedes"]),
+        (
+            "[[scenario]]\npayload = {}\n",
+            &["study.toml", "scenario[0].name"],
+        ),
+        (
+            "[[scenario]]\nname = \"x\"\npayload = {mass_kg = \"heavy\"}\n",
+            &["study.toml", "scenario[0].payload.mass_kg"],
+        ),
+        (
+            "[[scenario]]\nname = \"x\"\nactuator = {lag_s = -1}\n",
+            &["study.toml", "scenario.actuator.lag_s", ">= 0"],
+        ),
+        (
+            "[[scenario]]\nname = \"a\"\n[[scenario]]\nname = \"a\"\n",
+            &["study.toml", "given twice"],
+        ),
+    ];
+    for (text, needles) in cases {
+        let study = dir.path().join("study.toml");
+        std::fs::write(&study, text).unwrap();
+        let out = run(&["compare", "--out", o, "--study", study.to_str().unwrap()]);
+        assert_clean_error(&out, INPUT, needles);
+    }
+    assert!(!out_dir.exists(), "nothing written");
+}

@@ -56,6 +56,36 @@ impl ErrorIntegrals {
     }
 }
 
+/// The settling time of the error envelope (see the module docs), streamed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Settling {
+    /// Time of the last sample outside the band, if any.
+    last_out_s: Option<f64>,
+    /// Time of the last sample.
+    last_s: Option<f64>,
+}
+
+impl Settling {
+    /// Adds the sample e at time t; `band` is the band's half-width.
+    pub fn push(&mut self, t_s: f64, e: f64, band: f64) {
+        if !(e.abs() <= band) {
+            self.last_out_s = Some(t_s);
+        }
+        self.last_s = Some(t_s);
+    }
+    /// The first sample time from which |e| stays in the band (the sample after the last one
+    /// outside it, `dt` later; 0 when none was outside); `None` when the last sample is outside
+    /// or there were none.
+    pub fn time_s(&self, dt_s: f64) -> Option<f64> {
+        match (self.last_s, self.last_out_s) {
+            (None, _) => None,
+            (Some(_), None) => Some(0.0),
+            (Some(last), Some(out)) if out + 0.5 * dt_s < last => Some(out + dt_s),
+            _ => None,
+        }
+    }
+}
+
 /// Mean and standard deviation, streamed (Welford).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Welford {
@@ -130,9 +160,7 @@ struct Acc {
     last_tau: Option<f64>,
     sum_tc2: f64,
     sum_t2: f64,
-    /// Time of the last step outside the band, if any.
-    last_out_s: Option<f64>,
-    any: bool,
+    settle: Settling,
 }
 
 /// The streaming observer.
@@ -142,7 +170,6 @@ pub struct RobustMetrics {
     joints: Vec<Acc>,
     tau_c: Option<Option<usize>>,
     trace: Vec<(f64, f64)>,
-    last_t_s: f64,
 }
 
 impl RobustMetrics {
@@ -154,7 +181,6 @@ impl RobustMetrics {
             joints: vec![Acc::default(); dof],
             tau_c: None,
             trace: Vec::with_capacity(cap),
-            last_t_s: 0.0,
         }
     }
 
@@ -184,12 +210,7 @@ impl RobustMetrics {
                         Some(Some(_)) if a.sum_t2 > 0.0 => Some((a.sum_tc2 / a.sum_t2).sqrt()),
                         _ => None,
                     },
-                    settling_time_s: match (a.any, a.last_out_s) {
-                        (false, _) => None,
-                        (true, None) => Some(0.0),
-                        (true, Some(t)) if t + 0.5 * dt < self.last_t_s => Some(t + dt),
-                        (true, Some(_)) => None,
-                    },
+                    settling_time_s: a.settle.time_s(dt),
                 }
             })
             .collect()
@@ -209,10 +230,7 @@ impl Observer for RobustMetrics {
         for (j, a) in self.joints.iter_mut().enumerate() {
             let e = step.input.q_des[j] - step.q_true[j];
             norm2 += e * e;
-            a.any = true;
-            if e.abs() > self.params.settle_band_rad || e.is_nan() {
-                a.last_out_s = Some(t);
-            }
+            a.settle.push(t, e, self.params.settle_band_rad);
             if !after {
                 continue;
             }
@@ -231,7 +249,6 @@ impl Observer for RobustMetrics {
             }
             a.sum_t2 += tau * tau;
         }
-        self.last_t_s = t;
         if step.k.is_multiple_of(self.params.trace_every.max(1))
             && self.trace.len() < self.trace.capacity()
         {
@@ -266,6 +283,31 @@ mod tests {
         let mut m = ErrorIntegrals::default();
         m.push(1.0, -2.0, 0.5);
         assert_eq!((m.iae, m.ise, m.itae, m.max_abs), (1.0, 2.0, 1.0, 2.0));
+    }
+
+    #[test]
+    fn settling_is_the_time_from_which_the_error_stays_in_the_band() {
+        // e(t) = e^−t with a band of 0.1: |e| ≤ 0.1 from t = ln 10 ≈ 2.3026 on.
+        let dt = 1e-3;
+        let mut s = Settling::default();
+        assert_eq!(s.time_s(dt), None);
+        for k in 0..5000 {
+            let t = k as f64 * dt;
+            s.push(t, (-t).exp(), 0.1);
+        }
+        let t = s.time_s(dt).unwrap();
+        assert!((t - 10f64.ln()).abs() <= dt, "{t}");
+        // Leaving the band again later moves it; ending outside means it never settled.
+        s.push(5.0, 0.2, 0.1);
+        assert_eq!(s.time_s(dt), None);
+        s.push(5.001, 0.0, 0.1);
+        assert_eq!(s.time_s(dt), Some(5.001));
+        let mut inside = Settling::default();
+        inside.push(0.0, 0.01, 0.1);
+        assert_eq!(inside.time_s(dt), Some(0.0));
+        let mut nan = Settling::default();
+        nan.push(0.0, f64::NAN, 0.1);
+        assert_eq!(nan.time_s(dt), None);
     }
 
     #[test]
