@@ -746,24 +746,6 @@ fn lpad(text: &str, width: usize) -> String {
     format!("{}{text}", " ".repeat(fill))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn values_split_at_top_level_commas_only() {
-        let args = [
-            "25,100".to_string(),
-            "[1000, 1000],[500,500]".into(),
-            "'a,b',x".into(),
-        ];
-        assert_eq!(
-            split_values(&args),
-            ["25", "100", "[1000, 1000]", "[500,500]", "'a,b'", "x"]
-        );
-    }
-}
-
 /// `smfel compare`: the study from the defaults, the study file and the flags, then the table.
 fn compare(args: CompareArgs) -> u8 {
     use smfel::compare::{self, CompareError, CompareOptions};
@@ -914,4 +896,22 @@ fn compare(args: CompareArgs) -> u8 {
         exit::OK
     };
     after_print(printed, code)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_split_at_top_level_commas_only() {
+        let args = [
+            "25,100".to_string(),
+            "[1000, 1000],[500,500]".into(),
+            "'a,b',x".into(),
+        ];
+        assert_eq!(
+            split_values(&args),
+            ["25", "100", "[1000, 1000]", "[500,500]", "'a,b'", "x"]
+        );
+    }
 }

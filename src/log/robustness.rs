@@ -68,7 +68,8 @@ pub struct Settling {
 impl Settling {
     /// Adds the sample e at time t; `band` is the band's half-width.
     pub fn push(&mut self, t_s: f64, e: f64, band: f64) {
-        if !(e.abs() <= band) {
+        // NaN counts as outside.
+        if e.abs() > band || e.is_nan() {
             self.last_out_s = Some(t_s);
         }
         self.last_s = Some(t_s);

@@ -90,8 +90,8 @@ impl Scenario for ActuatorModel {
 
     fn before_step(&mut self, _t_s: f64, plant: &mut dyn Plant) -> Result<(), PlantError> {
         let applied = plant.applied_torque();
-        for j in 0..self.last.len() {
-            let cut = (applied[j] - self.last[j]).abs() > 1e-12 * (1.0 + self.last[j].abs());
+        for (j, (&a, &c)) in applied.iter().zip(&self.last).enumerate() {
+            let cut = (a - c).abs() > 1e-12 * (1.0 + c.abs());
             if self.limited[j] || cut {
                 self.saturated_steps[j] += 1;
             }

@@ -54,11 +54,13 @@ impl Scenario for SensorNoise {
                 self.yq.copy_from_slice(q);
                 self.ydq.copy_from_slice(dq);
             }
-            for j in 0..q.len() {
-                self.yq[j] += a * (q[j] - self.yq[j]);
-                self.ydq[j] += a * (dq[j] - self.ydq[j]);
-                q[j] = self.yq[j];
-                dq[j] = self.ydq[j];
+            for (y, x) in self.yq.iter_mut().zip(q.iter_mut()) {
+                *y += a * (*x - *y);
+                *x = *y;
+            }
+            for (y, x) in self.ydq.iter_mut().zip(dq.iter_mut()) {
+                *y += a * (*x - *y);
+                *x = *y;
             }
         }
         self.started = true;
