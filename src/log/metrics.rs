@@ -350,8 +350,9 @@ impl Observer for Metrics {
         }
         for j in 0..self.joints.len() {
             let s = JointSample {
-                // The true tracking error (the measured one differs under sensor noise).
-                e: step.input.q_des[j] - step.q_true[j],
+                // The true tracking error q_des − q: the measured one plus what the sensor
+                // got wrong (exactly the measured one, + 0, without sensor noise).
+                e: step.input.e[j] + (step.input.q[j] - step.q_true[j]),
                 tau_c: tau_c.map_or(0.0, |c| c[j]),
                 tau: step.applied[j],
                 s_p: step.s_p[j],
