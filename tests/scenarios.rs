@@ -369,3 +369,84 @@ fn the_analytic_plant_refuses_coulomb_friction_by_name() {
     );
     assert!(Setup::new(&common::model(), &config, PlantKind::Mujoco).is_ok());
 }
+
+#[test]
+fn the_log_keeps_true_and_measured_state_and_the_summary_records_the_scenarios() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = common::run_into(
+        dir.path(),
+        &["--no-plots", "--duration", "0.5", "--no-baseline"],
+        &[
+            "scenario.sensor_noise.q_std_rad=0.01",
+            "scenario.actuator.torque_limit_nm=30",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let (header, rows) = common::read_csv(&dir.path().join("out/trajectory.csv"));
+    let base = smfel::log::columns(2, &["tau_c", "tau_n"]);
+    assert_eq!(
+        header[..base.len()],
+        base[..],
+        "the existing columns, in place"
+    );
+    assert_eq!(
+        header[base.len()..],
+        ["q_meas1", "q_meas2", "dq_meas1", "dq_meas2"]
+    );
+    let at = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let mut seen_noise = 0.0f64;
+    for row in &rows {
+        // e is the true error; what the controller saw differs by the noise.
+        assert_eq!(row[at("e1")], row[at("q_des1")] - row[at("q1")]);
+        seen_noise = seen_noise.max((row[at("q_meas1")] - row[at("q1")]).abs());
+        assert!(row[at("tau1")].abs() <= 30.0 && row[at("tau2")].abs() <= 30.0);
+    }
+    assert!(seen_noise > 0.01, "{seen_noise}");
+    let summary = common::summary(&dir.path().join("out"));
+    let s = &summary["scenarios"];
+    assert_eq!(s["active"], serde_json::json!(["sensor_noise", "actuator"]));
+    let share = s["saturation_share"].as_array().unwrap();
+    assert_eq!(share.len(), 2);
+    assert!(share
+        .iter()
+        .all(|v| (0.0..=1.0).contains(&v.as_f64().unwrap())));
+    assert!(share[0].as_f64().unwrap() > 0.0);
+    assert_eq!(
+        summary["config"]["scenario"]["actuator"]["torque_limit_nm"],
+        30.0
+    );
+    // Without a scenario, no key.
+    let plain = tempfile::tempdir().unwrap();
+    let out = common::run_into(plain.path(), &["--no-plots", "--duration", "0.1"], &[]);
+    assert_eq!(out.status.code(), Some(0));
+    let summary = common::summary(&plain.path().join("out"));
+    assert!(summary.get("scenarios").is_none());
+    assert!(summary["config"].get("scenario").is_none());
+}
+
+#[test]
+fn a_sweep_over_a_scenario_key_runs_one_point_per_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("sweep");
+    let out = common::run(&[
+        "sweep",
+        "--param",
+        "scenario.payload.mass_kg",
+        "--values",
+        "0,4",
+        "--set",
+        "sim.controller=\"computed_torque\"",
+        "--duration",
+        "1.5",
+        "--no-baseline",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let rms = |v: &str| {
+        let s = common::summary(&out_dir.join(format!("scenario.payload.mass_kg={v}")));
+        s["metrics"][1]["rms_e_after_rad"].as_f64().unwrap()
+    };
+    // The unknown 4 kg payload costs computed torque accuracy; 0 kg is the nominal run.
+    assert!(rms("4") > 10.0 * rms("0"), "{} vs {}", rms("4"), rms("0"));
+}
