@@ -8,6 +8,10 @@
 //! family `tau_c_j, tau_n_j`. For the paper's two-link arm this is exactly the historical
 //! header `t,q1,q2,dq1,dq2,q_des1,q_des2,dq_des1,dq_des2,e1,e2,de1,de2,tau_c1,tau_c2,tau_n1,
 //! tau_n2,tau1,tau2,s_p1,s_p2`.
+//!
+//! When a scenario changes what the controller sees (sensor noise), two groups follow,
+//! `q_meas_j, dq_meas_j` ([`columns_with_measured`]), and `q, dq, e, de` are the plant's true
+//! state and error.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
