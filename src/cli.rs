@@ -889,6 +889,8 @@ fn compare(args: CompareArgs) -> u8 {
     }
     let code = if report.interrupted {
         exit::INTERRUPTED
+    } else if report.cells.iter().any(|c| c.input_error) {
+        exit::INPUT
     } else if report.cells.iter().any(|c| c.status == "failed") || !report.figure_errors.is_empty()
     {
         exit::OUTPUT

@@ -209,6 +209,9 @@ pub struct Cell {
     pub saturation_share: Option<Vec<f64>>,
     /// The decimated ‖e‖ trace.
     pub trace: Vec<(f64, f64)>,
+    /// Whether it failed on its input (the model or the config, e.g. a scenario the plant
+    /// cannot model), not on an output.
+    pub input_error: bool,
 }
 
 impl Cell {
@@ -607,6 +610,7 @@ pub fn compare_with(
                 joints: Vec::new(),
                 saturation_share: None,
                 trace: Vec::new(),
+                input_error: false,
             };
             if stop.load(Ordering::Relaxed) {
                 cell.reason = Some("interrupted before it started".into());
@@ -634,6 +638,10 @@ pub fn compare_with(
                     cell.trace = metrics.trace().to_vec();
                 }
                 Ok(Err(e)) => {
+                    cell.input_error = matches!(
+                        e,
+                        RunError::Config(_) | RunError::Model(_) | RunError::Incompatible { .. }
+                    );
                     cell.status = "failed".into();
                     cell.reason = Some(e.to_string());
                 }

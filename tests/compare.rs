@@ -165,3 +165,31 @@ fn an_interrupted_study_keeps_its_finished_cells_and_their_table() {
     let again = compare::compare(&opts, &AtomicBool::new(false), &|| {});
     assert!(again.is_err());
 }
+
+#[test]
+fn a_cell_the_plant_cannot_run_is_a_failed_row_and_an_input_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("cmp");
+    let out = common::run(&[
+        "compare",
+        "--plant",
+        "analytic",
+        "--scenarios",
+        "nominal,friction",
+        "--controllers",
+        "pd",
+        "--seeds",
+        "1",
+        "--duration",
+        "1.2",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", common::stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("Coulomb"), "{stdout}");
+    let long = read(&out_dir.join(compare::COMPARE_CSV));
+    let status = col(&long, "status");
+    let states: Vec<&str> = long[1..].iter().map(|r| r[status].as_str()).collect();
+    assert_eq!(states, ["completed", "completed", "failed"]);
+}
