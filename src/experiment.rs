@@ -13,6 +13,7 @@ use crate::config::{Bound, Config, ConfigError, ControllerKind, PerJoint};
 use crate::control::computed_torque::ComputedTorque;
 use crate::control::fel::law::{Gradient, LearningLaw, SlidingMode};
 use crate::control::fel::network::{Network, NetworkWeights};
+use crate::control::fel::robust::Robust;
 use crate::control::fel::{Fel, TheoremBounds, SATURATION_THRESHOLD};
 use crate::control::integrator::Integrator;
 use crate::control::pd::Pd;
@@ -20,6 +21,7 @@ use crate::control::pid::Pid;
 use crate::control::smc::Smc;
 use crate::control::{ControlInput, ControlOutput, Controller};
 use crate::log::network::NetworkParams;
+use crate::log::SecondsLog;
 use crate::log::{CsvLog, Metrics, MetricsParams, NetworkLog, NetworkStats, NetworkSummary};
 use crate::mujoco::Model;
 use crate::output::{OutputDir, OutputError};
@@ -115,6 +117,8 @@ pub const FIG5_PNG: &str = "fig5_phase.png";
 /// The networks' diagnostics per step, when `log.network = true` (see
 /// [`crate::control::fel::NETWORK_DIAGNOSTICS`]).
 pub const NETWORK_CSV: &str = "network.csv";
+/// The per-second record, when `log.seconds = true` (see [`crate::log::seconds`]).
+pub const SECONDS_CSV: &str = "seconds.csv";
 
 /// A run that could not start or could not save its results.
 #[derive(Debug, thiserror::Error)]
@@ -247,7 +251,7 @@ impl Plant for AnyPlant {
 #[derive(Debug)]
 pub enum AnyController {
     /// The paper's scheme: PD + NNFC trained by the sliding-mode law (10).
-    Smfel(Box<Fel<SlidingMode>>),
+    Smfel(Box<Fel<Robust>>),
     /// PD alone.
     Pd(Pd),
     /// Computed torque on the (believed) analytic model.
@@ -277,9 +281,15 @@ impl AnyController {
             }
             ControllerKind::Smfel => {
                 let laws = (0..dof)
-                    .map(|j| SlidingMode {
-                        alpha: bound.alpha[j],
-                        delta: bound.delta[j],
+                    .map(|j| {
+                        let law = SlidingMode {
+                            alpha: bound.alpha[j],
+                            delta: bound.delta[j],
+                        };
+                        match &config.nn.robust {
+                            Some(r) => r.law(law),
+                            None => Robust::paper(law),
+                        }
                     })
                     .collect();
                 AnyController::Smfel(Box::new(fel(config, pd, laws)))
@@ -379,7 +389,7 @@ fn fel<L: LearningLaw>(config: &Config, pd: Pd, laws: Vec<L>) -> Fel<L> {
         })
         .collect();
     let mut fel = Fel::new(pd, laws, nn.inputs.clone(), nets);
-    if config.log.network {
+    if config.log.network || config.log.seconds {
         fel = fel.with_diagnostics();
     }
     match nn.freeze_after_s {
@@ -536,12 +546,13 @@ pub fn metrics_params(config: &Config, bound: &Bound) -> MetricsParams {
 
 /// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
 /// written only when asked for (`log.network`); a previous run's is removed otherwise.
-pub const OUTPUTS: [&str; 5] = [
+pub const OUTPUTS: [&str; 6] = [
     TRAJECTORY_CSV,
     SUMMARY_JSON,
     FIG4_PNG,
     FIG5_PNG,
     NETWORK_CSV,
+    SECONDS_CSV,
 ];
 
 fn output_error(source: WriteError) -> RunError {
@@ -619,6 +630,16 @@ pub fn run(
         }
         _ => None,
     };
+    let seconds_csv = out.path(SECONDS_CSV);
+    let mut seconds_log = if config.log.seconds {
+        let (file, _) = out.create(SECONDS_CSV).map_err(output_error)?;
+        let log =
+            SecondsLog::from_file(file, &seconds_csv, dof, config.sim.dt_s, diagnostics, tau_c)
+                .map_err(output_error)?;
+        Some(log)
+    } else {
+        None
+    };
     let mut probe = NormProbe {
         inner: &mut controller,
         at_step: params.steps * 3 / 4,
@@ -633,12 +654,16 @@ pub fn run(
         &params,
         &mut (
             (&mut csv, &mut network_log),
-            ((&mut metrics, &mut network_stats), extra),
+            (
+                (&mut metrics, &mut network_stats),
+                (&mut seconds_log, extra),
+            ),
         ),
         stop,
     );
-    let finish_logs = |csv: &mut CsvLog, net: &mut Option<NetworkLog>| {
+    let mut finish_logs = |csv: &mut CsvLog, net: &mut Option<NetworkLog>| {
         csv.finish()?;
+        seconds_log.as_mut().map_or(Ok(()), SecondsLog::finish)?;
         net.as_mut().map_or(Ok(()), NetworkLog::finish)
     };
     let (mut status, rows, failure) = match result {
@@ -662,6 +687,9 @@ pub fn run(
     let mut outputs = vec![written(TRAJECTORY_CSV, failed_file(&csv_path))];
     if config.log.network && network_stats.is_some() {
         outputs.push(written(NETWORK_CSV, failed_file(&network_csv)));
+    }
+    if config.log.seconds {
+        outputs.push(written(SECONDS_CSV, failed_file(&seconds_csv)));
     }
     let network = network_stats.as_ref().map(NetworkStats::finish);
     let (norms_at_75pct, taken) = (probe.norms, probe.taken);

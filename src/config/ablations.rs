@@ -59,6 +59,11 @@ pub struct LogConfig {
     /// them; they cost one more forward pass per joint and step).
     #[serde(default)]
     pub network: bool,
+    /// Write `seconds.csv`: per second and joint, max |τ|, RMS and max |e|, the τc share and
+    /// the weight norms at the end of the second, over every step (default false; see
+    /// [`crate::log::seconds`]). Turns on the networks' diagnostics, as `network` does.
+    #[serde(default)]
+    pub seconds: bool,
 }
 
 /// Default of `nn.eta`.

@@ -22,6 +22,7 @@ use crate::control::fel::network::{Activation, Input};
 pub mod ablations;
 pub mod bind;
 pub mod layers;
+pub mod robust;
 
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
 
@@ -172,6 +173,10 @@ pub struct NnConfig {
     /// Default: never.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub freeze_after_s: Option<f64>,
+    /// `[nn.robust]`: robust variants of law (10) (dead zone, e-/σ-modification, projection,
+    /// adaptive α; [`robust::RobustConfig`]). Absent (the default): the paper's law.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<robust::RobustConfig>,
 }
 
 /// `[metrics]`: definitions used by the summary.
@@ -483,6 +488,9 @@ impl Config {
                 "metrics.elim_fraction",
                 format!("must be in (0, 1], got {}", show(f)),
             );
+        }
+        if let Some(r) = &self.nn.robust {
+            r.check(origin, self.nn.alpha.values())?;
         }
         Ok(())
     }

@@ -1,12 +1,14 @@
 //! What a run logs while it goes: the per-step CSV ([`csv::CsvLog`]) and the streaming
 //! metrics ([`metrics::Metrics`]), and what the networks do ([`network`]: `network.csv` and
-//! its summary). All are [`crate::sim::Observer`]s.
+//! its summary; [`seconds`]: `seconds.csv`, per second of long runs). All are [`crate::sim::Observer`]s.
 
 pub mod csv;
 pub mod metrics;
 pub mod network;
+pub mod seconds;
 
 pub use self::csv::{columns, CsvLog};
 pub use self::metrics::{JointMetrics, Metrics, MetricsParams};
 pub use self::network::{NetworkLog, NetworkStats, NetworkSummary};
+pub use self::seconds::SecondsLog;
 pub use crate::sim::WriteError;

@@ -4,7 +4,9 @@
 //! paper's scheme.
 //!
 //! * [`network`]: the two-layer network (8), its inputs and activations;
-//! * [`law`]: the learning laws, the paper's sliding-mode law (10) first.
+//! * [`law`]: the learning laws, the paper's sliding-mode law (10) first;
+//! * [`robust`]: robust variants of law (10) (dead zone, e-/σ-modification, projection,
+//!   adaptive α), none of them in the paper.
 //!
 //! Besides the torques the controller measures, along the run, the bounds (5)–(7) that
 //! Theorem 2.2 assumes ([`TheoremBounds`]); the report checks condition (11) against them.
@@ -14,6 +16,7 @@
 
 pub mod law;
 pub mod network;
+pub mod robust;
 
 use nalgebra::DVector;
 
