@@ -398,6 +398,20 @@ fn fel<L: LearningLaw>(config: &Config, pd: Pd, laws: Vec<L>) -> Fel<L> {
     }
 }
 
+/// Condition (11) with the design bounds of `nn.robust`'s projection, when it is on.
+fn design_check(check: TheoremCheck, config: &Config) -> TheoremCheck {
+    let Some(robust) = &config.nn.robust else {
+        return check;
+    };
+    match robust.design_bounds() {
+        Some(design) => {
+            let alpha = robust.alpha_min.unwrap_or(check.alpha).min(check.alpha);
+            check.with_design(design, config.nn.activation.max_slope(), alpha)
+        }
+        None => check,
+    }
+}
+
 fn scale_links(model: &mut AnalyticModel, scale: &DVector<f64>) {
     for (j, &factor) in scale.iter().enumerate() {
         if factor != 1.0 {
@@ -724,6 +738,7 @@ pub fn run(
             .zip(&joint_metrics)
             .zip(bound.alpha.iter())
             .map(|((b, m), alpha)| TheoremCheck::new(*b, config.nn.hidden, *alpha, m))
+            .map(|c| design_check(c, config))
             .collect()
     });
     // Every controller but PD alone itself is compared with PD alone.

@@ -30,6 +30,43 @@ pub struct TheoremCheck {
     /// The measured hitting time (s).
     #[serde(default, with = "crate::nonfinite::option")]
     pub hitting_time_measured_s: Option<f64>,
+    /// Condition (11) with the design bounds of the projection (`nn.robust.projection_b_w1`,
+    /// `projection_b_w2`), when it is on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design: Option<DesignCheck>,
+}
+
+/// Condition (11) when the projection makes B_W1 and B_W2 design constants.
+///
+/// Before the run, with B_A of the activation, (11) reads α > K B_Ẋ + B_τ̇ with the known
+/// K = n B_A B_W1 B_W2 (`weight_factor`); B_Ẋ and B_τ̇ are signals of the closed loop, so the
+/// smallest α (11) asks for (`alpha_required`) takes them as measured along the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignCheck {
+    /// B_W1 of the design (row norm of W1).
+    #[serde(with = "crate::nonfinite::number")]
+    pub b_w1: f64,
+    /// B_W2 of the design (hidden |w2_i|, N m).
+    #[serde(with = "crate::nonfinite::number")]
+    pub b_w2: f64,
+    /// B_A of the activation.
+    #[serde(with = "crate::nonfinite::number")]
+    pub b_a: f64,
+    /// K = n B_A B_W1 B_W2, known before the run.
+    #[serde(with = "crate::nonfinite::number")]
+    pub weight_factor: f64,
+    /// The smallest α of (11) with the design bounds and the measured B_Ẋ, B_τ̇:
+    /// K B_Ẋ + B_τ̇ (N m/s).
+    #[serde(with = "crate::nonfinite::number")]
+    pub alpha_required: f64,
+    /// The α it is held against (N m/s): `nn.alpha`, or α_min when α adapts.
+    #[serde(with = "crate::nonfinite::number")]
+    pub alpha: f64,
+    /// Whether α > `alpha_required`, i.e. (11) holds with the design bounds.
+    pub holds: bool,
+    /// Whether the measured B_W1, B_W2 stayed within the design's (they must, by the
+    /// projection; up to one rounding of the rescaling).
+    pub measured_within_design: bool,
 }
 
 impl TheoremCheck {
@@ -52,7 +89,29 @@ impl TheoremCheck {
                 None
             },
             hitting_time_measured_s: metrics.hitting_time_s,
+            design: None,
         }
+    }
+
+    /// The same check with condition (11) also evaluated with the design bounds (B_W1, B_W2)
+    /// of a projection, B_A of the activation, against `alpha` (the smallest α of the run).
+    pub fn with_design(mut self, design: (f64, f64), b_a: f64, alpha: f64) -> Self {
+        let (b_w1, b_w2) = design;
+        let k = self.n_hidden as f64 * b_a * b_w1 * b_w2;
+        let required = k * self.bounds.b_xdot + self.bounds.b_taudot;
+        let slack = 1.0 + 1e-12;
+        self.design = Some(DesignCheck {
+            b_w1,
+            b_w2,
+            b_a,
+            weight_factor: k,
+            alpha_required: required,
+            alpha,
+            holds: alpha > required,
+            measured_within_design: self.bounds.b_w1 <= b_w1 * slack
+                && self.bounds.b_w2 <= b_w2 * slack,
+        });
+        self
     }
 }
 
@@ -83,5 +142,17 @@ mod tests {
         let failed = TheoremCheck::new(bounds, 5, 20.0, &m);
         assert!(!failed.condition_11_holds);
         assert_eq!(failed.hitting_time_bound_12_s, None);
+        // Design bounds B_W1 = 4, B_W2 = 0.25: K = 5 · 1 · 4 · 0.25 = 5, α ≥ 5 · 2 + 10 = 20.
+        let d = failed
+            .clone()
+            .with_design((4.0, 0.25), 1.0, 20.0)
+            .design
+            .unwrap();
+        assert_eq!((d.weight_factor, d.alpha_required), (5.0, 20.0));
+        assert!(!d.holds, "α must exceed it");
+        assert!(!d.measured_within_design, "B_W2 = 0.5 was measured");
+        let d = held.with_design((3.0, 0.5), 1.0, 40.0).design.unwrap();
+        assert!(d.holds && d.measured_within_design);
+        assert_eq!(d.alpha_required, 25.0);
     }
 }
