@@ -1,7 +1,9 @@
 //! What a run reports once it is over: the Theorem 2.2 check ([`theorem`]), the paper's claims
-//! ([`mod@claims`]) and `summary.json` ([`summary`]).
+//! ([`mod@claims`]), `summary.json` ([`summary`]), and the long-horizon properties of a
+//! run's `seconds.csv` ([`long_horizon`]).
 
 pub mod claims;
+pub mod long_horizon;
 pub mod summary;
 pub mod theorem;
 

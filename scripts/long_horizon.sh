@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The long-horizon study of README "Learning that stays bounded": the paper arm
+# (models/two_link.xml, default preset: 5 hidden neurons in +-0.1, alpha = 300) for 600 s on
+# MuJoCo under the paper's law (10) and each robust variant of [nn.robust], with the per-second
+# record seconds.csv. Keeps seconds.csv and summary.json of every run in
+# docs/figures/long_horizon/NAME/ (the 240 MB trajectory.csv of each run stays in a temporary
+# folder and is deleted), then prints the README's markdown table and draws
+# docs/figures/long_horizon/long_horizon.png (examples/long_horizon.rs).
+#
+#   scripts/long_horizon.sh [DURATION_S]      (default 600; about 2 minutes on 2 cores)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+duration="${1:-600}"
+out=docs/figures/long_horizon
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cargo build --release --quiet --bin smfel --example long_horizon
+bin=target/release/smfel
+
+# NAME and the --set / --config arguments of each variant.
+variants=(
+  "paper|"
+  "dead_zone|--set nn.robust.dead_zone_nm=1"
+  "e_mod|--set nn.robust.e_mod_kappa=3"
+  "sigma_mod|--set nn.robust.sigma=10 --set nn.robust.sigma_w1_radius=3 --set nn.robust.sigma_w2_radius=5"
+  "projection|--set nn.robust.projection_b_w1=0.5 --set nn.robust.projection_b_w2=50"
+  "adaptive_alpha|--set nn.robust.alpha_gamma=100 --set nn.robust.alpha_nu=0.02 --set nn.robust.alpha_min=50 --set nn.robust.alpha_max=600"
+  "robust_preset|--config configs/robust.toml"
+)
+names=()
+for v in "${variants[@]}"; do
+  name="${v%%|*}"
+  read -r -a args <<< "${v#*|}"
+  names+=("$name")
+  echo "== $name: ${args[*]:-(the paper's law)}" >&2
+  # A run that diverges exits 3 and still writes its files; that is a result, not a failure.
+  set +e
+  "$bin" run models/two_link.xml --duration "$duration" --no-plots --no-baseline \
+    --set log.seconds=true "${args[@]}" --out "$tmp/$name" --force > "$tmp/$name.log" 2>&1
+  code=$?
+  set -e
+  if [ "$code" -ne 0 ] && [ "$code" -ne 3 ]; then
+    cat "$tmp/$name.log" >&2
+    exit "$code"
+  fi
+  mkdir -p "$out/$name"
+  cp "$tmp/$name/seconds.csv" "$tmp/$name/summary.json" "$out/$name/"
+  rm -rf "${tmp:?}/$name"
+done
+target/release/examples/long_horizon "$out" "${names[@]}" | tee "$out/table.md"
