@@ -31,7 +31,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let rows = read_seconds(&run_dir.join("seconds.csv"))?;
         let text = std::fs::read_to_string(run_dir.join("summary.json"))?;
         let summary: serde_json::Value = serde_json::from_str(&text)?;
-        let duration = summary["config"]["sim"]["duration_s"].as_f64().unwrap_or(0.0);
+        let duration = summary["config"]["sim"]["duration_s"]
+            .as_f64()
+            .unwrap_or(0.0);
         let dof = summary["metrics"].as_array().map_or(0, Vec::len);
         let props: Vec<_> = (0..dof)
             .map(|j| {
@@ -52,7 +54,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             let changes = p
                 .iter()
-                .map(|q| format!("{:+.1} % / {:+.1} %", 100.0 * q.w1_change, 100.0 * q.w2_change))
+                .map(|q| {
+                    format!(
+                        "{:+.1} % / {:+.1} %",
+                        100.0 * q.w1_change,
+                        100.0 * q.w2_change
+                    )
+                })
                 .collect::<Vec<_>>()
                 .join("; ");
             let met: Vec<String> = p

@@ -32,7 +32,7 @@ for v in "${variants[@]}"; do
   name="${v%%|*}"
   read -r -a args <<< "${v#*|}"
   names+=("$name")
-  echo "== $name: ${args[*]:-(the paper's law)}" >&2
+  echo "== $name: ${args[*]:-law (10) as published}" >&2
   # A run that diverges exits 3 and still writes its files; that is a result, not a failure.
   set +e
   "$bin" run models/two_link.xml --duration "$duration" --no-plots --no-baseline \

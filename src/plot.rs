@@ -734,7 +734,12 @@ pub struct LongRun {
 /// The long-horizon figure: for every joint (columns) ‖W1‖_F, ‖w2‖, max |τ| and RMS e per
 /// second (rows of panels, log scales), one line per run, each point a whole second's max or
 /// RMS over every control step (nothing is sampled).
-pub fn long_horizon(png: &Path, title: &str, runs: &[LongRun], dof: usize) -> Result<(), PlotError> {
+pub fn long_horizon(
+    png: &Path,
+    title: &str,
+    runs: &[LongRun],
+    dof: usize,
+) -> Result<(), PlotError> {
     const COLORS: [RGBColor; 8] = [
         RGBColor(214, 39, 40),
         RGBColor(31, 119, 180),
@@ -747,7 +752,9 @@ pub fn long_horizon(png: &Path, title: &str, runs: &[LongRun], dof: usize) -> Re
     ];
     type Pick = fn(&crate::log::seconds::SecondRow) -> f64;
     let rows: [(&str, &str, Pick); 4] = [
-        ("‖W1‖_F at the end of each second", "‖W1‖", |r| r.w1_norm),
+        ("‖W1‖_F at the end of each second", "‖W1‖", |r| {
+            r.w1_norm
+        }),
         ("‖w2‖ (bias included)", "‖w2‖", |r| r.w2_norm),
         ("max |τ| per second", "N·m", |r| r.max_abs_tau_nm),
         ("RMS e per second", "rad", |r| r.rms_e_rad),

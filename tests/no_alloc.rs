@@ -92,3 +92,92 @@ fn the_control_loop_allocates_nothing_per_step() {
     let seen = count_allocations(|| drop(std::hint::black_box(vec![1u8; 16])));
     assert_eq!(seen, 1);
 }
+
+/// Allocations during `steps` steps of the paper arm with every robust term of `[nn.robust]`
+/// on and `seconds.csv` written (its rows every 1000 steps included).
+fn measure_robust(kind: PlantKind, steps: u64) -> (u64, usize) {
+    use smfel::log::SecondsLog;
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml");
+    let sets: Vec<String> = [
+        "log.seconds=true",
+        "nn.robust.dead_zone_nm=0.1",
+        "nn.robust.e_mod_kappa=3",
+        "nn.robust.sigma=10",
+        "nn.robust.sigma_w1_radius=3",
+        "nn.robust.sigma_w2_radius=5",
+        "nn.robust.projection_b_w1=100",
+        "nn.robust.projection_b_w2=10",
+        "nn.robust.alpha_gamma=10",
+        "nn.robust.alpha_nu=0.02",
+        "nn.robust.alpha_min=50",
+        "nn.robust.alpha_max=600",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let (config, _) = Config::load_for_model(&model, None, &sets).unwrap();
+    let mut setup = Setup::new(&model, &config, kind).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = smfel::control::ControlOutput::for_controller(&setup.controller);
+    let diagnostics = smfel::control::Controller::diagnostics(&setup.controller);
+    assert!(
+        !diagnostics.is_empty(),
+        "log.seconds turns the diagnostics on"
+    );
+    let path = dir.path().join("seconds.csv");
+    let file = std::fs::File::create(&path).unwrap();
+    let mut seconds = SecondsLog::from_file(
+        file,
+        &path,
+        setup.robot.dof(),
+        config.sim.dt_s,
+        diagnostics,
+        out.channel_index("tau_c"),
+    )
+    .unwrap();
+    let stop = AtomicBool::new(false);
+    let mut params = setup.params.clone();
+    params.steps = 50;
+    sim::run(
+        &mut setup.plant,
+        &mut setup.controller,
+        &setup.bound.reference,
+        &mut (),
+        &params,
+        &mut seconds,
+        &stop,
+    )
+    .unwrap();
+    params.steps = steps;
+    let mut status = None;
+    let n = count_allocations(|| {
+        let outcome = sim::run(
+            &mut setup.plant,
+            &mut setup.controller,
+            &setup.bound.reference,
+            &mut (),
+            &params,
+            &mut seconds,
+            &stop,
+        );
+        status = Some(outcome.map(|o| o.status));
+    });
+    assert_eq!(status.unwrap().unwrap(), Status::Completed);
+    seconds.finish().unwrap();
+    let rows = smfel::log::seconds::read_seconds(&path).unwrap();
+    (n, rows.len())
+}
+
+#[test]
+fn the_robust_law_and_the_seconds_log_allocate_nothing_per_step() {
+    for kind in [PlantKind::Mujoco, PlantKind::Analytic] {
+        let (short, _) = measure_robust(kind, 300);
+        let (long, rows) = measure_robust(kind, 3300);
+        assert_eq!(
+            short, long,
+            "{kind:?}: {short} allocations in 300 steps, {long} in 3300"
+        );
+        // 3350 steps: three whole seconds written while counting, and the last part at the end.
+        assert_eq!(rows, 2 * 4, "{kind:?}");
+    }
+}
