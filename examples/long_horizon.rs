@@ -14,16 +14,24 @@ use smfel::plot::{self, LongRun};
 use smfel::report::long_horizon::joint_properties;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut title =
+        "Paper arm, 600 s: per-second max / RMS over every step, each robust variant".to_string();
+    if let Some(at) = args.iter().position(|a| a == "--title") {
+        if at + 1 < args.len() {
+            title = args.remove(at + 1);
+        }
+        args.remove(at);
+    }
     let Some((dir, names)) = args.split_first() else {
-        return Err("usage: long_horizon DIR NAME...".into());
+        return Err("usage: long_horizon [--title TEXT] DIR NAME...".into());
     };
     let dir = Path::new(dir);
     let mut runs = Vec::new();
     println!(
-        "| variant | ‖W1‖ / ‖w2‖ change, half → end, j1; j2 | max ‖W1‖ 2nd half / 1st half j1 / j2 \
-         | max \\|τ\\| / max \\|τ*\\| j1 / j2 | RMS e last 10 s j1 / j2 (mrad) \
-         | max τc share per second j1 / j2 | properties met (W, τ, e, τc) |"
+        "| variant | ‖W1‖ / ‖w2‖ change, half → end, j1; j2; … | max ‖W1‖ 2nd half / 1st half, \
+         j1 / j2 / … | max \\|τ\\| / max \\|τ*\\| | RMS e last 10 s (mrad) \
+         | max τc share per second | properties met (W, τ, e, τc) per joint |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     for name in names {
@@ -92,12 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .max()
         .unwrap_or(1);
     let png = dir.join("long_horizon.png");
-    plot::long_horizon(
-        &png,
-        "Paper arm, 600 s: per-second max / RMS over every step, each robust variant",
-        &runs,
-        dof,
-    )?;
+    plot::long_horizon(&png, &title, &runs, dof)?;
     eprintln!("wrote {}", png.display());
     Ok(())
 }

@@ -740,7 +740,7 @@ pub fn long_horizon(
     runs: &[LongRun],
     dof: usize,
 ) -> Result<(), PlotError> {
-    const COLORS: [RGBColor; 8] = [
+    const COLORS: [RGBColor; 10] = [
         RGBColor(214, 39, 40),
         RGBColor(31, 119, 180),
         RGBColor(44, 160, 44),
@@ -749,6 +749,8 @@ pub fn long_horizon(
         RGBColor(140, 86, 75),
         RGBColor(227, 119, 194),
         RGBColor(23, 190, 207),
+        RGBColor(188, 189, 34),
+        RGBColor(0, 0, 0),
     ];
     type Pick = fn(&crate::log::seconds::SecondRow) -> f64;
     let rows: [(&str, &str, Pick); 4] = [

@@ -1,9 +1,10 @@
 //! Learning that stays bounded: the robust variants of law (10) (`[nn.robust]`) on the paper
 //! arm on MuJoCo, judged from the runs' own files (`seconds.csv`, `summary.json`) over 30 s,
 //! long enough for the paper's law to drift into its chatter: the paper's law fails all four
-//! properties of the issue on both joints; `configs/robust.toml` meets the three it claims
-//! (bounded torque, tracking, τc share) and keeps its weights inside its design bounds; the
-//! projection alone meets the weight property. With every term at a no-op value the general
+//! properties of the issue on both joints (default network), and on the wide network of
+//! `configs/paper_wide.toml` its ‖W1‖ already drifts; `configs/robust.toml` meets what it
+//! claims (bounded torque, tracking, τc share, ‖w2‖ settled, on both joints) and keeps its
+//! weights inside its design bounds; the projection alone meets the weight property. With every term at a no-op value the general
 //! path of the robust law is law (10) to the byte. Bad `[nn.robust]` values are refused
 //! naming the key.
 
@@ -100,7 +101,7 @@ fn metric(summary: &Value, j: usize, key: &str) -> f64 {
 }
 
 #[test]
-fn over_30_s_the_paper_law_fails_and_the_robust_preset_keeps_what_it_claims() {
+fn over_30_s_the_paper_law_drifts_and_the_robust_preset_keeps_what_it_claims() {
     let dir = tempfile::tempdir().unwrap();
     let (paper_out, paper) = run(dir.path(), "paper", "30", &[]);
     let (robust_out, robust) = run(
@@ -108,6 +109,12 @@ fn over_30_s_the_paper_law_fails_and_the_robust_preset_keeps_what_it_claims() {
         "robust",
         "30",
         &["--config", "configs/robust.toml"],
+    );
+    let (wide_out, wide) = run(
+        dir.path(),
+        "wide",
+        "30",
+        &["--config", "configs/paper_wide.toml"],
     );
     let (proj_out, proj) = run(
         dir.path(),
@@ -142,13 +149,23 @@ fn over_30_s_the_paper_law_fails_and_the_robust_preset_keeps_what_it_claims() {
             p.max_tau_after_nm
         );
 
+        // The paper's law on the wide network: ‖W1‖ drifts (into the chatter that a 600 s run
+        // shows), while the other three still hold at 30 s.
+        let w = props(&wide_out, &wide, joint, 30.0);
+        assert!(
+            w.w1_change > 0.2,
+            "joint {joint}: wide: W1 {:+.3}",
+            w.w1_change
+        );
+
         let r = props(&robust_out, &robust, joint, 30.0);
         assert!(
-            r.torque() && r.tracking() && r.share(),
-            "joint {joint}: robust.toml: τ {:.2}x, e {:.2e}, share {:.3}",
+            r.torque() && r.tracking() && r.share() && r.w2_change.abs() <= 0.05,
+            "joint {joint}: robust.toml: τ {:.2}x, e {:.2e}, share {:.3}, w2 {:+.3}",
             r.torque_ratio,
             r.end_rms_e_rad,
-            r.max_share
+            r.max_share,
+            r.w2_change
         );
         let whole = metric(&robust, joint - 1, "max_abs_tau_after_nm");
         assert!(
@@ -162,14 +179,14 @@ fn over_30_s_the_paper_law_fails_and_the_robust_preset_keeps_what_it_claims() {
         assert_eq!(design["measured_within_design"], true);
         assert_eq!(
             (design["b_w1"].as_f64(), design["b_w2"].as_f64()),
-            (Some(100.0), Some(10.0))
+            (Some(4.0), Some(2.0))
         );
-        assert_eq!(design["weight_factor"].as_f64(), Some(5.0 * 100.0 * 10.0));
+        assert_eq!(design["weight_factor"].as_f64(), Some(200.0 * 4.0 * 2.0));
         assert_eq!(design["holds"], false);
         let b = &robust["theorem"][joint - 1]["bounds"];
-        assert!(b["b_w1"].as_f64().unwrap() <= 100.0 * (1.0 + 1e-12));
-        assert!(b["b_w2"].as_f64().unwrap() <= 10.0);
-        let required = 5000.0 * b["b_xdot"].as_f64().unwrap() + b["b_taudot"].as_f64().unwrap();
+        assert!(b["b_w1"].as_f64().unwrap() <= 4.0 * (1.0 + 1e-12));
+        assert!(b["b_w2"].as_f64().unwrap() <= 2.0);
+        let required = 1600.0 * b["b_xdot"].as_f64().unwrap() + b["b_taudot"].as_f64().unwrap();
         let got = design["alpha_required"].as_f64().unwrap();
         assert!(
             (got - required).abs() <= 1e-12 * required,

@@ -35,6 +35,10 @@ pub struct RobustConfig {
     /// Projection: B_W2, the bound on every hidden |w2_i| (N m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub projection_b_w2: Option<f64>,
+    /// Let the e- and σ-modification leak the output bias w2_(n+1) too (default false: the
+    /// bias is not leaked; the projection never clamps it).
+    #[serde(default)]
+    pub leak_bias: bool,
     /// Adaptive α: γ of α̇ = γ|τc| − γνα; on when given (with `alpha_nu`, `alpha_min`,
     /// `alpha_max`; `nn.alpha` is the initial α and must lie within the limits).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -199,6 +203,7 @@ impl RobustConfig {
             sigma,
             projection,
             adaptive,
+            leak_bias: self.leak_bias,
         }
     }
 

@@ -11,17 +11,19 @@
 //! otherwise
 //!   Ẇ1_ij = L1_ij(α(k)) − (κ |s_c| + σ_s(‖W1‖)) w1_ij
 //!   ẇ2_i  = L2_i(α(k))  − (κ |s_c| + σ_s(‖w2_h‖)) w2_i      (i = 1..n, hidden)
-//!   ẇ2_(n+1) = L2_(n+1)(α(k))                                (output bias: not leaked)
+//!   ẇ2_(n+1) = L2_(n+1)(α(k))         (output bias: leaked as the hidden w2 only with leak_bias)
 //!   then W1_i ← W1_i · min(1, B_W1/‖W1_i‖),  w2_i ← clamp(w2_i, −B_W2, B_W2)   (projection)
 //!   α̇ = γ |s_c| − γ ν α, α kept in [α_min, α_max]             (adaptive α)
 //! ```
 //!
-//! The output bias w2_(n+1) is left out of the leakage and the projection on purpose: it is
-//! what carries the slowly varying torque the arm needs (gravity, up to ≈ 80 N m at the paper
-//! arm's joint 1), the part of the network that the bias-only integrator shows stays bounded
-//! on its own (README, ablations); leaking it towards 0 would leave a steady error, and
-//! Theorem 2.2's B_W2 bounds the hidden w2_i only. W1's bias column is part of its rows, as
-//! in B_W1 ≥ ‖W1_i‖.
+//! By default the output bias w2_(n+1) is left out of the leakage and the projection: in a
+//! small network it is what carries the slowly varying torque the arm needs (gravity, up to
+//! ≈ 80 N m at the paper arm's joint 1), the part that the bias-only integrator shows stays
+//! bounded on its own (README, ablations), and Theorem 2.2's B_W2 bounds the hidden w2_i
+//! only. With [`Robust::leak_bias`] the leakage terms act on it too (and the σ-modification's
+//! w2 norm includes it), as in Lewis et al.'s form, where the thresholds are weights like any
+//! other; the projection never clamps it. W1's bias column is part of its rows, as in
+//! B_W1 ≥ ‖W1_i‖.
 
 use super::law::{smooth_sign, LearningLaw, SlidingMode};
 use super::network::Network;
@@ -143,6 +145,8 @@ pub struct Robust {
     pub projection: Option<Projection>,
     /// Adaptive α, if on.
     pub adaptive: Option<AdaptiveAlpha>,
+    /// Whether the e- and σ-modification leak the output bias w2_(n+1) too (default false).
+    pub leak_bias: bool,
 }
 
 impl Robust {
@@ -155,6 +159,7 @@ impl Robust {
             sigma: None,
             projection: None,
             adaptive: None,
+            leak_bias: false,
         }
     }
 
@@ -185,7 +190,7 @@ impl Robust {
         let (leak1, leak2) = match &self.sigma {
             Some(s) => {
                 let mut h2 = 0.0;
-                for w in w2.iter().take(n) {
+                for w in w2.iter().take(if self.leak_bias { n + 1 } else { n }) {
                     h2 += w * w;
                 }
                 (
@@ -210,7 +215,12 @@ impl Robust {
             let w = w2[i];
             w2[i] = w + g2 * th[i] - dt_s * leak2 * w;
         }
-        w2[n] += g2 * th[n];
+        if self.leak_bias {
+            let w = w2[n];
+            w2[n] = w + g2 * th[n] - dt_s * leak2 * w;
+        } else {
+            w2[n] += g2 * th[n];
+        }
         if let Some(p) = &self.projection {
             p.apply(net);
         }
@@ -294,6 +304,7 @@ mod tests {
                 alpha_min: 0.0,
                 alpha_max: f64::INFINITY,
             }),
+            leak_bias: true,
         };
         let (mut a, mut b) = (ready(), ready());
         let (mut paper, mut general) = (LAW, zero);
@@ -368,6 +379,16 @@ mod tests {
             assert!((n.w2()[i] - expected).abs() < 1e-15);
         }
         assert_eq!(n.w2()[2], paper.w2()[2], "the output bias is not leaked");
+        // With leak_bias, it is, like the hidden w2.
+        let mut r = Robust {
+            leak_bias: true,
+            ..r
+        };
+        let mut m = before.clone();
+        r.learn(&mut m, s_c, dt);
+        let expected = paper.w2()[2] - leak * before.w2()[2];
+        assert!((m.w2()[2] - expected).abs() < 1e-15);
+        assert_eq!(m.w1(), n.w1());
     }
 
     /// Switching σ-modification: no leakage inside the ball (the step is law (10)'s), the
