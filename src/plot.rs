@@ -766,7 +766,8 @@ pub fn long_horizon(
         for (k, (name, unit, pick)) in rows.iter().enumerate() {
             for j in 0..dof {
                 let area = &cells[k * dof + j];
-                let lines: Vec<(String, RGBColor, Vec<(f64, f64)>)> = runs
+                type Line = (String, RGBColor, Vec<(f64, f64)>);
+                let lines: Vec<Line> = runs
                     .iter()
                     .enumerate()
                     .map(|(i, run)| {

@@ -241,7 +241,7 @@ impl Observer for SecondsLog {
                 None => (f64::NAN, f64::NAN, f64::NAN),
             };
         }
-        if (step.k + 1) % self.steps_per_second == 0 {
+        if (step.k + 1).is_multiple_of(self.steps_per_second) {
             self.write_rows()?;
         }
         Ok(())
