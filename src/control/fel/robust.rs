@@ -321,6 +321,57 @@ mod tests {
         assert!(Robust::paper(LAW).is_paper() && !zero.is_paper());
     }
 
+    /// Each term alone at its no-op value takes the general path and is law (10) to the bit.
+    #[test]
+    fn each_term_alone_at_zero_is_law_10() {
+        let p = Robust::paper(LAW);
+        let each = [
+            Robust {
+                dead_zone_nm: 1e-300,
+                ..p
+            },
+            Robust {
+                e_mod_kappa: 0.0,
+                leak_bias: true,
+                sigma: Some(SigmaMod {
+                    sigma: 0.0,
+                    w1_radius: 1e-3,
+                    w2_radius: 1e-3,
+                }),
+                ..p
+            },
+            Robust {
+                projection: Some(Projection {
+                    b_w1: 1e12,
+                    b_w2: 1e12,
+                }),
+                ..p
+            },
+            Robust {
+                adaptive: Some(AdaptiveAlpha {
+                    gamma: 0.0,
+                    nu: 1.0,
+                    alpha_min: 300.0,
+                    alpha_max: 300.0,
+                }),
+                ..p
+            },
+        ];
+        for mut r in each {
+            assert!(!r.is_paper());
+            let (mut a, mut b) = (ready(), ready());
+            let mut law = LAW;
+            for k in 0..100 {
+                let s_c = 2.0 * ((k as f64) * 0.3).cos();
+                law.learn(&mut a, s_c, 1e-3);
+                r.learn(&mut b, s_c, 1e-3);
+                a.forward();
+                b.forward();
+            }
+            assert_eq!(bits(&a), bits(&b), "{r:?}");
+        }
+    }
+
     /// Dead zone: inside the band nothing moves, not even α; just outside it the step is law
     /// (10)'s.
     #[test]
