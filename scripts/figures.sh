@@ -13,6 +13,7 @@
 #   docs/figures/ablations*/            every controller on the paper arm, 4 s and 30 s
 #   docs/figures/frozen_*/              learning for 3 s, then the weights frozen for 2 s
 #   docs/figures/check*.txt             the analytic model against the engine, per arm
+#   docs/figures/windup/                law (10) and configs/robust.toml under a torque limit
 # trajectory.csv files stay out of git (.gitignore); rerun this to get them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -74,3 +75,13 @@ done
 "$bin" check models/two_link.xml > docs/figures/check.txt
 "$bin" check models/three_link.xml > docs/figures/check_three_link.txt
 "$bin" check models/puma560.xml > docs/figures/check_puma560.txt
+# Wind-up: law (10) and configs/robust.toml over 30 s, free and with every motor limited to
+# 1.2 × the largest torque the reference needs (80.3 and 24.7 N·m), applied in the engine.
+for v in paper robust; do
+  cfg=(); [ $v = robust ] && cfg=(--config configs/robust.toml)
+  "$bin" run models/two_link.xml "${cfg[@]}" --duration 30 --no-plots --no-baseline \
+    --out "docs/figures/windup/${v}_free" --force
+  "$bin" run models/two_link.xml "${cfg[@]}" --duration 30 --no-plots --no-baseline \
+    --set "scenario.actuator.torque_limit_nm=[96.4, 29.6]" \
+    --out "docs/figures/windup/${v}_limited" --force
+done

@@ -310,3 +310,44 @@ fn bad_robust_keys_are_refused_naming_the_key() {
         assert!(!out.exists(), "{sets:?}: nothing written");
     }
 }
+
+/// Actuator limits and wind-up: with each motor limited to 1.2 × the largest torque the
+/// reference needs (the `actuator` scenario, applied in the engine), law (10)'s 30 s drift
+/// turns into switching between the limits (saturated a large share of the time, weights still
+/// growing), while `configs/robust.toml` saturates only in the transient.
+#[test]
+fn under_a_torque_limit_the_paper_law_winds_up_and_the_robust_preset_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let limit = "scenario.actuator.torque_limit_nm=[96.4, 29.6]";
+    let (_, paper) = run(dir.path(), "paper", "30", &["--set", limit]);
+    let (_, robust) = run(
+        dir.path(),
+        "robust",
+        "30",
+        &["--config", "configs/robust.toml", "--set", limit],
+    );
+    let share = |s: &Value, j: usize| s["scenarios"]["saturation_share"][j].as_f64().unwrap();
+    for j in 0..2 {
+        // The applied torque never leaves the limit.
+        let max_tau = metric(&paper, j, "max_abs_tau_after_nm");
+        assert!(
+            max_tau <= [96.4, 29.6][j] * (1.0 + 1e-12),
+            "joint {j}: {max_tau}"
+        );
+        assert!(
+            share(&paper, j) > 0.2,
+            "paper law, joint {j}: {}",
+            share(&paper, j)
+        );
+        assert!(
+            metric(&paper, j, "w1_norm_growth_last_quarter") > 0.05,
+            "the paper law's weights keep growing against the limit"
+        );
+        assert!(
+            share(&robust, j) < 0.01,
+            "robust preset, joint {j}: {}",
+            share(&robust, j)
+        );
+        assert!(metric(&robust, j, "rms_e_after_rad") < 2e-3);
+    }
+}
