@@ -83,15 +83,7 @@ pub const KINDS: [&str; 7] = [
 
 /// A controller's name as the config writes it.
 pub fn controller_name(kind: ControllerKind) -> &'static str {
-    match kind {
-        ControllerKind::Smfel => "smfel",
-        ControllerKind::Pd => "pd",
-        ControllerKind::ComputedTorque => "computed_torque",
-        ControllerKind::Integrator => "integrator",
-        ControllerKind::Pid => "pid",
-        ControllerKind::Smc => "smc",
-        ControllerKind::FelGradient => "fel_gradient",
-    }
+    kind.name()
 }
 
 /// A named scenario of a study.
@@ -422,10 +414,17 @@ pub fn read_study(
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| CompareError::Study(format!("{origin}: cannot read the study: {e}")))?;
-    let file: StudyFile = toml::from_str(&text).map_err(|e| {
+    let value: toml::Value = toml::from_str(&text).map_err(|e| {
         CompareError::Study(format!(
             "{origin}: {}",
             crate::config::clip_message(e.message())
+        ))
+    })?;
+    let file: StudyFile = serde_path_to_error::deserialize(value).map_err(|e| {
+        CompareError::Study(format!(
+            "{origin}: key `{}`: {}",
+            crate::config::clip(&e.path().to_string()),
+            crate::config::clip_message(e.inner().message())
         ))
     })?;
     let mut study = fallback;
@@ -546,6 +545,34 @@ pub fn compare_with(
             "a study needs at least one controller, one scenario and one seed".into(),
         ));
     }
+    // Every cell has its own folder: a controller, seed or scenario given twice (or two
+    // scenario names that make the same folder name) would run one cell twice or collide.
+    let mut seen = std::collections::BTreeSet::new();
+    for c in &study.controllers {
+        if !seen.insert(controller_name(*c).to_string()) {
+            return Err(CompareError::Study(format!(
+                "controllers: `{}` is given twice",
+                controller_name(*c)
+            )));
+        }
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in &study.seeds {
+        if !seen.insert(*seed) {
+            return Err(CompareError::Study(format!("seeds: {seed} is given twice")));
+        }
+    }
+    let mut seen = std::collections::BTreeMap::new();
+    for named in &study.scenarios {
+        if let Some(other) = seen.insert(folder_safe(&named.name), &named.name) {
+            return Err(CompareError::Study(format!(
+                "scenario names `{}` and `{}` make the same folder name `{}`; rename one",
+                crate::config::clip(other),
+                crate::config::clip(&named.name),
+                folder_safe(&named.name)
+            )));
+        }
+    }
     let mut sets = study.sets.clone();
     sets.extend(opts.sets.iter().cloned());
     // Every cell's config, resolved and validated before anything runs.
@@ -558,11 +585,9 @@ pub fn compare_with(
                     named.name,
                     controller_name(controller)
                 );
+                // The cell's controller is set after loading (below), so that a config with
+                // `[nn.robust]` for the smfel cells loads for the others too.
                 let mut cell_sets = sets.clone();
-                cell_sets.push(format!(
-                    "sim.controller=\"{}\"",
-                    controller_name(controller)
-                ));
                 cell_sets.push(format!("nn.seed={seed}"));
                 cell_sets.push("sim.baseline=false".into());
                 let cfg_err = |source| CompareError::Config {
@@ -572,7 +597,24 @@ pub fn compare_with(
                 let (mut config, preset) =
                     Config::load_for_model(&opts.model, opts.config.as_deref(), &cell_sets)
                         .map_err(cfg_err)?;
+                let given = config.scenario.active();
+                if !given.is_empty() {
+                    // Each cell's scenario is the study's: one from the config or --set would
+                    // be replaced without a word.
+                    return Err(CompareError::Study(format!(
+                        "{}: [scenario.{}] is set, but compare gives every cell the study's \
+                         scenario; put it into a study file (--study) as a named scenario",
+                        config.origin,
+                        given.join("], [scenario.")
+                    )));
+                }
                 config.scenario = seeded(&named.scenario, seed);
+                config.sim.controller = controller;
+                if controller != ControllerKind::Smfel {
+                    // The robust variants belong to law (10); the other cells run without
+                    // them, and record that.
+                    config.nn.robust = None;
+                }
                 config.validate(&config.origin.clone()).map_err(cfg_err)?;
                 let folder = opts.out_dir.join("cells").join(format!(
                     "{}__{}__seed{seed}",

@@ -400,6 +400,12 @@ fn bad_set_overrides_name_the_key() {
         ("nn.nope=1", &["nn.nope", "unknown field"]),
         ("alpha", &["--set alpha", "key=value"]),
         ("pd.kp.x=1", &["pd.kp", "not a table"]),
+        (
+            "scenario.payload=[1]",
+            &["scenario.payload", "expected a table", "array"],
+        ),
+        ("nn.robust=0.5", &["nn.robust", "expected a table"]),
+        ("sim=1", &["`sim`", "expected a table"]),
     ];
     for (set, needles) in cases {
         let (out, _dir) = run_config(None, &[set]);
@@ -414,6 +420,10 @@ fn bad_set_overrides_name_the_key() {
         "/nonexistent/never",
     ]);
     assert_clean_error(&out, INPUT, &["sim.duration_s"]);
+    // The robust variants belong to law (10): recorded for another controller, they would say
+    // something ran that did not.
+    let (out, _dir) = run_config(None, &["sim.controller=\"pd\"", "nn.robust.e_mod_kappa=1"]);
+    assert_clean_error(&out, INPUT, &["nn.robust", "smfel", "\"pd\""]);
 }
 
 #[test]

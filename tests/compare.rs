@@ -193,3 +193,72 @@ fn a_cell_the_plant_cannot_run_is_a_failed_row_and_an_input_error() {
     let states: Vec<&str> = long[1..].iter().map(|r| r[status].as_str()).collect();
     assert_eq!(states, ["completed", "completed", "failed"]);
 }
+
+#[test]
+fn a_study_that_would_run_a_cell_twice_or_drop_a_scenario_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("cmp");
+    let refused = |args: &[&str], needles: &[&str]| {
+        let mut all = vec!["compare", "--out", out_dir.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let out = common::run(&all);
+        let err = common::stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: `{n}` not in {err}");
+        }
+        assert!(!out_dir.exists(), "nothing written for {args:?}");
+    };
+    refused(
+        &["--controllers", "pd,pd"],
+        &["controllers", "`pd` is given twice"],
+    );
+    refused(&["--seeds", "1,1"], &["seeds", "1 is given twice"]);
+    refused(
+        &["--set", "scenario.friction.damping=50"],
+        &["[scenario.friction]", "--study"],
+    );
+    let study = dir.path().join("study.toml");
+    std::fs::write(&study, "controllers = [\"pd\", \"nope\"]\n").unwrap();
+    refused(
+        &["--study", study.to_str().unwrap()],
+        &["key `controllers[1]`", "nope"],
+    );
+    std::fs::write(&study, "seeds = [-1]\n").unwrap();
+    refused(&["--study", study.to_str().unwrap()], &["key `seeds[0]`"]);
+    std::fs::write(
+        &study,
+        "[[scenario]]\nname = \"a/b\"\n[[scenario]]\nname = \"a_b\"\n",
+    )
+    .unwrap();
+    refused(
+        &["--study", study.to_str().unwrap()],
+        &["`a/b` and `a_b`", "same folder name"],
+    );
+}
+
+#[test]
+fn the_robust_variants_apply_to_the_smfel_cells_only_and_are_recorded_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("cmp");
+    let out = common::run(&[
+        "compare",
+        "--config",
+        "configs/robust.toml",
+        "--controllers",
+        "smfel,pd",
+        "--scenarios",
+        "nominal",
+        "--seeds",
+        "1",
+        "--set",
+        "sim.duration_s=0.3",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let cell = |c: &str| common::summary(&out_dir.join(format!("cells/nominal__{c}__seed1")));
+    assert!(cell("smfel")["config"]["nn"]["robust"].is_object());
+    assert!(cell("pd")["config"]["nn"].get("robust").is_none());
+}

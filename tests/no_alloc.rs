@@ -125,6 +125,17 @@ fn measure_scenarios(kind: PlantKind, controller: &str, steps: u64) -> u64 {
     )
     .unwrap();
     let mut metrics = setup.metrics(&config);
+    // What `smfel compare` adds to every step, sized for the whole run like there.
+    let mut robust = smfel::log::robustness::RobustMetrics::new(
+        smfel::log::robustness::RobustParams {
+            transient_s: 0.1,
+            dt_s: config.sim.dt_s,
+            settle_band_rad: 1e-3,
+            trace_every: 10,
+            steps: 50 + steps,
+        },
+        setup.robot.dof(),
+    );
     let stop = AtomicBool::new(false);
     let mut params = setup.params.clone();
     params.steps = 50;
@@ -135,7 +146,7 @@ fn measure_scenarios(kind: PlantKind, controller: &str, steps: u64) -> u64 {
         &setup.bound.reference,
         &mut scenarios,
         &params,
-        &mut (&mut csv, &mut metrics),
+        &mut ((&mut csv, &mut metrics), &mut robust),
         &stop,
     )
     .unwrap();
@@ -148,7 +159,7 @@ fn measure_scenarios(kind: PlantKind, controller: &str, steps: u64) -> u64 {
             &setup.bound.reference,
             &mut scenarios,
             &params,
-            &mut (&mut csv, &mut metrics),
+            &mut ((&mut csv, &mut metrics), &mut robust),
             &stop,
         );
         status = Some(outcome.map(|o| o.status));

@@ -174,7 +174,7 @@ fn over_30_s_the_paper_law_drifts_and_the_robust_preset_keeps_what_it_claims() {
             r.max_tau_after_nm
         );
         // Its weights stay within the projection's design bounds, so condition (11) is
-        // evaluated with them; it asks for more than α = 300 (B_τ̇ alone exceeds it).
+        // evaluated with them; it asks for far more than the preset's α = 25 (B_τ̇ alone exceeds it).
         let design = &robust["theorem"][joint - 1]["design"];
         assert_eq!(design["measured_within_design"], true);
         assert_eq!(

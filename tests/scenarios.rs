@@ -450,3 +450,22 @@ fn a_sweep_over_a_scenario_key_runs_one_point_per_value() {
     // The unknown 4 kg payload costs computed torque accuracy; 0 kg is the nominal run.
     assert!(rms("4") > 10.0 * rms("0"), "{} vs {}", rms("4"), rms("0"));
 }
+
+#[test]
+fn sensor_noise_is_the_same_for_the_same_seed_and_differs_for_another() {
+    let measured = |seed: u64| {
+        let dir = tempfile::tempdir().unwrap();
+        let out = common::run_into(
+            dir.path(),
+            &["--no-plots", "--duration", "0.2", "--no-baseline"],
+            &[&format!("scenario.sensor_noise.seed={seed}")],
+        );
+        assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+        let (header, rows) = common::read_csv(&dir.path().join("out/trajectory.csv"));
+        let k = header.iter().position(|h| h == "q_meas1").unwrap();
+        rows.iter().map(|r| r[k]).collect::<Vec<f64>>()
+    };
+    let (a, b, c) = (measured(1), measured(1), measured(2));
+    assert_eq!(a, b, "one seed, one noise");
+    assert!(a.iter().zip(&c).filter(|(x, y)| x != y).count() > a.len() / 2);
+}

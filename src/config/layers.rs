@@ -242,6 +242,7 @@ impl Config {
     }
 
     fn from_table(table: toml::Table, origin: &str) -> Result<Self, ConfigError> {
+        tables_are_tables(&table, origin)?;
         let mut config: Config = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| {
                 let key = clip(&e.path().to_string());
@@ -256,4 +257,53 @@ impl Config {
         config.origin = origin.to_string();
         Ok(config)
     }
+}
+
+/// The keys of the schema whose value is a table. serde would also read a struct from a list
+/// of its fields in order (`scenario.payload = [1]`); a config must name its fields.
+const TABLES: &[&str] = &[
+    "sim",
+    "pd",
+    "nn",
+    "nn.robust",
+    "trajectory",
+    "metrics",
+    "computed_torque",
+    "pid",
+    "smc",
+    "log",
+    "scenario",
+    "scenario.payload",
+    "scenario.friction",
+    "scenario.disturbance",
+    "scenario.sensor_noise",
+    "scenario.actuator",
+    "scenario.model_error",
+];
+
+fn tables_are_tables(table: &toml::Table, origin: &str) -> Result<(), ConfigError> {
+    for key in TABLES {
+        let mut at = Some(table);
+        let mut value = None;
+        for part in key.split('.') {
+            value = at.and_then(|t| t.get(part));
+            at = value.and_then(toml::Value::as_table);
+        }
+        if let Some(v) = value.filter(|v| !v.is_table()) {
+            return Err(ConfigError::Key {
+                origin: origin.to_string(),
+                key: (*key).to_string(),
+                message: format!(
+                    "expected a table ({{ key = value, ... }}), got {} {}",
+                    if v.is_array() || v.is_integer() {
+                        "an"
+                    } else {
+                        "a"
+                    },
+                    v.type_str()
+                ),
+            });
+        }
+    }
+    Ok(())
 }

@@ -59,6 +59,21 @@ pub enum ControllerKind {
     FelGradient,
 }
 
+impl ControllerKind {
+    /// The name `sim.controller` takes for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Smfel => "smfel",
+            ControllerKind::Pd => "pd",
+            ControllerKind::ComputedTorque => "computed_torque",
+            ControllerKind::Integrator => "integrator",
+            ControllerKind::Pid => "pid",
+            ControllerKind::Smc => "smc",
+            ControllerKind::FelGradient => "fel_gradient",
+        }
+    }
+}
+
 /// A full run configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -496,6 +511,17 @@ impl Config {
             );
         }
         if let Some(r) = &self.nn.robust {
+            if self.sim.controller != ControllerKind::Smfel {
+                // What summary.json records must be what ran: only law (10) has the variants.
+                return bad(
+                    "nn.robust",
+                    format!(
+                        "the robust variants belong to law (10), sim.controller = \"smfel\"; \
+                         remove [nn.robust] for sim.controller = \"{}\"",
+                        self.sim.controller.name()
+                    ),
+                );
+            }
             r.check(origin, self.nn.alpha.values())?;
         }
         Ok(())

@@ -54,7 +54,7 @@ impl Disturbance {
             start_s,
             end_s: duration_s.map_or(f64::INFINITY, |d| start_s + d),
             frequency_hz,
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            rng: disturbance_rng(seed),
             now: vec![0.0; n],
             active: false,
         }
@@ -88,5 +88,34 @@ impl Scenario for Disturbance {
         self.active = on;
         plant.set_external_torque(&self.now);
         Ok(())
+    }
+}
+
+/// The disturbance's generator: ChaCha8 seeded with `seed` on its own stream (1), so that a
+/// sensor-noise scenario with the same seed (stream 0) draws independent numbers.
+fn disturbance_rng(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(1);
+    rng
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::RngCore;
+
+    #[test]
+    fn the_disturbance_draws_apart_from_sensor_noise_of_the_same_seed() {
+        // The sensor noise's generator is ChaCha8 seeded the same way on stream 0.
+        let mut noise = ChaCha8Rng::seed_from_u64(7);
+        let mut dist = disturbance_rng(7);
+        let a: Vec<u64> = (0..64).map(|_| noise.next_u64()).collect();
+        let b: Vec<u64> = (0..64).map(|_| dist.next_u64()).collect();
+        assert!(
+            a.iter().all(|x| !b.contains(x)),
+            "no shared draws, shifted or not"
+        );
+        let mut again = disturbance_rng(7);
+        assert!(b.iter().all(|x| *x == again.next_u64()), "reproducible");
     }
 }
