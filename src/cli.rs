@@ -94,6 +94,14 @@ struct ExperimentArgs {
     /// Skip the PD-alone comparison run (sim.baseline = false); its claims then read n/a.
     #[arg(long)]
     no_baseline: bool,
+    /// Log one trajectory row every N control steps (log.every); metrics, claims and figures
+    /// still use every step.
+    #[arg(long, value_name = "N")]
+    log_every: Option<String>,
+    /// The trajectory log's format (log.trajectory): csv, arrow (built with --features
+    /// arrow) or none.
+    #[arg(long, value_name = "FORMAT")]
+    log_format: Option<String>,
 }
 
 impl ExperimentArgs {
@@ -105,6 +113,12 @@ impl ExperimentArgs {
         }
         if self.no_baseline {
             sets.push("sim.baseline=false".into());
+        }
+        if let Some(n) = &self.log_every {
+            sets.push(format!("log.every={n}"));
+        }
+        if let Some(f) = &self.log_format {
+            sets.push(format!("log.trajectory={}", toml_string(f)));
         }
         sets
     }
@@ -668,6 +682,11 @@ fn check(args: &CheckArgs) -> u8 {
         exit::FAILURE
     };
     after_print(printed, code)
+}
+
+/// `text` as a TOML string, quoted, so `--log-format` takes a bare word.
+fn toml_string(text: &str) -> String {
+    toml::Value::String(text.to_string()).to_string()
 }
 
 /// Splits `--values` at the commas that are not inside brackets, braces or quotes, so a

@@ -19,12 +19,14 @@ use crate::control::pd::Pd;
 use crate::control::pid::Pid;
 use crate::control::smc::Smc;
 use crate::control::{ControlInput, ControlOutput, Controller};
+use crate::log::binary::TRAJECTORY_ARROW;
 use crate::log::network::NetworkParams;
-use crate::log::{CsvLog, Metrics, MetricsParams, NetworkLog, NetworkStats, NetworkSummary};
+use crate::log::{Every, TrajectoryLog};
+use crate::log::{Metrics, MetricsParams, NetworkLog, NetworkStats, NetworkSummary};
 use crate::mujoco::Model;
 use crate::output::{OutputDir, OutputError};
 use crate::plant::{AnalyticPlant, ModelError, MujocoPlant, Plant, PlantError, Snapshot};
-use crate::plot::{self, PlotError};
+use crate::plot::{self, PlotData, PlotError, PlotRecorder};
 use crate::report::summary::OutputState;
 use crate::report::{self, Baseline, Summary, TheoremCheck};
 use crate::robot::Robot;
@@ -536,8 +538,9 @@ pub fn metrics_params(config: &Config, bound: &Bound) -> MetricsParams {
 
 /// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
 /// written only when asked for (`log.network`); a previous run's is removed otherwise.
-pub const OUTPUTS: [&str; 5] = [
+pub const OUTPUTS: [&str; 6] = [
     TRAJECTORY_CSV,
+    TRAJECTORY_ARROW,
     SUMMARY_JSON,
     FIG4_PNG,
     FIG5_PNG,
@@ -562,6 +565,28 @@ pub fn run(
     stop: &AtomicBool,
     extra: &mut impl Observer,
 ) -> Result<RunReport, RunError> {
+    run_with(opts, stop, extra, BaselinePlan::Run)
+}
+
+/// Where a run's PD-alone baseline comes from.
+#[derive(Debug, Clone)]
+pub enum BaselinePlan {
+    /// The run computes it (when `sim.baseline` and the controller is not PD alone): on a
+    /// second thread beside the loop when a core is free (more than one core and not inside a
+    /// sweep's thread pool), else after the loop.
+    Run,
+    /// Computed once for several runs by [`shared_baseline`], for the runs of one
+    /// [`baseline_key`]; used as the run would use its own (only when the run completes).
+    Given(BaselineEnd),
+}
+
+/// [`run`] with the baseline from `plan`.
+pub fn run_with(
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+    plan: BaselinePlan,
+) -> Result<RunReport, RunError> {
     let config = &opts.config;
     if opts.model.to_str().is_none() {
         return Err(RunError::Model(ModelError::Unsupported {
@@ -582,12 +607,25 @@ pub fn run(
     } = Setup::new(&opts.model, config, opts.plant)?;
 
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
-    let csv_path = out.path(TRAJECTORY_CSV);
-    let (file, csv_tmp) = out.create(TRAJECTORY_CSV).map_err(output_error)?;
+    let traj_file = config.log.trajectory.file_name();
+    let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
     let initial_weights = controller.weights();
     let dof = robot.dof();
-    let mut csv =
-        CsvLog::from_file(file, &csv_path, dof, controller.channels()).map_err(output_error)?;
+    let log = match traj_file {
+        Some(name) => {
+            let (file, _) = out.create(name).map_err(output_error)?;
+            let format = config.log.trajectory;
+            TrajectoryLog::from_file(format, file, &csv_path, dof, controller.channels())
+                .map_err(output_error)?
+        }
+        None => TrajectoryLog::Off,
+    };
+    // `log.every`: the log sees every N-th step; metrics, claims and figures every step.
+    let mut csv = Every::new(log, config.log.every);
+    // The figures' curves, kept in memory while the loop runs (no log is read back).
+    let mut plot_data = opts
+        .plots
+        .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
     let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
     let mut metrics = Metrics::new(metrics_params(config, &bound), dof, params.steps, tau_c);
     // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
@@ -619,6 +657,22 @@ pub fn run(
         }
         _ => None,
     };
+    let ideal_for_baseline = ideal.as_ref().ok().cloned();
+    let mut pending = match (&plan, &controller) {
+        (BaselinePlan::Run, c) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
+            spawn_baseline(
+                c.pd().clone(),
+                ideal_for_baseline,
+                opts.plant,
+                &model,
+                &robot,
+                &bound,
+                config,
+                &params,
+            )
+        }
+        _ => None,
+    };
     let mut probe = NormProbe {
         inner: &mut controller,
         at_step: params.steps * 3 / 4,
@@ -633,12 +687,12 @@ pub fn run(
         &params,
         &mut (
             (&mut csv, &mut network_log),
-            ((&mut metrics, &mut network_stats), extra),
+            ((&mut metrics, &mut network_stats), (&mut plot_data, extra)),
         ),
         stop,
     );
-    let finish_logs = |csv: &mut CsvLog, net: &mut Option<NetworkLog>| {
-        csv.finish()?;
+    let finish_logs = |csv: &mut Every<TrajectoryLog>, net: &mut Option<NetworkLog>| {
+        csv.inner.finish()?;
         net.as_mut().map_or(Ok(()), NetworkLog::finish)
     };
     let (mut status, rows, failure) = match result {
@@ -659,7 +713,14 @@ pub fn run(
     drop(csv);
     drop(network_log);
     let failed_file = |path: &Path| failure.as_ref().filter(|e| e.path == path);
-    let mut outputs = vec![written(TRAJECTORY_CSV, failed_file(&csv_path))];
+    let mut outputs = vec![match traj_file {
+        Some(name) => written(name, failed_file(&csv_path)),
+        None => OutputState {
+            file: TRAJECTORY_CSV.into(),
+            state: "skipped".into(),
+            reason: Some("log.trajectory = \"none\"".into()),
+        },
+    }];
     if config.log.network && network_stats.is_some() {
         outputs.push(written(NETWORK_CSV, failed_file(&network_csv)));
     }
@@ -701,17 +762,22 @@ pub fn run(
     // Every controller but PD alone itself is compared with PD alone.
     let baseline = match (&controller, &status) {
         (c, Status::Completed) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
-            match pd_baseline(
-                c.pd().clone(),
-                ideal.as_ref().ok(),
-                opts.plant,
-                &model,
-                &robot,
-                &bound,
-                config,
-                &params,
-                stop,
-            )? {
+            let end = match (&plan, pending.take()) {
+                (BaselinePlan::Given(end), _) => end.clone(),
+                (_, Some(thread)) => thread.join(stop)?,
+                (_, None) => pd_baseline(
+                    c.pd().clone(),
+                    ideal.as_ref().ok(),
+                    opts.plant,
+                    &model,
+                    &robot,
+                    &bound,
+                    config,
+                    &params,
+                    stop,
+                )?,
+            };
+            match end {
                 BaselineEnd::Done(b) => b,
                 BaselineEnd::Interrupted => {
                     status = interrupted(rows, params.dt_s, Phase::Baseline);
@@ -723,10 +789,16 @@ pub fn run(
     };
 
     if opts.plots && rows >= 2 && failure.is_none() && status_allows_figures(&status) {
+        let data = plot_data
+            .map(PlotRecorder::finish)
+            .ok_or_else(|| PlotError::Read {
+                path: csv_path.clone(),
+                reason: "no figure data was kept".into(),
+            });
         outputs.extend(draw_figures(
             opts,
             &controller,
-            &csv_tmp,
+            data,
             &params,
             dof,
             &mut out,
@@ -878,7 +950,8 @@ fn interrupted(rows: u64, dt_s: f64, phase: Phase) -> Status {
 }
 
 /// How the PD-alone baseline ended.
-enum BaselineEnd {
+#[derive(Debug, Clone)]
+pub enum BaselineEnd {
     /// It ran: its metrics, or `None` when it diverged.
     Done(Option<Baseline>),
     /// A signal stopped it.
@@ -934,12 +1007,147 @@ fn pd_baseline(
     })
 }
 
-/// Draws Fig. 4 and Fig. 5 from the staged CSV into staged PNGs; a figure that fails is
+/// A PD-alone baseline running on a thread of its own beside the loop.
+struct PendingBaseline {
+    handle: Option<std::thread::JoinHandle<Result<BaselineEnd, RunError>>>,
+    /// Raised when the run's own `stop` is: the thread cannot borrow it.
+    stop: Arc<AtomicBool>,
+}
+
+impl PendingBaseline {
+    /// Waits for it, passing a signal on.
+    fn join(mut self, stop: &AtomicBool) -> Result<BaselineEnd, RunError> {
+        let Some(handle) = self.handle.take() else {
+            return Ok(BaselineEnd::Done(None));
+        };
+        while !handle.is_finished() {
+            if stop.load(Ordering::Relaxed) {
+                self.stop.store(true, Ordering::Relaxed);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        if stop.load(Ordering::Relaxed) {
+            self.stop.store(true, Ordering::Relaxed);
+        }
+        match handle.join() {
+            Ok(result) => result,
+            Err(payload) => std::panic::resume_unwind(payload),
+        }
+    }
+}
+
+impl Drop for PendingBaseline {
+    fn drop(&mut self) {
+        // A run that ends without reading its baseline stops it.
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Whether a second core is free for the baseline: more than one core, and not on a thread of
+/// rayon's pool (a sweep keeps every core busy with its points).
+fn core_free() -> bool {
+    rayon::current_thread_index().is_none()
+        && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2)
+}
+
+/// Starts [`pd_baseline`] on its own thread when a core is free; `None` otherwise (the run then
+/// computes it after its loop).
+#[allow(clippy::too_many_arguments)]
+fn spawn_baseline(
+    pd: Pd,
+    ideal: Option<AnalyticModel>,
+    kind: PlantKind,
+    model: &Arc<Model>,
+    robot: &Arc<Robot>,
+    bound: &Bound,
+    config: &Config,
+    params: &SimParams,
+) -> Option<PendingBaseline> {
+    if !core_free() {
+        return None;
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    let (model, robot, bound) = (Arc::clone(model), Arc::clone(robot), bound.clone());
+    let (config, params, flag) = (config.clone(), params.clone(), Arc::clone(&stop));
+    let handle = std::thread::Builder::new()
+        .name("smfel-baseline".into())
+        .spawn(move || {
+            pd_baseline(
+                pd,
+                ideal.as_ref(),
+                kind,
+                &model,
+                &robot,
+                &bound,
+                &config,
+                &params,
+                &flag,
+            )
+        })
+        .ok()?;
+    Some(PendingBaseline {
+        handle: Some(handle),
+        stop,
+    })
+}
+
+/// What a run's PD-alone baseline depends on, as text: the model, the plant and the config
+/// with the keys that only the run's own controller reads reset (the controller, the network
+/// and its law except `nn.delta`, which the metrics read, the ablation controllers' tables and
+/// `[log]`). Runs with equal keys have the same baseline; `None` when the run has none (PD
+/// alone, or `sim.baseline = false`). Keys that other tables add are kept, so a run differing
+/// in them is never given another run's baseline.
+pub fn baseline_key(opts: &RunOptions) -> Option<String> {
+    let c = &opts.config;
+    if !c.sim.baseline || c.sim.controller == ControllerKind::Pd {
+        return None;
+    }
+    let mut config = c.clone();
+    config.sim.controller = ControllerKind::Pd;
+    let nn = &mut config.nn;
+    nn.hidden = 0;
+    nn.inputs.clear();
+    nn.alpha = PerJoint::All(0.0);
+    nn.init_range = 0.0;
+    nn.seed = 0;
+    nn.eta = PerJoint::All(0.0);
+    nn.freeze_after_s = None;
+    config.computed_torque.mass_scale = PerJoint::All(1.0);
+    config.pid = Default::default();
+    config.smc = Default::default();
+    config.log = Default::default();
+    let text = serde_json::to_string(&config).ok()?;
+    Some(format!(
+        "{}|{}|{text}",
+        opts.model.display(),
+        opts.plant.name()
+    ))
+}
+
+/// The PD-alone baseline of the run `opts`, for every run of the same [`baseline_key`]
+/// (passed to [`run_with`] as [`BaselinePlan::Given`]).
+pub fn shared_baseline(opts: &RunOptions, stop: &AtomicBool) -> Result<BaselineEnd, RunError> {
+    let setup = Setup::new(&opts.model, &opts.config, opts.plant)?;
+    let ideal = analytic_model(&setup.model).ok();
+    pd_baseline(
+        setup.controller.pd().clone(),
+        ideal.as_ref(),
+        opts.plant,
+        &setup.model,
+        &setup.robot,
+        &setup.bound,
+        &opts.config,
+        &setup.params,
+        stop,
+    )
+}
+
+/// Draws Fig. 4 and Fig. 5 from the run's curves into staged PNGs; a figure that fails is
 /// recorded (and its file discarded), a signal skips the rest.
 fn draw_figures(
     opts: &RunOptions,
     controller: &AnyController,
-    csv: &Path,
+    data: Result<PlotData, PlotError>,
     params: &SimParams,
     dof: usize,
     out: &mut OutputDir,
@@ -970,7 +1178,6 @@ fn draw_figures(
             opts.model.display()
         )
     };
-    let data = plot::PlotData::from_csv(csv, dof);
     let mut states = Vec::new();
     for name in [FIG4_PNG, FIG5_PNG] {
         if stop.load(Ordering::Relaxed) {

@@ -87,7 +87,7 @@ pub fn ensure_font() -> Result<(), PlotError> {
 const MAX_BUCKETS: usize = 2000;
 
 /// Decimates one curve by min/max buckets.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 struct Curve {
     points: Vec<(f64, f64)>,
     lo: (f64, f64),
@@ -123,7 +123,7 @@ impl Curve {
 }
 
 /// A run's curves, decimated by min/max buckets, read from its CSV by column name.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct PlotData {
     dof: usize,
     /// (column name, curve), for every plotted column present in the CSV.
@@ -242,6 +242,145 @@ impl PlotData {
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, c)| c.points.as_slice())
+    }
+}
+
+/// Where a curve of [`PlotRecorder`] takes its values from.
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    Q,
+    QDes,
+    Tau,
+    Channel(usize),
+}
+
+/// Builds a run's [`PlotData`] while the loop runs, from every step, so that the figures need
+/// no log on disk (any `log.every`, any `log.trajectory`) and the log is never read back. Its
+/// buckets are those [`PlotData::from_csv`] makes of a complete log of `steps` rows (the same
+/// curves, sample for sample); memory is bounded by the bucket count, not the duration, and it
+/// allocates nothing per step (every curve is reserved for its buckets at creation).
+#[derive(Debug)]
+pub struct PlotRecorder {
+    data: PlotData,
+    sources: Vec<(Source, usize)>,
+    bucket: u64,
+    phase_ext: Vec<[(f64, f64, f64); 4]>,
+    i: u64,
+    open: bool,
+}
+
+impl PlotRecorder {
+    /// A recorder for a run of `steps` control steps of an arm of `dof` joints whose
+    /// controller has `channels` (`tau_c`, `tau_n` are drawn when present).
+    pub fn new(dof: usize, steps: u64, channels: &[&str]) -> Self {
+        let bucket = (steps as usize).div_ceil(MAX_BUCKETS).max(1) as u64;
+        let buckets = (steps.div_ceil(bucket) as usize).max(1) + 1;
+        let channel = |name: &str| channels.iter().position(|c| *c == name);
+        let mut sources = Vec::new();
+        let mut series = Vec::new();
+        for j in 0..dof {
+            let mut add = |name: &str, source: Source| {
+                sources.push((source, j));
+                series.push((
+                    format!("{name}{}", j + 1),
+                    Curve {
+                        points: Vec::with_capacity(2 * buckets),
+                        ..Curve::default()
+                    },
+                ));
+            };
+            add("q", Source::Q);
+            add("q_des", Source::QDes);
+            add("tau", Source::Tau);
+            for name in ["tau_c", "tau_n"] {
+                if let Some(k) = channel(name) {
+                    add(name, Source::Channel(k));
+                }
+            }
+        }
+        PlotRecorder {
+            data: PlotData {
+                dof,
+                series,
+                phase: (0..dof).map(|_| Vec::with_capacity(4 * buckets)).collect(),
+                ..PlotData::default()
+            },
+            sources,
+            bucket,
+            phase_ext: vec![[(0.0, 0.0, 0.0); 4]; dof],
+            i: 0,
+            open: false,
+        }
+    }
+
+    fn close_bucket(&mut self) {
+        for (_, curve) in self.data.series.iter_mut() {
+            curve.close_bucket();
+        }
+        for (j, slots) in self.phase_ext.iter_mut().enumerate() {
+            slots.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+            let phase = &mut self.data.phase[j];
+            for (k, p) in slots.iter().enumerate() {
+                if k == 0 || p.0 != slots[k - 1].0 {
+                    phase.push(*p);
+                }
+            }
+        }
+        self.open = false;
+    }
+
+    /// The curves, the last bucket closed.
+    pub fn finish(mut self) -> PlotData {
+        if self.open {
+            self.close_bucket();
+        }
+        self.data
+    }
+}
+
+impl crate::sim::Observer for PlotRecorder {
+    fn observe(&mut self, step: &crate::sim::Step<'_>) -> Result<(), crate::sim::WriteError> {
+        let input = step.input;
+        let t = input.t_s;
+        if self.i == 0 {
+            self.data.t_first = t;
+        }
+        self.data.t_last = t;
+        let first = self.i.is_multiple_of(self.bucket);
+        for ((source, j), (_, curve)) in self.sources.iter().zip(self.data.series.iter_mut()) {
+            let v = match source {
+                Source::Q => input.q[*j],
+                Source::QDes => input.q_des[*j],
+                Source::Tau => step.applied[*j],
+                Source::Channel(k) => step.output.channel(*k)[*j],
+            };
+            curve.add(first, t, v);
+        }
+        for (j, slots) in self.phase_ext.iter_mut().enumerate() {
+            let p = (t, input.e[j], input.de[j]);
+            if first {
+                *slots = [p; 4];
+            } else {
+                if p.1 < slots[0].1 {
+                    slots[0] = p;
+                }
+                if p.1 > slots[1].1 {
+                    slots[1] = p;
+                }
+                if p.2 < slots[2].2 {
+                    slots[2] = p;
+                }
+                if p.2 > slots[3].2 {
+                    slots[3] = p;
+                }
+            }
+        }
+        self.open = true;
+        self.i += 1;
+        if self.i.is_multiple_of(self.bucket) {
+            self.close_bucket();
+        }
+        Ok(())
     }
 }
 

@@ -51,7 +51,7 @@ impl Default for SmcConfig {
 }
 
 /// `[log]`: optional per-step files beside `trajectory.csv`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LogConfig {
     /// Compute the networks' diagnostics: write `network.csv` per step and the summary's
@@ -59,6 +59,33 @@ pub struct LogConfig {
     /// them; they cost one more forward pass per joint and step).
     #[serde(default)]
     pub network: bool,
+    /// Write one trajectory row every `every` control steps: steps 0, N, 2N, … (default 1,
+    /// every step; `--log-every N`). Metrics, claims and figures still see every step.
+    #[serde(default = "every_step", skip_serializing_if = "is_every_step")]
+    pub every: u64,
+    /// The trajectory log's format (default "csv"; `--log-format`).
+    #[serde(default, skip_serializing_if = "is_csv")]
+    pub trajectory: crate::log::binary::TrajectoryFormat,
+}
+
+fn every_step() -> u64 {
+    1
+}
+fn is_every_step(n: &u64) -> bool {
+    *n == 1
+}
+fn is_csv(f: &crate::log::binary::TrajectoryFormat) -> bool {
+    *f == crate::log::binary::TrajectoryFormat::Csv
+}
+
+impl Default for LogConfig {
+    fn default() -> Self {
+        LogConfig {
+            network: false,
+            every: every_step(),
+            trajectory: crate::log::binary::TrajectoryFormat::Csv,
+        }
+    }
 }
 
 /// Default of `nn.eta`.
@@ -112,5 +139,14 @@ pub fn check(config: &Config) -> Result<(), ConfigError> {
     }
     each("smc.gain", &config.smc.gain, false)?;
     each("smc.phi", &config.smc.phi, true)?;
+    if config.log.every == 0 {
+        return Err(bad(
+            "log.every".into(),
+            "must be a whole number >= 1 (1 logs every step), got 0".into(),
+        ));
+    }
+    if let Err(reason) = config.log.trajectory.available() {
+        return Err(bad("log.trajectory".into(), reason));
+    }
     Ok(())
 }

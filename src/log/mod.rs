@@ -2,11 +2,15 @@
 //! metrics ([`metrics::Metrics`]), and what the networks do ([`network`]: `network.csv` and
 //! its summary). All are [`crate::sim::Observer`]s.
 
+pub mod binary;
 pub mod csv;
+pub mod decimate;
 pub mod metrics;
 pub mod network;
 
+pub use self::binary::{TrajectoryFormat, TrajectoryLog};
 pub use self::csv::{columns, CsvLog};
+pub use self::decimate::Every;
 pub use self::metrics::{JointMetrics, Metrics, MetricsParams};
 pub use self::network::{NetworkLog, NetworkStats, NetworkSummary};
 pub use crate::sim::WriteError;
