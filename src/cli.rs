@@ -53,6 +53,29 @@ enum Command {
     Sweep(SweepArgs),
     /// Print the resolved configuration of a model as TOML.
     Config(PrintConfigArgs),
+    /// Time the engine, the loop, the logs and the controller side by side, per model.
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// The MJCF models (default: the paper arm and the three- and six-joint arms).
+    models: Vec<PathBuf>,
+    /// Simulated seconds per repetition.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    duration: f64,
+    /// Interleaved repetitions per case (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    reps: usize,
+    /// N of the decimated-logging cases.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    log_every: u64,
+    /// Do not time mujoco-testspeed (libmujoco-samples) beside the cases.
+    #[arg(long)]
+    no_testspeed: bool,
+    /// Folder for bench.json.
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -229,6 +252,7 @@ pub fn main() -> ExitCode {
         Some(Command::Check(args)) => check(&args),
         Some(Command::Sweep(args)) => sweep(args),
         Some(Command::Config(args)) => print_config(&args),
+        Some(Command::Bench(args)) => bench(args),
     };
     ExitCode::from(code)
 }
@@ -551,6 +575,62 @@ fn sweep(args: SweepArgs) -> u8 {
         exit::OK
     };
     after_print(printed, code)
+}
+
+fn bench(args: BenchArgs) -> u8 {
+    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 3600.0) {
+        error(format!(
+            "bench: --duration must be a number of seconds in (0, 3600], got {}",
+            args.duration
+        ));
+        return exit::INPUT;
+    }
+    if args.reps == 0 || args.log_every == 0 {
+        error("bench: --reps and --log-every must be at least 1");
+        return exit::INPUT;
+    }
+    let models = if args.models.is_empty() {
+        ["two_link", "three_link", "puma560"]
+            .iter()
+            .map(|m| PathBuf::from(format!("models/{m}.xml")))
+            .collect()
+    } else {
+        args.models
+    };
+    let opts = smfel::bench::BenchOptions {
+        models,
+        duration_s: args.duration,
+        reps: args.reps,
+        log_every: args.log_every,
+        testspeed: !args.no_testspeed,
+    };
+    let report = match smfel::bench::bench(&opts) {
+        Ok(r) => r,
+        Err(e) => {
+            let code = run_error_code(&e);
+            error(e);
+            return code;
+        }
+    };
+    let json = args.out.join("bench.json");
+    let saved = std::fs::create_dir_all(&args.out)
+        .and_then(|()| {
+            let text = serde_json::to_string_pretty(&report).map_err(std::io::Error::other)?;
+            std::fs::write(&json, text + "\n")
+        })
+        .map_err(|e| format!("{}: {e}", json.display()));
+    let printed = print_out(&format!(
+        "{}\nbench.json in {}\n",
+        report.table(),
+        json.display()
+    ));
+    match saved {
+        Ok(()) => after_print(printed, exit::OK),
+        Err(e) => {
+            error(e);
+            exit::OUTPUT
+        }
+    }
 }
 
 fn report_text(report: &experiment::RunReport) -> String {

@@ -479,7 +479,9 @@ pub struct Setup {
 impl Setup {
     /// Loads the model, reads the arm, binds the config to it, builds plant and controller.
     pub fn new(model_path: &Path, config: &Config, kind: PlantKind) -> Result<Self, RunError> {
-        let model = Arc::new(Model::from_xml(model_path).map_err(ModelError::from)?);
+        let mut loaded = Model::from_xml(model_path).map_err(ModelError::from)?;
+        skip_idle_solver(&mut loaded);
+        let model = Arc::new(loaded);
         let robot = Arc::new(Robot::from_model(&model)?);
         let bound = config.bind(model_path, &robot.joint_names())?;
         let mut plant = AnyPlant::new(kind, &model, &robot)?;
@@ -522,6 +524,19 @@ impl Setup {
             Err(_) => metrics,
         }
     }
+}
+
+/// Disables MuJoCo's constraint solver on a model that cannot produce a constraint
+/// ([`Model::may_have_constraints`]): it would find nothing to solve, at about 5 % of each
+/// `mj_step` on the paper's arm (`smfel bench`, `a1_mj_step_no_constraint`); every number of
+/// a step stays the same (tests/scale.rs compares the logs byte for byte). Whatever changes a
+/// model so that it has constraints must do so before this (or clear the flag again).
+pub fn skip_idle_solver(model: &mut Model) -> bool {
+    if model.may_have_constraints() {
+        return false;
+    }
+    model.set_disabled(crate::mujoco::DisableFlag::Constraint, true);
+    true
 }
 
 /// The metric definitions of a run under `config` on the arm `bound` is bound to.

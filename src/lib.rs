@@ -26,7 +26,7 @@
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
 //! * [`plot`]: Fig. 4 and Fig. 5.
 //! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`check`]: the analytic
-//!   model against the engine.
+//!   model against the engine; [`bench`]: what each part of a run costs next to `mj_step`.
 //!
 //! Features: `cli` (default) builds the `smfel` binary and its command-line crates (clap,
 //! indicatif, ctrlc); a library user can turn it off with `default-features = false`.
@@ -47,6 +47,7 @@
 
 pub use nalgebra;
 
+pub mod bench;
 pub mod check;
 pub mod config;
 pub mod control;

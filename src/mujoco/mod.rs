@@ -608,6 +608,33 @@ impl Model {
     pub fn disabled(&self, flag: DisableFlag) -> bool {
         self.raw().opt.disableflags & flag.bit() != 0
     }
+    /// Sets (or clears) `flag` in `opt.disableflags`. `&mut self`: only while the model is not
+    /// yet shared with a [`Data`] (each holds an `Arc` of its model).
+    pub fn set_disabled(&mut self, flag: DisableFlag, disabled: bool) {
+        // SAFETY: `ptr` is a valid model owned by `self`, and `&mut self` excludes every other
+        // access to it, including a step of a `Data` (which would hold an `Arc` of it).
+        let opt = unsafe { &mut self.ptr.as_mut().opt };
+        if disabled {
+            opt.disableflags |= flag.bit();
+        } else {
+            opt.disableflags &= !flag.bit();
+        }
+    }
+    /// Whether the model can produce a constraint: an equality, a tendon, a limited joint, a
+    /// joint with friction loss, or a contact (contacts enabled and a contact pair or a geom
+    /// with a non-zero `contype` or `conaffinity`). Without any, the constraint solver has
+    /// nothing to do and `DisableFlag::Constraint` changes no number of a step.
+    pub fn may_have_constraints(&self) -> bool {
+        let contacts = !self.disabled(DisableFlag::Contact)
+            && (self.npair() > 0
+                || self.geom_contype().iter().any(|&c| c != 0)
+                || self.geom_conaffinity().iter().any(|&c| c != 0));
+        self.neq() > 0
+            || self.ntendon() > 0
+            || self.jnt_limited().iter().any(|&l| l != 0)
+            || self.dof_frictionloss().iter().any(|&f| f != 0.0)
+            || contacts
+    }
     /// Viscosity of the medium `opt.viscosity` (Pa s); non-zero enables fluid forces.
     pub fn viscosity(&self) -> f64 {
         self.raw().opt.viscosity
