@@ -160,7 +160,11 @@ struct RunArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 struct SweepArgs {
+    /// `smfel sweep merge`.
+    #[command(subcommand)]
+    action: Option<SweepAction>,
     #[command(flatten)]
     common: ExperimentArgs,
     /// The dotted config key to sweep, e.g. nn.alpha; repeat --param KEY --values ... pairs
@@ -183,6 +187,43 @@ struct SweepArgs {
     /// Also draw every run's figures.
     #[arg(long)]
     plots: bool,
+    /// Seeded random search: N points, each key of --range drawn within its range.
+    #[arg(long, value_name = "N")]
+    random: Option<usize>,
+    /// A key of the random search and its range, KEY=LO:HI or KEY=LO:HI:log (repeatable);
+    /// whole numbers when LO and HI are written as integers.
+    #[arg(long = "range", value_name = "KEY=LO:HI")]
+    ranges: Vec<String>,
+    /// Draw every --range log-uniformly.
+    #[arg(long)]
+    log_scale: bool,
+    /// Seed of the random search.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    random_seed: u64,
+    /// Run only shard K of N of the points (i mod N = K-1); merge the shards' tables with
+    /// `smfel sweep merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepAction {
+    /// Join the tables of a sharded sweep (OUT/shard-K-of-N folders) into OUT/sweep.csv, the
+    /// table one machine would have written.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// The shard folders, e.g. out/sweep/shard-*-of-4.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// The sweep folder the shards ran into (their --out).
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    /// Overwrite an existing sweep.csv.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Debug, Args)]
@@ -445,10 +486,57 @@ fn run_error_code(e: &RunError) -> u8 {
 }
 
 fn sweep(args: SweepArgs) -> u8 {
+    if let Some(SweepAction::Merge(m)) = &args.action {
+        return match study::merge(&m.dirs, &m.out, m.force) {
+            Ok(report) => sweep_report(report),
+            Err(e) => {
+                let code = match &e {
+                    SweepError::Output(_) | SweepError::OutputDir(OutputError::Io(_)) => {
+                        exit::OUTPUT
+                    }
+                    _ => exit::INPUT,
+                };
+                error(e);
+                code
+            }
+        };
+    }
     if let Err(code) = install_stop_handler() {
         return code;
     }
     let sets = args.common.sets();
+    let random = match (args.random, args.ranges.is_empty()) {
+        (None, true) => None,
+        (None, false) => {
+            error("sweep: --range needs --random N (how many points to draw)");
+            return exit::INPUT;
+        }
+        (Some(points), _) => {
+            let ranges: Result<Vec<_>, _> = args
+                .ranges
+                .iter()
+                .map(|r| study::scale::parse_range(r, args.log_scale))
+                .collect();
+            match ranges {
+                Ok(ranges) => Some(study::RandomSearch {
+                    points,
+                    seed: args.random_seed,
+                    ranges,
+                }),
+                Err(e) => {
+                    error(e);
+                    return exit::INPUT;
+                }
+            }
+        }
+    };
+    let shard = match args.shard.as_deref().map(study::Shard::parse).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            error(e);
+            return exit::INPUT;
+        }
+    };
     if args.param.len() != args.value_groups.len() {
         error(format!(
             "sweep: {} --param and {} --values; give one --values after each --param",
@@ -479,16 +567,35 @@ fn sweep(args: SweepArgs) -> u8 {
         }
     }
     let opts = SweepOptions {
-        model: args.common.model,
-        config: args.common.config.config,
+        model: args.common.model.clone(),
+        config: args.common.config.config.clone(),
         sets,
         axes,
-        out_dir: args.out,
+        out_dir: args.out.clone(),
         force: args.common.force,
         plant: args.common.plant,
         plots: args.plots,
+        random,
+        shard,
     };
-    let report = match study::sweep(&opts, &STOP) {
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(0);
+        if let Ok(style) =
+            ProgressStyle::with_template("sweep {bar:40} {pos}/{len} points, eta {eta}")
+        {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let result = study::sweep_observed(&opts, &STOP, &progress);
+    bar.finish_and_clear();
+    let report = match result {
         Ok(r) => r,
         Err(e) => {
             let code = match &e {
@@ -499,6 +606,11 @@ fn sweep(args: SweepArgs) -> u8 {
             return code;
         }
     };
+    sweep_report(report)
+}
+
+/// Prints a sweep's (or a merge's) table and maps its outcome to an exit code.
+fn sweep_report(report: study::SweepReport) -> u8 {
     let cell =
         |v: Option<f64>, scale: f64| v.map_or("n/a".to_string(), |v| format!("{:.3}", v * scale));
     let joints = |vs: &[Option<f64>], scale: f64| {
@@ -507,12 +619,11 @@ fn sweep(args: SweepArgs) -> u8 {
             .collect::<Vec<_>>()
             .join("/")
     };
-    let param: String = opts
-        .axes
-        .iter()
-        .map(|a| a.param.as_str())
-        .collect::<Vec<_>>()
-        .join(";");
+    let param: String = report
+        .rows
+        .first()
+        .map(|r| r.param.clone())
+        .unwrap_or_default();
     let width = report
         .rows
         .iter()

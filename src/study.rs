@@ -19,6 +19,10 @@
 //!   points run and `sweep.csv` holds every row.
 //! * The sweep folder is an [`OutputDir`]: locked for the whole sweep (a second sweep into it
 //!   is refused), `sweep.csv` protected by `force` and staged, renamed into place at the end.
+//! * The PD-alone baseline is computed once per sweep for all the points that share it (same
+//!   model, plant, gains, reference, duration and metric definitions:
+//!   [`experiment::baseline_key`]), before the points run, and given to each.
+//! * Random search, shards and their merge: see [`scale`].
 
 use std::collections::{HashMap, HashSet};
 use std::io::Write;
@@ -30,10 +34,14 @@ use rayon::prelude::*;
 
 use crate::config::layers::set_value;
 use crate::config::{clip, Config, ConfigError};
-use crate::experiment::{self, PlantKind, RunError, RunOptions, RunReport};
+use crate::experiment::{self, BaselineEnd, BaselinePlan, PlantKind, RunError, RunOptions, RunReport};
 use crate::output::{OutputDir, OutputError};
 use crate::plot::{self, PlotError};
 use crate::sim::WriteError;
+
+pub mod scale;
+
+pub use self::scale::{RandomRange, RandomSearch, Shard, ShardInfo};
 
 /// The sweep's table, in the sweep folder.
 pub const SWEEP_CSV: &str = "sweep.csv";
@@ -73,6 +81,10 @@ pub struct SweepOptions {
     pub plant: PlantKind,
     /// Draw each run's figures.
     pub plots: bool,
+    /// Random keys drawn within ranges, crossed with `axes` (outermost); `None`: a grid only.
+    pub random: Option<RandomSearch>,
+    /// Run only this shard of the points (its table in `out_dir/shard-K-of-N/`).
+    pub shard: Option<Shard>,
 }
 
 /// One row of `sweep.csv` (empty cells where a metric does not exist). Per-joint metrics
@@ -399,7 +411,18 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Runs the sweep. Every value's config is resolved (and validated) before any run starts.
 pub fn sweep(opts: &SweepOptions, stop: &AtomicBool) -> Result<SweepReport, SweepError> {
-    sweep_with(opts, stop, |run, stop| experiment::run(run, stop, &mut ()))
+    sweep_observed(opts, stop, &|_, _| {})
+}
+
+/// [`sweep`], calling `progress(done, total)` after each point of this shard finishes.
+pub fn sweep_observed(
+    opts: &SweepOptions,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepReport, SweepError> {
+    sweep_with(opts, stop, progress, |run, stop, plan| {
+        experiment::run_with(run, stop, &mut (), plan)
+    })
 }
 
 /// Every point of the grid, the first axis outermost: each key with its value, in axis order.
@@ -571,14 +594,80 @@ fn draw_heatmap(
     )
 }
 
-/// [`sweep`] with `run_point` running each point (tests use it to make a point fail).
+/// Every point of the sweep in order: the random points (if any) crossed with the grid.
+pub fn sweep_points(opts: &SweepOptions) -> Result<Vec<Vec<(String, String)>>, SweepError> {
+    let Some(random) = &opts.random else {
+        check_axes(&opts.axes)?;
+        return Ok(grid_points(&opts.axes));
+    };
+    random.check()?;
+    if !opts.axes.is_empty() {
+        check_axes(&opts.axes)?;
+    }
+    let keys: Vec<&str> = random
+        .ranges
+        .iter()
+        .map(|r| r.param.as_str())
+        .chain(opts.axes.iter().map(|a| a.param.as_str()))
+        .collect();
+    for (i, a) in keys.iter().enumerate() {
+        for b in &keys[..i] {
+            let inside = |x: &str, y: &str| x.starts_with(&format!("{y}."));
+            if a == b || inside(a, b) || inside(b, a) {
+                return Err(SweepError::Usage(format!(
+                    "--range/--param {} and {} set the same key; give each key once (--seeds \
+                     is the key {SEED_KEY})",
+                    clip(b),
+                    clip(a)
+                )));
+            }
+        }
+    }
+    let grid = grid_points(&opts.axes);
+    Ok(random
+        .points()
+        .into_iter()
+        .flat_map(|r| {
+            grid.iter().map(move |g| {
+                let mut p = r.clone();
+                p.extend(g.iter().cloned());
+                p
+            })
+        })
+        .collect())
+}
+
+/// What identifies a sweep for its shards: the same text on every machine that runs one.
+fn fingerprint(opts: &SweepOptions) -> String {
+    serde_json::json!({
+        "model": opts.model,
+        "config": opts.config,
+        "sets": opts.sets,
+        "axes": opts.axes.iter().map(|a| (&a.param, &a.values)).collect::<Vec<_>>(),
+        "random": opts.random,
+        "plant": opts.plant.name(),
+        "plots": opts.plots,
+    })
+    .to_string()
+}
+
+/// [`sweep`] with `run_point` running each point with its baseline plan (tests use it to make
+/// a point fail), and `progress` told after each point.
 pub fn sweep_with(
     opts: &SweepOptions,
     stop: &AtomicBool,
-    run_point: impl Fn(&RunOptions, &AtomicBool) -> Result<RunReport, RunError> + Sync,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    run_point: impl Fn(&RunOptions, &AtomicBool, BaselinePlan) -> Result<RunReport, RunError> + Sync,
 ) -> Result<SweepReport, SweepError> {
-    check_axes(&opts.axes)?;
-    let points = grid_points(&opts.axes);
+    let all_points = sweep_points(opts)?;
+    let total_points = all_points.len();
+    let mine: Vec<usize> = (0..total_points)
+        .filter(|&i| opts.shard.is_none_or(|s| s.owns(i)))
+        .collect();
+    // Folder names come from the whole sweep, so a shard names its points as one machine would.
+    let all_names = point_folder_names(&all_points);
+    let points: Vec<Vec<(String, String)>> = mine.iter().map(|&i| all_points[i].clone()).collect();
+    let names: Vec<String> = mine.iter().map(|&i| all_names[i].clone()).collect();
     let mut configs = Vec::with_capacity(points.len());
     for point in &points {
         let mut sets = opts.sets.clone();
@@ -590,14 +679,26 @@ pub fn sweep_with(
         })?;
         configs.push((point.clone(), config, preset));
     }
-    let heatmap = heatmap_axes(&opts.axes);
+    let heatmap = if opts.random.is_some() || opts.shard.is_some() {
+        None
+    } else {
+        heatmap_axes(&opts.axes)
+    };
     if heatmap.is_some() {
         // A missing font is found before the runs, as a run finds it.
         plot::ensure_font()?;
     }
-    let names = point_folder_names(&points);
-    // Locked until the end: a second sweep into this folder is refused.
-    let mut out = OutputDir::open(&opts.out_dir, &[SWEEP_CSV, SWEEP_HEATMAP_PNG], opts.force)?;
+    // Locked until the end: a second sweep into this folder is refused. A shard locks its own
+    // table's folder, so the shards of one sweep can run at once into one sweep folder.
+    let table_dir = match opts.shard {
+        Some(s) => opts.out_dir.join(s.folder_name()),
+        None => opts.out_dir.clone(),
+    };
+    let mut out = OutputDir::open(
+        &table_dir,
+        &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
+        opts.force,
+    )?;
     // A point's results would refuse that point only once the others ran: refused up front.
     if !opts.force {
         for name in &names {
@@ -610,22 +711,37 @@ pub fn sweep_with(
         }
     }
 
-    let results: Vec<(SweepRow, Option<PointFailure>)> = configs
-        .into_par_iter()
+    let runs: Vec<(Vec<(String, String)>, RunOptions)> = configs
+        .into_iter()
         .zip(names)
         .map(|((point, config, preset), name)| {
-            let folder = opts.out_dir.join(name);
             let run = RunOptions {
                 model: opts.model.clone(),
                 config,
                 preset,
-                out_dir: folder.clone(),
+                out_dir: opts.out_dir.join(name),
                 force: opts.force,
                 plant: opts.plant,
                 plots: opts.plots,
             };
+            (point, run)
+        })
+        .collect();
+    let baselines = shared_baselines(&runs, stop);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let count = runs.len();
+    let results: Vec<(SweepRow, Option<PointFailure>)> = runs
+        .into_par_iter()
+        .map(|(point, run)| {
+            let folder = run.out_dir.clone();
+            let plan = experiment::baseline_key(&run)
+                .and_then(|key| baselines.get(&key).cloned())
+                .map_or(BaselinePlan::Run, BaselinePlan::Given);
             // One point's panic must not lose the others' rows.
-            let error = match catch_unwind(AssertUnwindSafe(|| run_point(&run, stop))) {
+            let result = catch_unwind(AssertUnwindSafe(|| run_point(&run, stop, plan)));
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, count);
+            let error = match result {
                 Ok(Ok(report)) => return (row_of(&point, &folder, &report.summary), None),
                 Ok(Err(e)) => PointError::Run(e),
                 Err(payload) => PointError::Panic(panic_message(payload.as_ref())),
@@ -644,12 +760,44 @@ pub fn sweep_with(
     let failures: Vec<PointFailure> = failures.into_iter().flatten().collect();
     let csv_path = out.path(SWEEP_CSV);
     let (file, _) = out.create(SWEEP_CSV)?;
-    let grid_keys: Vec<String> = if opts.axes.len() > 1 {
-        opts.axes.iter().map(|a| a.param.clone()).collect()
+    let key_columns = opts.axes.len() > 1 || opts.random.is_some();
+    let grid_keys: Vec<String> = if key_columns {
+        all_points
+            .first()
+            .map(|p| p.iter().map(|(k, _)| k.clone()).collect())
+            .unwrap_or_default()
     } else {
         Vec::new()
     };
     write_rows(file, &csv_path, &grid_keys, &rows)?;
+    if let Some(shard) = opts.shard {
+        let info = ShardInfo {
+            shard,
+            total_points,
+            points: mine,
+            fingerprint: fingerprint(opts),
+            axes: opts
+                .axes
+                .iter()
+                .map(|a| (a.param.clone(), a.values.clone()))
+                .collect(),
+            random: opts.random.is_some(),
+            key_columns,
+            out_dir: opts.out_dir.clone(),
+        };
+        let json_path = out.path(scale::SHARD_JSON);
+        let (mut file, _) = out.create(scale::SHARD_JSON)?;
+        let text = serde_json::to_string_pretty(&info).map_err(|e| WriteError {
+            path: json_path.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        file.write_all((text + "\n").as_bytes())
+            .and_then(|()| file.sync_all())
+            .map_err(|source| WriteError {
+                path: json_path,
+                source,
+            })?;
+    }
     let heatmap = heatmap.map(|axes| {
         let drawn = out
             .create(SWEEP_HEATMAP_PNG)
@@ -674,6 +822,140 @@ pub fn sweep_with(
         failures,
         heatmap,
     })
+}
+
+/// The PD-alone baselines of `runs`, once per [`experiment::baseline_key`], computed in
+/// parallel. A key whose baseline could not be computed is left out: its points run their
+/// own (and report the error as they would).
+fn shared_baselines(
+    runs: &[(Vec<(String, String)>, RunOptions)],
+    stop: &AtomicBool,
+) -> HashMap<String, BaselineEnd> {
+    let mut firsts: HashMap<String, &RunOptions> = HashMap::new();
+    for (_, run) in runs {
+        if let Some(key) = experiment::baseline_key(run) {
+            firsts.entry(key).or_insert(run);
+        }
+    }
+    // Only worth it when a baseline serves more than one point or a shard runs one point.
+    let firsts: Vec<(String, &RunOptions)> = firsts.into_iter().collect();
+    firsts
+        .into_par_iter()
+        .filter_map(|(key, run)| {
+            catch_unwind(AssertUnwindSafe(|| experiment::shared_baseline(run, stop)))
+                .ok()
+                .and_then(Result::ok)
+                .map(|end| (key, end))
+        })
+        .collect()
+}
+
+/// Joins the tables of the shards in `dirs` (`OUT/shard-K-of-N`) into `out/sweep.csv`, rows in
+/// point order, and draws the heat map when the sweep has one: the files one machine running
+/// the whole sweep into `out` would have written. `out` must be the shards' sweep folder.
+pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, SweepError> {
+    let shards = scale::read_shards(dirs)?;
+    let info = &shards.parts[0].0;
+    scale::check_out_dir(info, out)?;
+    let text = shards.merged()?;
+    let axes = scale::axes_of(info);
+    let heatmap = if info.random { None } else { heatmap_axes(&axes) };
+    if heatmap.is_some() {
+        plot::ensure_font()?;
+    }
+    let mut dir = OutputDir::open(out, &[SWEEP_CSV, SWEEP_HEATMAP_PNG], force)?;
+    let csv_path = dir.path(SWEEP_CSV);
+    let (mut file, _) = dir.create(SWEEP_CSV)?;
+    file.write_all(text.as_bytes())
+        .and_then(|()| file.sync_all())
+        .map_err(|source| WriteError {
+            path: csv_path.clone(),
+            source,
+        })?;
+    let rows = read_rows(&text).map_err(|e| {
+        SweepError::Usage(format!("{}: {e}", csv_path.display()))
+    })?;
+    let heatmap = heatmap.map(|axes_ab| {
+        let drawn = dir
+            .create(SWEEP_HEATMAP_PNG)
+            .map_err(|e| e.to_string())
+            .and_then(|(_, tmp)| {
+                draw_heatmap(&tmp, &axes, axes_ab, &rows).map_err(|e| e.to_string())
+            });
+        match drawn {
+            Ok(()) => Ok(dir.path(SWEEP_HEATMAP_PNG)),
+            Err(reason) => {
+                dir.discard(SWEEP_HEATMAP_PNG);
+                Err(reason)
+            }
+        }
+    });
+    dir.finish()?;
+    let interrupted = rows.iter().any(|r| r.status == "interrupted");
+    Ok(SweepReport {
+        rows,
+        csv: csv_path,
+        interrupted,
+        failures: Vec::new(),
+        heatmap,
+    })
+}
+
+/// The rows of a `sweep.csv` text, as far as the heat map and the printed table need them.
+fn read_rows(text: &str) -> Result<Vec<SweepRow>, String> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| e.to_string())?.clone();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let joints = |prefix: &str, suffix: &str| -> Vec<usize> {
+        (1..)
+            .map_while(|j| col(&format!("{prefix}{j}{suffix}")))
+            .collect()
+    };
+    let (rms, share, pd, elim) = (
+        joints("rms_e", "_rad"),
+        joints("tau_c_share", ""),
+        joints("pd_rms_e", "_rad"),
+        joints("tau_c_eliminated_from", "_s"),
+    );
+    let (param, value, status, rows_col, folder, error) = (
+        col("param"),
+        col("value"),
+        col("status"),
+        col("rows"),
+        col("folder"),
+        col("error"),
+    );
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let r = record.map_err(|e| e.to_string())?;
+        let get = |c: Option<usize>| c.and_then(|c| r.get(c)).unwrap_or("").to_string();
+        let nums = |cols: &[usize]| -> Vec<Option<f64>> {
+            cols.iter()
+                .map(|&c| r.get(c).and_then(|v| v.parse().ok()))
+                .collect()
+        };
+        let (p, v) = (get(param), get(value));
+        out.push(SweepRow {
+            point: p
+                .split(';')
+                .zip(v.split(';'))
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect(),
+            param: p,
+            value: v,
+            status: get(status),
+            rows: get(rows_col).parse().unwrap_or(0),
+            rms_e_rad: nums(&rms),
+            tau_c_share: nums(&share),
+            tau_c_eliminated_from_s: nums(&elim),
+            hitting_time_s: Vec::new(),
+            condition_11_holds: Vec::new(),
+            pd_rms_e_rad: nums(&pd),
+            folder: get(folder),
+            error: get(error),
+        });
+    }
+    Ok(out)
 }
 
 fn write_rows(
@@ -823,12 +1105,14 @@ mod tests {
             force: false,
             plant: PlantKind::Mujoco,
             plots: false,
+            random: None,
+            shard: None,
         };
-        let report = sweep_with(&opts, &AtomicBool::new(false), |run, stop| {
+        let report = sweep_with(&opts, &AtomicBool::new(false), &|_, _| {}, |run, stop, plan| {
             if run.out_dir.ends_with("nn.alpha=200") {
                 panic!("injected failure");
             }
-            experiment::run(run, stop, &mut ())
+            experiment::run_with(run, stop, &mut (), plan)
         })
         .unwrap();
         let status: Vec<&str> = report.rows.iter().map(|r| r.status.as_str()).collect();

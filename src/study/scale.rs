@@ -1,0 +1,452 @@
+//! Sweeps at scale: seeded random search within ranges, deterministic shards of a sweep's
+//! points, and the merge of the shards' tables into the table one machine would write.
+//!
+//! * **Random search** (`--random N --range KEY=LO:HI[:log] … --random-seed S`): N points,
+//!   each key drawn uniformly in [LO, HI] (or log-uniformly with `:log` or `--log-scale`),
+//!   from one ChaCha8 stream seeded by S, point by point, key by key in the order given. When
+//!   LO and HI are both written as integers the key takes whole numbers (LO..=HI). The random
+//!   points are crossed with the grid of `--param`/`--values` and `--seeds`, the random keys
+//!   outermost; each key is a column of `sweep.csv`.
+//! * **Shards** (`--shard K/N`): the points of the whole sweep are numbered in order; shard K
+//!   runs the points i with i mod N = K − 1. Its points' folders go where the unsharded sweep
+//!   would put them (`OUT/KEY=VALUE,…`); its own table, and `sweep_shard.json` (which shard,
+//!   its point numbers, and a fingerprint of the sweep), go in `OUT/shard-K-of-N/`. Shards can
+//!   run at once on several machines that share `OUT`.
+//! * **Merge** (`smfel sweep merge OUT/shard-*-of-N --out OUT`): checks that the shards are
+//!   the N shards of one sweep, each once, and writes `OUT/sweep.csv` with every row in point
+//!   order: byte for byte the table of the same sweep run on one machine into `OUT`; and its
+//!   heat map when the sweep has one.
+
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::{SweepAxis, SweepError};
+use crate::config::clip;
+
+/// The most points `--random` may ask for.
+pub const MAX_RANDOM_POINTS: usize = 100_000;
+
+/// One key of a random search and its range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RandomRange {
+    /// The dotted key.
+    pub param: String,
+    /// Lower end (inclusive).
+    pub lo: f64,
+    /// Upper end (inclusive for whole numbers; the draw is in [lo, hi) otherwise).
+    pub hi: f64,
+    /// Drawn log-uniformly (both ends > 0).
+    pub log: bool,
+    /// Whole numbers (both ends written as integers).
+    pub integer: bool,
+}
+
+/// A seeded random search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RandomSearch {
+    /// Points to draw.
+    pub points: usize,
+    /// Seed of the draws.
+    pub seed: u64,
+    /// The keys and their ranges, in draw order.
+    pub ranges: Vec<RandomRange>,
+}
+
+/// `--range KEY=LO:HI[:log]`, log-uniform also when `log_scale` (`--log-scale`).
+pub fn parse_range(spec: &str, log_scale: bool) -> Result<RandomRange, SweepError> {
+    let bad = |why: &str| {
+        SweepError::Usage(format!(
+            "--range `{}`: {why}; write KEY=LO:HI or KEY=LO:HI:log, e.g. nn.alpha=10:1000",
+            clip(spec)
+        ))
+    };
+    let (key, range) = spec.split_once('=').ok_or_else(|| bad("no `=`"))?;
+    let key = key.trim();
+    if key.is_empty() || key.contains(char::is_whitespace) {
+        return Err(bad("the key must be a dotted key such as nn.alpha"));
+    }
+    let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+    let (lo, hi, log) = match parts[..] {
+        [lo, hi] => (lo, hi, log_scale),
+        [lo, hi, "log"] => (lo, hi, true),
+        _ => return Err(bad("expected LO:HI")),
+    };
+    let integer = |s: &str| s.parse::<i64>().is_ok();
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(&format!("`{}` is not a finite number", clip(s))))
+    };
+    let (l, h) = (num(lo)?, num(hi)?);
+    if l >= h {
+        return Err(bad("LO must be below HI"));
+    }
+    if log && l <= 0.0 {
+        return Err(bad("a log-scale range needs LO > 0"));
+    }
+    Ok(RandomRange {
+        param: key.to_string(),
+        lo: l,
+        hi: h,
+        log,
+        integer: integer(lo) && integer(hi),
+    })
+}
+
+impl RandomSearch {
+    /// Refuses no points, too many, no ranges, a key given twice.
+    pub fn check(&self) -> Result<(), SweepError> {
+        if self.points == 0 || self.points > MAX_RANDOM_POINTS {
+            return Err(SweepError::Usage(format!(
+                "--random {} must be between 1 and {MAX_RANDOM_POINTS} points",
+                self.points
+            )));
+        }
+        if self.ranges.is_empty() {
+            return Err(SweepError::Usage(
+                "--random needs at least one --range KEY=LO:HI".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The points, each key with its value as `--set` takes it, in range order.
+    pub fn points(&self) -> Vec<Vec<(String, String)>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        (0..self.points)
+            .map(|_| {
+                self.ranges
+                    .iter()
+                    .map(|r| (r.param.clone(), r.draw(rng.gen::<f64>())))
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+impl RandomRange {
+    /// The value at `u` in [0, 1) of the range, as text.
+    fn draw(&self, u: f64) -> String {
+        let (lo, hi) = (self.lo, self.hi);
+        if self.integer {
+            let v = if self.log {
+                // Log-uniform over [lo, hi + 1), floored: every whole number in range reachable.
+                (lo.ln() + u * ((hi + 1.0).ln() - lo.ln())).exp().floor()
+            } else {
+                lo + (u * (hi - lo + 1.0)).floor()
+            };
+            return format!("{}", v.clamp(lo, hi) as i64);
+        }
+        let v = if self.log {
+            (lo.ln() + u * (hi.ln() - lo.ln())).exp()
+        } else {
+            lo + u * (hi - lo)
+        };
+        ryu::Buffer::new().format(v.clamp(lo, hi)).to_string()
+    }
+}
+
+/// `--shard K/N`: shard K (1-based) of N.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which shard, 1..=n.
+    pub k: usize,
+    /// How many.
+    pub n: usize,
+}
+
+/// The most shards.
+pub const MAX_SHARDS: usize = 100_000;
+
+impl Shard {
+    /// Parses `K/N`.
+    pub fn parse(spec: &str) -> Result<Self, SweepError> {
+        let bad = || {
+            SweepError::Usage(format!(
+                "--shard `{}` must be K/N with 1 <= K <= N <= {MAX_SHARDS}, e.g. 2/4",
+                clip(spec)
+            ))
+        };
+        let (k, n) = spec.split_once('/').ok_or_else(bad)?;
+        let (k, n) = (
+            k.trim().parse::<usize>().map_err(|_| bad())?,
+            n.trim().parse::<usize>().map_err(|_| bad())?,
+        );
+        if k == 0 || k > n || n > MAX_SHARDS {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// Whether point `i` (0-based, in sweep order) is this shard's.
+    pub fn owns(&self, i: usize) -> bool {
+        i % self.n == self.k - 1
+    }
+
+    /// The folder of this shard's table in the sweep folder.
+    pub fn folder_name(&self) -> String {
+        format!("shard-{}-of-{}", self.k, self.n)
+    }
+}
+
+/// The shard's description, `sweep_shard.json` beside its table.
+pub const SHARD_JSON: &str = "sweep_shard.json";
+
+/// What `sweep_shard.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShardInfo {
+    /// Which shard.
+    pub shard: Shard,
+    /// Points of the whole sweep.
+    pub total_points: usize,
+    /// The numbers (0-based, sweep order) of this shard's points, in the order of its rows.
+    pub points: Vec<usize>,
+    /// What identifies the sweep: model, config, overrides, keys and values, plant.
+    pub fingerprint: String,
+    /// The sweep's grid axes (for the merged heat map).
+    pub axes: Vec<(String, Vec<String>)>,
+    /// Whether the sweep has random keys (then no heat map).
+    pub random: bool,
+    /// Whether `sweep.csv` has one column per key.
+    pub key_columns: bool,
+    /// The sweep folder (the merged table's folder cells are relative to it).
+    pub out_dir: PathBuf,
+}
+
+/// The shard tables read for a merge, in shard order.
+#[derive(Debug)]
+pub struct Shards {
+    /// Each shard's description and the lines of its table after the header.
+    pub parts: Vec<(ShardInfo, Vec<String>)>,
+    /// The header line.
+    pub header: String,
+}
+
+/// Reads the shard folders `dirs` and checks they are the N shards of one sweep, each once.
+pub fn read_shards(dirs: &[PathBuf]) -> Result<Shards, SweepError> {
+    if dirs.is_empty() {
+        return Err(SweepError::Usage(
+            "sweep merge needs the shard folders, e.g. out/sweep/shard-*-of-4".into(),
+        ));
+    }
+    let mut parts: Vec<(ShardInfo, Vec<String>)> = Vec::new();
+    let mut header: Option<String> = None;
+    for dir in dirs {
+        let json = dir.join(SHARD_JSON);
+        let text = std::fs::read_to_string(&json).map_err(|e| {
+            SweepError::Usage(format!(
+                "{}: {e} (is {} a shard folder of `smfel sweep --shard`?)",
+                json.display(),
+                dir.display()
+            ))
+        })?;
+        let info: ShardInfo = serde_json::from_str(&text)
+            .map_err(|e| SweepError::Usage(format!("{}: not a shard description: {e}", json.display())))?;
+        let csv = dir.join(super::SWEEP_CSV);
+        let table = std::fs::read_to_string(&csv)
+            .map_err(|e| SweepError::Usage(format!("{}: {e}", csv.display())))?;
+        let mut lines = split_records(&table).into_iter();
+        let head = lines
+            .next()
+            .ok_or_else(|| SweepError::Usage(format!("{}: empty table", csv.display())))?;
+        let rows: Vec<String> = lines.collect();
+        if rows.len() != info.points.len() {
+            return Err(SweepError::Usage(format!(
+                "{}: {} rows, but {} lists {} points (an unfinished shard?)",
+                csv.display(),
+                rows.len(),
+                json.display(),
+                info.points.len()
+            )));
+        }
+        if let Some((first, _)) = parts.first() {
+            if first.fingerprint != info.fingerprint || first.shard.n != info.shard.n {
+                return Err(SweepError::Usage(format!(
+                    "{} and {} are shards of different sweeps (model, config, keys, values or \
+                     shard count differ)",
+                    dirs[0].display(),
+                    dir.display()
+                )));
+            }
+        }
+        match &header {
+            None => header = Some(head),
+            Some(h) if *h == head => {}
+            Some(_) => {
+                return Err(SweepError::Usage(format!(
+                    "{}: its header differs from {}'s",
+                    csv.display(),
+                    dirs[0].display()
+                )))
+            }
+        }
+        if parts.iter().any(|(p, _)| p.shard.k == info.shard.k) {
+            return Err(SweepError::Usage(format!(
+                "shard {}/{} is given twice ({})",
+                info.shard.k,
+                info.shard.n,
+                dir.display()
+            )));
+        }
+        parts.push((info, rows));
+    }
+    let n = parts[0].0.shard.n;
+    if parts.len() != n {
+        let mut missing: Vec<String> = (1..=n)
+            .filter(|k| !parts.iter().any(|(p, _)| p.shard.k == *k))
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        missing.truncate(10);
+        return Err(SweepError::Usage(format!(
+            "{} of {n} shards given; missing {}",
+            parts.len(),
+            missing.join(", ")
+        )));
+    }
+    parts.sort_by_key(|(p, _)| p.shard.k);
+    Ok(Shards {
+        parts,
+        header: header.unwrap_or_default(),
+    })
+}
+
+/// The records of a CSV text, each with its line end, quoted newlines kept inside a record.
+fn split_records(text: &str) -> Vec<String> {
+    let mut records = Vec::new();
+    let (mut start, mut quoted) = (0, false);
+    for (i, c) in text.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            '\n' if !quoted => {
+                records.push(text[start..=i].to_string());
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    if start < text.len() {
+        records.push(text[start..].to_string());
+    }
+    records
+}
+
+impl Shards {
+    /// The merged table: the header, then every row in point order.
+    pub fn merged(&self) -> Result<String, SweepError> {
+        let total = self.parts[0].0.total_points;
+        let mut rows: Vec<Option<&str>> = vec![None; total];
+        for (info, lines) in &self.parts {
+            for (&i, line) in info.points.iter().zip(lines) {
+                let slot = rows.get_mut(i).ok_or_else(|| {
+                    SweepError::Usage(format!("shard {}/{}: point {i} of {total}", info.shard.k, info.shard.n))
+                })?;
+                if slot.is_some() {
+                    return Err(SweepError::Usage(format!("point {i} is in two shards")));
+                }
+                *slot = Some(line);
+            }
+        }
+        let mut text = self.header.clone();
+        for (i, row) in rows.iter().enumerate() {
+            text += row.ok_or_else(|| SweepError::Usage(format!("point {i} is in no shard")))?;
+        }
+        Ok(text)
+    }
+}
+
+/// The axes of a shard description as sweep axes.
+pub fn axes_of(info: &ShardInfo) -> Vec<SweepAxis> {
+    info.axes
+        .iter()
+        .map(|(p, v)| SweepAxis {
+            param: p.clone(),
+            values: v.clone(),
+        })
+        .collect()
+}
+
+/// Where a point's folder name is joined: the sweep folder.
+pub fn check_out_dir(info: &ShardInfo, out: &Path) -> Result<(), SweepError> {
+    if info.out_dir != out {
+        return Err(SweepError::Usage(format!(
+            "the shards wrote their points into {}, not {}: merge with --out {}",
+            info.out_dir.display(),
+            out.display(),
+            info.out_dir.display()
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_parse_and_refuse_clearly() {
+        let r = parse_range("nn.alpha=10:1000", false).unwrap();
+        assert_eq!((r.lo, r.hi, r.log, r.integer), (10.0, 1000.0, false, true));
+        let r = parse_range("nn.init_range=0.1:2:log", false).unwrap();
+        assert!(r.log && !r.integer);
+        assert!(parse_range("nn.alpha=1:10", true).unwrap().log);
+        for bad in ["nn.alpha", "nn.alpha=5", "nn.alpha=10:1", "=1:2", "a=0:1:log", "a=x:2"] {
+            assert!(parse_range(bad, false).is_err(), "{bad}");
+        }
+        assert!(parse_range("a=0:1", true).is_err(), "log scale needs LO > 0");
+    }
+
+    #[test]
+    fn random_points_are_within_their_ranges_and_repeat_per_seed() {
+        let search = |seed| RandomSearch {
+            points: 200,
+            seed,
+            ranges: vec![
+                parse_range("nn.alpha=10:1000:log", false).unwrap(),
+                parse_range("nn.hidden=2:9", false).unwrap(),
+                parse_range("nn.delta=0.01:0.1", false).unwrap(),
+            ],
+        };
+        let a = search(7).points();
+        assert_eq!(a, search(7).points());
+        assert_ne!(a, search(8).points());
+        let mut hidden_seen = [false; 10];
+        for p in &a {
+            let alpha: f64 = p[0].1.parse().unwrap();
+            assert!((10.0..=1000.0).contains(&alpha), "{alpha}");
+            let hidden: usize = p[1].1.parse().unwrap();
+            assert!((2..=9).contains(&hidden), "{hidden}");
+            hidden_seen[hidden] = true;
+            let delta: f64 = p[2].1.parse().unwrap();
+            assert!((0.01..=0.1).contains(&delta), "{delta}");
+        }
+        assert!(hidden_seen[2..=9].iter().all(|&s| s), "every whole number is drawn");
+        // Log-uniform: about half of the draws below the geometric mean 100.
+        let below = a.iter().filter(|p| p[0].1.parse::<f64>().unwrap() < 100.0).count();
+        assert!((70..=130).contains(&below), "{below} of 200 below 100");
+    }
+
+    #[test]
+    fn shards_split_the_points_round_robin() {
+        let s = Shard::parse("2/4").unwrap();
+        let mine: Vec<usize> = (0..10).filter(|&i| s.owns(i)).collect();
+        assert_eq!(mine, [1, 5, 9]);
+        let mut all: Vec<usize> = (1..=4)
+            .flat_map(|k| (0..10).filter(move |&i| Shard { k, n: 4 }.owns(i)))
+            .collect();
+        all.sort();
+        assert_eq!(all, (0..10).collect::<Vec<_>>());
+        for bad in ["0/4", "5/4", "4", "a/b", "1/0", "-1/2"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn records_keep_quoted_newlines() {
+        let text = "a,b\n1,\"x\ny\"\n2,z\n";
+        assert_eq!(split_records(text), ["a,b\n", "1,\"x\ny\"\n", "2,z\n"]);
+    }
+}
