@@ -590,9 +590,12 @@ pub enum BaselinePlan {
     /// second thread beside the loop when a core is free (more than one core and not inside a
     /// sweep's thread pool), else after the loop.
     Run,
-    /// Computed once for several runs by [`shared_baseline`], for the runs of one
-    /// [`baseline_key`]; used as the run would use its own (only when the run completes).
+    /// Computed elsewhere (for runs of the same [`baseline_key`]); used as the run would use
+    /// its own (only when the run completes).
     Given(BaselineEnd),
+    /// Shared by the runs of one [`baseline_key`] (a sweep's points): the first run that needs
+    /// it computes it, after its own loop; the others wait for it and use it.
+    Once(Arc<std::sync::OnceLock<BaselineEnd>>),
 }
 
 /// [`run`] with the baseline from `plan`.
@@ -779,6 +782,24 @@ pub fn run_with(
         (c, Status::Completed) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
             let end = match (&plan, pending.take()) {
                 (BaselinePlan::Given(end), _) => end.clone(),
+                (BaselinePlan::Once(cell), _) => cell
+                    .get_or_init(|| {
+                        // An error here would have stopped this run's own set-up: the plant is
+                        // built from the same model.
+                        pd_baseline(
+                            c.pd().clone(),
+                            ideal.as_ref().ok(),
+                            opts.plant,
+                            &model,
+                            &robot,
+                            &bound,
+                            config,
+                            &params,
+                            stop,
+                        )
+                        .unwrap_or(BaselineEnd::Done(None))
+                    })
+                    .clone(),
                 (_, Some(thread)) => thread.join(stop)?,
                 (_, None) => pd_baseline(
                     c.pd().clone(),
@@ -1137,24 +1158,6 @@ pub fn baseline_key(opts: &RunOptions) -> Option<String> {
         opts.model.display(),
         opts.plant.name()
     ))
-}
-
-/// The PD-alone baseline of the run `opts`, for every run of the same [`baseline_key`]
-/// (passed to [`run_with`] as [`BaselinePlan::Given`]).
-pub fn shared_baseline(opts: &RunOptions, stop: &AtomicBool) -> Result<BaselineEnd, RunError> {
-    let setup = Setup::new(&opts.model, &opts.config, opts.plant)?;
-    let ideal = analytic_model(&setup.model).ok();
-    pd_baseline(
-        setup.controller.pd().clone(),
-        ideal.as_ref(),
-        opts.plant,
-        &setup.model,
-        &setup.robot,
-        &setup.bound,
-        &opts.config,
-        &setup.params,
-        stop,
-    )
 }
 
 /// Draws Fig. 4 and Fig. 5 from the run's curves into staged PNGs; a figure that fails is

@@ -19,9 +19,9 @@
 //!   points run and `sweep.csv` holds every row.
 //! * The sweep folder is an [`OutputDir`]: locked for the whole sweep (a second sweep into it
 //!   is refused), `sweep.csv` protected by `force` and staged, renamed into place at the end.
-//! * The PD-alone baseline is computed once per sweep for all the points that share it (same
-//!   model, plant, gains, reference, duration and metric definitions:
-//!   [`experiment::baseline_key`]), before the points run, and given to each.
+//! * The PD-alone baseline is computed once per sweep (per shard) for all the points that share
+//!   it (same model, plant, gains, reference, duration and metric definitions:
+//!   [`experiment::baseline_key`]): by the first point that needs it, after its own loop.
 //! * Random search, shards and their merge: see [`scale`].
 
 use std::collections::{HashMap, HashSet};
@@ -29,12 +29,15 @@ use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
 use crate::config::layers::set_value;
 use crate::config::{clip, Config, ConfigError};
-use crate::experiment::{self, BaselineEnd, BaselinePlan, PlantKind, RunError, RunOptions, RunReport};
+use crate::experiment::{
+    self, BaselineEnd, BaselinePlan, PlantKind, RunError, RunOptions, RunReport,
+};
 use crate::output::{OutputDir, OutputError};
 use crate::plot::{self, PlotError};
 use crate::sim::WriteError;
@@ -727,7 +730,7 @@ pub fn sweep_with(
             (point, run)
         })
         .collect();
-    let baselines = shared_baselines(&runs, stop);
+    let baselines = shared_baselines(&runs);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let count = runs.len();
     let results: Vec<(SweepRow, Option<PointFailure>)> = runs
@@ -736,7 +739,7 @@ pub fn sweep_with(
             let folder = run.out_dir.clone();
             let plan = experiment::baseline_key(&run)
                 .and_then(|key| baselines.get(&key).cloned())
-                .map_or(BaselinePlan::Run, BaselinePlan::Given);
+                .map_or(BaselinePlan::Run, BaselinePlan::Once);
             // One point's panic must not lose the others' rows.
             let result = catch_unwind(AssertUnwindSafe(|| run_point(&run, stop, plan)));
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -824,29 +827,14 @@ pub fn sweep_with(
     })
 }
 
-/// The PD-alone baselines of `runs`, once per [`experiment::baseline_key`], computed in
-/// parallel. A key whose baseline could not be computed is left out: its points run their
-/// own (and report the error as they would).
+/// One shared baseline per [`experiment::baseline_key`] among `runs`, computed by the first
+/// point that needs it (after its own loop) and used by the others.
 fn shared_baselines(
     runs: &[(Vec<(String, String)>, RunOptions)],
-    stop: &AtomicBool,
-) -> HashMap<String, BaselineEnd> {
-    let mut firsts: HashMap<String, &RunOptions> = HashMap::new();
-    for (_, run) in runs {
-        if let Some(key) = experiment::baseline_key(run) {
-            firsts.entry(key).or_insert(run);
-        }
-    }
-    // Only worth it when a baseline serves more than one point or a shard runs one point.
-    let firsts: Vec<(String, &RunOptions)> = firsts.into_iter().collect();
-    firsts
-        .into_par_iter()
-        .filter_map(|(key, run)| {
-            catch_unwind(AssertUnwindSafe(|| experiment::shared_baseline(run, stop)))
-                .ok()
-                .and_then(Result::ok)
-                .map(|end| (key, end))
-        })
+) -> HashMap<String, Arc<OnceLock<BaselineEnd>>> {
+    runs.iter()
+        .filter_map(|(_, run)| experiment::baseline_key(run))
+        .map(|key| (key, Arc::new(OnceLock::new())))
         .collect()
 }
 
@@ -859,7 +847,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, S
     scale::check_out_dir(info, out)?;
     let text = shards.merged()?;
     let axes = scale::axes_of(info);
-    let heatmap = if info.random { None } else { heatmap_axes(&axes) };
+    let heatmap = if info.random {
+        None
+    } else {
+        heatmap_axes(&axes)
+    };
     if heatmap.is_some() {
         plot::ensure_font()?;
     }
@@ -872,9 +864,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, S
             path: csv_path.clone(),
             source,
         })?;
-    let rows = read_rows(&text).map_err(|e| {
-        SweepError::Usage(format!("{}: {e}", csv_path.display()))
-    })?;
+    let rows =
+        read_rows(&text).map_err(|e| SweepError::Usage(format!("{}: {e}", csv_path.display())))?;
     let heatmap = heatmap.map(|axes_ab| {
         let drawn = dir
             .create(SWEEP_HEATMAP_PNG)
@@ -1108,12 +1099,17 @@ mod tests {
             random: None,
             shard: None,
         };
-        let report = sweep_with(&opts, &AtomicBool::new(false), &|_, _| {}, |run, stop, plan| {
-            if run.out_dir.ends_with("nn.alpha=200") {
-                panic!("injected failure");
-            }
-            experiment::run_with(run, stop, &mut (), plan)
-        })
+        let report = sweep_with(
+            &opts,
+            &AtomicBool::new(false),
+            &|_, _| {},
+            |run, stop, plan| {
+                if run.out_dir.ends_with("nn.alpha=200") {
+                    panic!("injected failure");
+                }
+                experiment::run_with(run, stop, &mut (), plan)
+            },
+        )
         .unwrap();
         let status: Vec<&str> = report.rows.iter().map(|r| r.status.as_str()).collect();
         assert_eq!(status, ["completed", "failed", "completed"]);

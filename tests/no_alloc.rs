@@ -92,3 +92,60 @@ fn the_control_loop_allocates_nothing_per_step() {
     let seen = count_allocations(|| drop(std::hint::black_box(vec![1u8; 16])));
     assert_eq!(seen, 1);
 }
+
+/// Allocations during `steps` steps of the paper arm with the decimated CSV, the figures'
+/// recorder and (with the `arrow` feature) the Arrow log as observers.
+fn measure_scale_observers(steps: u64) -> u64 {
+    use smfel::log::Every;
+    use smfel::plot::PlotRecorder;
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml");
+    let (config, _) = Config::load_for_model(&model, None, &[]).unwrap();
+    let mut setup = Setup::new(&model, &config, PlantKind::Mujoco).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let channels = smfel::control::Controller::channels(&setup.controller);
+    let dof = setup.robot.dof();
+    let mut csv = Every::new(
+        CsvLog::create(&dir.path().join("t.csv"), dof, channels).unwrap(),
+        10,
+    );
+    let mut recorder = PlotRecorder::new(dof, 3050, channels);
+    #[cfg(feature = "arrow")]
+    let mut arrow =
+        smfel::log::binary::ArrowLog::create(&dir.path().join("t.arrow"), dof, channels).unwrap();
+    #[cfg(not(feature = "arrow"))]
+    let mut arrow = ();
+    let stop = AtomicBool::new(false);
+    let mut params = setup.params.clone();
+    params.steps = 50;
+    let mut observers = (&mut csv, (&mut recorder, &mut arrow));
+    sim::run(
+        &mut setup.plant,
+        &mut setup.controller,
+        &setup.bound.reference,
+        &mut (),
+        &params,
+        &mut observers,
+        &stop,
+    )
+    .unwrap();
+    params.steps = steps;
+    count_allocations(|| {
+        sim::run(
+            &mut setup.plant,
+            &mut setup.controller,
+            &setup.bound.reference,
+            &mut (),
+            &params,
+            &mut observers,
+            &stop,
+        )
+        .unwrap();
+    })
+}
+
+#[test]
+fn the_decimated_log_the_figures_and_the_arrow_log_allocate_nothing_per_step() {
+    // Within one Arrow record batch (ARROW_BATCH_ROWS = 8192 rows): the Arrow log allocates
+    // once per batch when it writes it, never per step.
+    assert_eq!(measure_scale_observers(300), measure_scale_observers(3000));
+}

@@ -68,7 +68,14 @@ fn log_every_keeps_every_nth_row_and_the_metrics_of_every_step() {
         json(&full.join("summary.json")),
         json(&every.join("summary.json")),
     );
-    for key in ["metrics", "claims", "baseline", "theorem", "rows", "final_weights"] {
+    for key in [
+        "metrics",
+        "claims",
+        "baseline",
+        "theorem",
+        "rows",
+        "final_weights",
+    ] {
         assert_eq!(sa[key], sb[key], "{key}");
     }
     assert_eq!(sb["config"]["log"]["every"], 7);
@@ -347,7 +354,9 @@ fn four_shards_merge_into_the_single_machine_table_byte_for_byte() {
     // A missing shard, or a shard of another sweep, is refused.
     let out = in_dir(
         many.path(),
-        &["sweep", "merge", &shards[0], &shards[1], "--out", "study", "--force"],
+        &[
+            "sweep", "merge", &shards[0], &shards[1], "--out", "study", "--force",
+        ],
     );
     common::assert_clean_error(&out, 2, &["2 of 4 shards", "missing"]);
     let mut other = vec![
@@ -433,7 +442,10 @@ fn bad_scale_flags_get_one_clear_error() {
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
         (vec!["run", "--log-every", "0"], vec!["log.every", ">= 1"]),
         (vec!["run", "--log-every", "ten"], vec!["log.every"]),
-        (vec!["run", "--log-format", "parquet"], vec!["log.trajectory", "parquet"]),
+        (
+            vec!["run", "--log-format", "parquet"],
+            vec!["log.trajectory", "parquet"],
+        ),
         (
             vec!["sweep", "--range", "nn.alpha=1:2"],
             vec!["--range needs --random"],
@@ -456,20 +468,34 @@ fn bad_scale_flags_get_one_clear_error() {
         ),
         (
             vec![
-                "sweep", "--random", "2", "--range", "nn.alpha=1:3", "--param", "nn.alpha",
-                "--values", "4",
+                "sweep",
+                "--random",
+                "2",
+                "--range",
+                "nn.alpha=1:3",
+                "--param",
+                "nn.alpha",
+                "--values",
+                "4",
             ],
             vec!["nn.alpha", "same key"],
         ),
         (
-            vec!["sweep", "--param", "nn.alpha", "--values", "1", "--shard", "5/4"],
+            vec![
+                "sweep", "--param", "nn.alpha", "--values", "1", "--shard", "5/4",
+            ],
             vec!["--shard", "K/N"],
         ),
         (
-            vec!["sweep", "--param", "nn.alpha", "--values", "1", "--shard", "two"],
+            vec![
+                "sweep", "--param", "nn.alpha", "--values", "1", "--shard", "two",
+            ],
             vec!["--shard"],
         ),
-        (vec!["sweep", "merge", "/nonexistent/shard-1-of-2"], vec!["sweep_shard.json"]),
+        (
+            vec!["sweep", "merge", "/nonexistent/shard-1-of-2"],
+            vec!["sweep_shard.json"],
+        ),
         (vec!["bench", "--duration", "0"], vec!["--duration"]),
         (vec!["bench", "--reps", "0"], vec!["--reps"]),
     ];

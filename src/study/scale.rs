@@ -244,8 +244,9 @@ pub fn read_shards(dirs: &[PathBuf]) -> Result<Shards, SweepError> {
                 dir.display()
             ))
         })?;
-        let info: ShardInfo = serde_json::from_str(&text)
-            .map_err(|e| SweepError::Usage(format!("{}: not a shard description: {e}", json.display())))?;
+        let info: ShardInfo = serde_json::from_str(&text).map_err(|e| {
+            SweepError::Usage(format!("{}: not a shard description: {e}", json.display()))
+        })?;
         let csv = dir.join(super::SWEEP_CSV);
         let table = std::fs::read_to_string(&csv)
             .map_err(|e| SweepError::Usage(format!("{}: {e}", csv.display())))?;
@@ -342,7 +343,10 @@ impl Shards {
         for (info, lines) in &self.parts {
             for (&i, line) in info.points.iter().zip(lines) {
                 let slot = rows.get_mut(i).ok_or_else(|| {
-                    SweepError::Usage(format!("shard {}/{}: point {i} of {total}", info.shard.k, info.shard.n))
+                    SweepError::Usage(format!(
+                        "shard {}/{}: point {i} of {total}",
+                        info.shard.k, info.shard.n
+                    ))
                 })?;
                 if slot.is_some() {
                     return Err(SweepError::Usage(format!("point {i} is in two shards")));
@@ -393,10 +397,20 @@ mod tests {
         let r = parse_range("nn.init_range=0.1:2:log", false).unwrap();
         assert!(r.log && !r.integer);
         assert!(parse_range("nn.alpha=1:10", true).unwrap().log);
-        for bad in ["nn.alpha", "nn.alpha=5", "nn.alpha=10:1", "=1:2", "a=0:1:log", "a=x:2"] {
+        for bad in [
+            "nn.alpha",
+            "nn.alpha=5",
+            "nn.alpha=10:1",
+            "=1:2",
+            "a=0:1:log",
+            "a=x:2",
+        ] {
             assert!(parse_range(bad, false).is_err(), "{bad}");
         }
-        assert!(parse_range("a=0:1", true).is_err(), "log scale needs LO > 0");
+        assert!(
+            parse_range("a=0:1", true).is_err(),
+            "log scale needs LO > 0"
+        );
     }
 
     #[test]
@@ -423,9 +437,15 @@ mod tests {
             let delta: f64 = p[2].1.parse().unwrap();
             assert!((0.01..=0.1).contains(&delta), "{delta}");
         }
-        assert!(hidden_seen[2..=9].iter().all(|&s| s), "every whole number is drawn");
+        assert!(
+            hidden_seen[2..=9].iter().all(|&s| s),
+            "every whole number is drawn"
+        );
         // Log-uniform: about half of the draws below the geometric mean 100.
-        let below = a.iter().filter(|p| p[0].1.parse::<f64>().unwrap() < 100.0).count();
+        let below = a
+            .iter()
+            .filter(|p| p[0].1.parse::<f64>().unwrap() < 100.0)
+            .count();
         assert!((70..=130).contains(&below), "{below} of 200 below 100");
     }
 

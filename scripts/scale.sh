@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# The README's "Performance and scale" numbers, into docs/figures/scale/:
+#   bench.txt, bench.json   smfel bench (the paper arm, 3- and 6-joint arms, mujoco-testspeed)
+#   wall.txt                a whole 600 s run (no baseline, no figures; with figures) next to
+#                           mujoco-testspeed for the same number of steps, interleaved, medians
+#   rss.txt                 peak RSS of 10 s and 600 s runs and of a 200-point sweep
+#   cores.txt               one sweep on 1 core and on 2 cores (RAYON_NUM_THREADS)
+# Needs a release build with the arrow feature and mujoco-testspeed (libmujoco-samples).
+# Timings on a busy machine are noisy: the ratios within one run of this script are what count.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --features arrow >/dev/null
+bin=target/release/smfel
+fig=docs/figures/scale
+mkdir -p "$fig"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+reps=${REPS:-3}
+
+"$bin" bench --reps "${BENCH_REPS:-7}" --duration "${BENCH_S:-10}" --out "$fig" >"$fig/bench.txt"
+
+median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+secs() { /usr/bin/time -f %e "$@" 2>&1 >/dev/null | tail -1; }
+
+# A whole run of 600 s against mujoco-testspeed for the same 600 000 steps, interleaved.
+: >"$tmp/ts"; : >"$tmp/run"; : >"$tmp/runfig"
+for _ in $(seq "$reps"); do
+  mujoco-testspeed models/two_link.xml 600000 1 0 | awk '/Simulation time/ {print $4}' >>"$tmp/ts"
+  secs "$bin" run --duration 600 --no-baseline --no-plots --force --out "$tmp/r" >>"$tmp/run"
+  secs "$bin" run --duration 600 --no-baseline --force --out "$tmp/rf" >>"$tmp/runfig"
+done
+ts=$(median <"$tmp/ts"); run=$(median <"$tmp/run"); runfig=$(median <"$tmp/runfig")
+{
+  echo "600 s on models/two_link.xml (600000 steps), median of $reps interleaved repetitions"
+  echo "mujoco-testspeed simulation time: $ts s"
+  echo "smfel run --no-baseline --no-plots (whole process, wall): $run s"
+  echo "smfel run --no-baseline (with figures, wall): $runfig s"
+  awk -v a="$run" -v b="$ts" -v c="$runfig" 'BEGIN {
+    printf "run / testspeed: %.3f\nfigures add: %.1f %%\n", a / b, 100 * (c - a) / a }'
+} >"$fig/wall.txt"
+
+# Peak RSS (kB, /usr/bin/time -v "Maximum resident set size").
+rss() { /usr/bin/time -v "$@" 2>&1 >/dev/null | awk '/Maximum resident/ {print $6}'; }
+{
+  echo "peak RSS (kB) of whole processes on models/two_link.xml"
+  echo "run 10 s (figures, baseline): $(rss "$bin" run --duration 10 --force --out "$tmp/a")"
+  echo "run 600 s (figures, baseline): $(rss "$bin" run --duration 600 --force --out "$tmp/b")"
+  echo "run 600 s, --log-format arrow: $(rss "$bin" run --duration 600 --log-format arrow --force --out "$tmp/c")"
+  echo "sweep of 200 points (nn.alpha x 40, seeds 1..5, 4 s each): $(rss "$bin" sweep \
+    --param nn.alpha --values "$(seq -s, 20 20 800)" --seeds 1..5 --duration 4 --force --out "$tmp/s")"
+} >"$fig/rss.txt"
+
+# One sweep on one core and on two.
+: >"$tmp/c1"; : >"$tmp/c2"
+sweep=(sweep --param nn.alpha --values 25,50,100,200,300,500,700,1000 --seeds 1..2 --duration 4 --force)
+for _ in $(seq "$reps"); do
+  RAYON_NUM_THREADS=1 secs "$bin" "${sweep[@]}" --out "$tmp/s1" >>"$tmp/c1"
+  RAYON_NUM_THREADS=2 secs "$bin" "${sweep[@]}" --out "$tmp/s2" >>"$tmp/c2"
+done
+c1=$(median <"$tmp/c1"); c2=$(median <"$tmp/c2")
+{
+  echo "16-point sweep (nn.alpha x 8, seeds 1..2, 4 s), median of $reps interleaved repetitions"
+  echo "1 core: $c1 s; 2 cores: $c2 s"
+  awk -v a="$c1" -v b="$c2" 'BEGIN { printf "speed-up: %.2f\n", a / b }'
+  echo "cores on this machine: $(nproc)"
+} >"$fig/cores.txt"
+cat "$fig"/bench.txt "$fig"/wall.txt "$fig"/rss.txt "$fig"/cores.txt
