@@ -4,7 +4,11 @@
 //! * `mj_step`: one MuJoCo RK4 step of the arm (the floor: the physics itself);
 //! * `controller`: the paper's PD + one network per joint, forward pass + learning law (10);
 //! * `loop_step_x2000`: 2000 whole control steps of `sim::run`, i.e. controller, plant step,
-//!   CSV row (to /dev/null) and streaming metrics.
+//!   CSV row (to /dev/null) and streaming metrics;
+//! * `loop_step_x2000_log_every_10`: the same with every 10th CSV row (`log.every = 10`).
+//!
+//! `smfel bench` measures the same parts (and more) in one process with interleaved
+//! repetitions, and writes a table and `bench.json`.
 //!
 //! Compare them as ratios; absolute times on a shared machine mean little.
 
@@ -93,6 +97,28 @@ fn bench(c: &mut Criterion) {
                     &mut (),
                     &params,
                     &mut (&mut csv, &mut metrics),
+                    &stop,
+                )
+                .unwrap()
+            })
+        });
+        let mut decimated = smfel::log::Every::new(
+            CsvLog::create(Path::new("/dev/null"), dof, channels).unwrap(),
+            10,
+        );
+        group.bench_function("loop_step_x2000_log_every_10", |b| {
+            b.iter(|| {
+                let mut controller =
+                    AnyController::from_config(&config, &setup.bound, &setup.model).unwrap();
+                let mut metrics = Metrics::new(metrics_params.clone(), dof, params.steps, tau_c);
+                plant.reset(q0.as_slice(), &zeros);
+                sim::run(
+                    plant,
+                    &mut controller,
+                    &reference,
+                    &mut (),
+                    &params,
+                    &mut (&mut decimated, &mut metrics),
                     &stop,
                 )
                 .unwrap()

@@ -9,6 +9,7 @@
 # Timings on a busy machine are noisy: the ratios within one run of this script are what count.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/setup.sh --bench
 cargo build --release --features arrow >/dev/null
 bin=target/release/smfel
 fig=docs/figures/scale
@@ -17,26 +18,38 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 reps=${REPS:-3}
 
-"$bin" bench --reps "${BENCH_REPS:-7}" --duration "${BENCH_S:-10}" --out "$fig" >"$fig/bench.txt"
+[ "${SKIP_BENCH:-0}" = 1 ] || "$bin" bench --reps "${BENCH_REPS:-7}" --duration "${BENCH_S:-10}" --out "$fig" >"$fig/bench.txt"
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
 secs() { /usr/bin/time -f %e "$@" 2>&1 >/dev/null | tail -1; }
 
-# A whole run of 600 s against mujoco-testspeed for the same 600 000 steps, interleaved.
-: >"$tmp/ts"; : >"$tmp/run"; : >"$tmp/runfig"
+# A whole run of 600 s against mujoco-testspeed for the same 600 000 steps, interleaved: with
+# the default CSV, every 10th row, the Arrow log, no log, and no log but the figures.
+cases=(csv every10 arrow none none_figures)
+args_csv=(); args_every10=(--log-every 10); args_arrow=(--log-format arrow)
+args_none=(--log-format none); args_none_figures=(--log-format none)
+: >"$tmp/ts"
+for c in "${cases[@]}"; do : >"$tmp/$c"; done
 for _ in $(seq "$reps"); do
   mujoco-testspeed models/two_link.xml 600000 1 0 | awk '/Simulation time/ {print $4}' >>"$tmp/ts"
-  secs "$bin" run --duration 600 --no-baseline --no-plots --force --out "$tmp/r" >>"$tmp/run"
-  secs "$bin" run --duration 600 --no-baseline --force --out "$tmp/rf" >>"$tmp/runfig"
+  for c in "${cases[@]}"; do
+    var="args_$c[@]"
+    plots=(--no-plots)
+    [ "$c" = none_figures ] && plots=()
+    secs "$bin" run --duration 600 --no-baseline "${plots[@]}" "${!var}" --force --out "$tmp/r_$c" >>"$tmp/$c"
+  done
 done
-ts=$(median <"$tmp/ts"); run=$(median <"$tmp/run"); runfig=$(median <"$tmp/runfig")
+ts=$(median <"$tmp/ts")
 {
   echo "600 s on models/two_link.xml (600000 steps), median of $reps interleaved repetitions"
   echo "mujoco-testspeed simulation time: $ts s"
-  echo "smfel run --no-baseline --no-plots (whole process, wall): $run s"
-  echo "smfel run --no-baseline (with figures, wall): $runfig s"
-  awk -v a="$run" -v b="$ts" -v c="$runfig" 'BEGIN {
-    printf "run / testspeed: %.3f\nfigures add: %.1f %%\n", a / b, 100 * (c - a) / a }'
+  for c in "${cases[@]}"; do
+    t=$(median <"$tmp/$c")
+    awk -v c="$c" -v t="$t" -v b="$ts" 'BEGIN {
+      printf "smfel run --duration 600 --no-baseline, log %s: %s s wall, %.3f x testspeed\n", c, t, t / b }'
+  done
+  awk -v a="$(median <"$tmp/none")" -v c="$(median <"$tmp/none_figures")" 'BEGIN {
+    printf "figures add (log none): %.1f %%\n", 100 * (c - a) / a }'
 } >"$fig/wall.txt"
 
 # Peak RSS (kB, /usr/bin/time -v "Maximum resident set size").

@@ -5,11 +5,16 @@
 #   libclang-dev       libclang for bindgen, which generates the FFI in build.rs
 #   fonts-dejavu-core  the TTF font the PNG figures are drawn with (no fontconfig needed)
 #   valgrind           memcheck of the FFI layer in scripts/test.sh
+#   libmujoco-samples  only with --bench: mujoco-testspeed, which scripts/scale.sh times
+#                      beside `smfel bench` (no test needs it)
 #
 # Crates come from crates.io through cargo. Runs as root, or through sudo when it exists.
 set -euo pipefail
 
 packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind)
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(libmujoco-samples)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -11,12 +11,14 @@ cargo fmt --all -- --check
 
 echo "== cargo clippy -D warnings"
 cargo clippy --release --all-targets -- -D warnings
+# The optional features too (arrow: the binary trajectory log).
+cargo clippy --release --all-targets --all-features -- -D warnings
 
 echo "== the library without the CLI crates (default-features = false)"
 cargo check --release --no-default-features --lib
 
 echo "== cargo test"
-PROPTEST_CASES="${PROPTEST_CASES:-512}" cargo test --release --all-targets
+PROPTEST_CASES="${PROPTEST_CASES:-512}" cargo test --release --all-targets --all-features
 
 echo "== valgrind memcheck (run, check, bad model)"
 bin=target/release/smfel

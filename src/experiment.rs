@@ -629,9 +629,11 @@ pub fn run_with(
     let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
     let initial_weights = controller.weights();
     let dof = robot.dof();
+    let mut csv_tmp = None;
     let log = match traj_file {
         Some(name) => {
-            let (file, _) = out.create(name).map_err(output_error)?;
+            let (file, tmp) = out.create(name).map_err(output_error)?;
+            csv_tmp = Some(tmp);
             let format = config.log.trajectory;
             TrajectoryLog::from_file(format, file, &csv_path, dof, controller.channels())
                 .map_err(output_error)?
@@ -825,12 +827,21 @@ pub fn run_with(
     };
 
     if opts.plots && rows >= 2 && failure.is_none() && status_allows_figures(&status) {
-        let data = plot_data
-            .map(PlotRecorder::finish)
-            .ok_or_else(|| PlotError::Read {
-                path: csv_path.clone(),
-                reason: "no figure data was kept".into(),
-            });
+        // A run that stopped early has buckets sized for the planned steps: its full CSV, when
+        // there is one, gives the finer ones its figures always had.
+        let full_csv = (config.log.trajectory == crate::log::TrajectoryFormat::Csv
+            && config.log.every == 1)
+            .then_some(csv_tmp.as_ref())
+            .flatten();
+        let data = match (rows < params.steps, full_csv) {
+            (true, Some(tmp)) => PlotData::from_csv(tmp, dof),
+            _ => plot_data
+                .map(PlotRecorder::finish)
+                .ok_or_else(|| PlotError::Read {
+                    path: csv_path.clone(),
+                    reason: "no figure data was kept".into(),
+                }),
+        };
         outputs.extend(draw_figures(
             opts,
             &controller,
