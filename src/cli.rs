@@ -50,7 +50,7 @@ enum Command {
     Check(CheckArgs),
     /// Run the experiment once per value of a config key (or per point of a grid of keys), in
     /// parallel.
-    Sweep(SweepArgs),
+    Sweep(Box<SweepArgs>),
     /// Print the resolved configuration of a model as TOML.
     Config(PrintConfigArgs),
     /// Time the engine, the loop, the logs and the controller side by side, per model.
@@ -291,7 +291,7 @@ pub fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::Check(args)) => check(&args),
-        Some(Command::Sweep(args)) => sweep(args),
+        Some(Command::Sweep(args)) => sweep(*args),
         Some(Command::Config(args)) => print_config(&args),
         Some(Command::Bench(args)) => bench(args),
     };

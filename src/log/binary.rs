@@ -69,6 +69,8 @@ impl TrajectoryFormat {
 }
 
 /// The trajectory log of a run, in its format.
+// One per run, stepped every step: kept inline rather than boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum TrajectoryLog {
     /// `trajectory.csv`.
