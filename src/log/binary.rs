@@ -1,5 +1,5 @@
 //! The trajectory log in one of its formats (`log.trajectory`): `trajectory.csv` (the
-//! default, [`CsvLog`]), `trajectory.arrow` (an Arrow IPC file, [`ArrowLog`], with the cargo
+//! default, [`CsvLog`]), `trajectory.arrow` (an Arrow IPC file, `ArrowLog`, with the cargo
 //! feature `arrow`), or none.
 //!
 //! `trajectory.arrow` has the CSV's columns, in the same order and with the same names
