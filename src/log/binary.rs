@@ -10,9 +10,9 @@
 //!
 //! Why Arrow IPC and not Parquet: both are read by pandas and polars directly. Measured on this
 //! repo's machine (README, "Performance and scale"): a clean one-core release build of
-//! `arrow-ipc` took 2 min 38 s, of `parquet` with its arrow writer much longer (it builds
-//! the arrow crates and more); the IPC file is the raw doubles plus a few hundred bytes of
-//! metadata per batch, which costs a copy and no encoding per value.
+//! `arrow-ipc` took 1 min 54 s of CPU, of `parquet` with its arrow writer 5 min 32 s; the IPC
+//! file is the raw doubles plus a few hundred bytes of metadata per batch, which costs a copy
+//! and no encoding per value.
 
 use std::fs::File;
 use std::path::Path;
