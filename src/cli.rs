@@ -50,12 +50,14 @@ enum Command {
     Check(CheckArgs),
     /// Run the experiment once per value of a config key (or per point of a grid of keys), in
     /// parallel.
-    Sweep(SweepArgs),
+    Sweep(Box<SweepArgs>),
     /// Print the resolved configuration of a model as TOML.
     Config(PrintConfigArgs),
     /// Run controllers × scenarios × seeds (default: every controller under every scenario
     /// kind, seeds 1..3) in parallel and write compare.csv, its summary and figures.
     Compare(CompareArgs),
+    /// Time the engine, the loop, the logs and the controller side by side, per model.
+    Bench(BenchArgs),
 }
 
 #[derive(Debug, Args)]
@@ -87,6 +89,27 @@ struct CompareArgs {
     /// Also draw every cell's Fig. 4 and Fig. 5.
     #[arg(long)]
     cell_plots: bool,
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// The MJCF models (default: the paper arm and the three- and six-joint arms).
+    models: Vec<PathBuf>,
+    /// Simulated seconds per repetition.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    duration: f64,
+    /// Interleaved repetitions per case (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    reps: usize,
+    /// N of the decimated-logging cases.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    log_every: u64,
+    /// Do not time mujoco-testspeed (libmujoco-samples) beside the cases.
+    #[arg(long)]
+    no_testspeed: bool,
+    /// Folder for bench.json.
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -128,6 +151,14 @@ struct ExperimentArgs {
     /// Skip the PD-alone comparison run (sim.baseline = false); its claims then read n/a.
     #[arg(long)]
     no_baseline: bool,
+    /// Log one trajectory row every N control steps (log.every); metrics, claims and figures
+    /// still use every step.
+    #[arg(long, value_name = "N")]
+    log_every: Option<String>,
+    /// The trajectory log's format (log.trajectory): csv, arrow (built with --features
+    /// arrow) or none.
+    #[arg(long, value_name = "FORMAT")]
+    log_format: Option<String>,
 }
 
 impl ExperimentArgs {
@@ -139,6 +170,12 @@ impl ExperimentArgs {
         }
         if self.no_baseline {
             sets.push("sim.baseline=false".into());
+        }
+        if let Some(n) = &self.log_every {
+            sets.push(format!("log.every={n}"));
+        }
+        if let Some(f) = &self.log_format {
+            sets.push(format!("log.trajectory={}", toml_string(f)));
         }
         sets
     }
@@ -157,7 +194,11 @@ struct RunArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 struct SweepArgs {
+    /// `smfel sweep merge`.
+    #[command(subcommand)]
+    action: Option<SweepAction>,
     #[command(flatten)]
     common: ExperimentArgs,
     /// The dotted config key to sweep, e.g. nn.alpha; repeat --param KEY --values ... pairs
@@ -180,6 +221,43 @@ struct SweepArgs {
     /// Also draw every run's figures.
     #[arg(long)]
     plots: bool,
+    /// Seeded random search: N points, each key of --range drawn within its range.
+    #[arg(long, value_name = "N")]
+    random: Option<usize>,
+    /// A key of the random search and its range, KEY=LO:HI or KEY=LO:HI:log (repeatable);
+    /// whole numbers when LO and HI are written as integers.
+    #[arg(long = "range", value_name = "KEY=LO:HI")]
+    ranges: Vec<String>,
+    /// Draw every --range log-uniformly.
+    #[arg(long)]
+    log_scale: bool,
+    /// Seed of the random search.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    random_seed: u64,
+    /// Run only shard K of N of the points (i mod N = K-1); merge the shards' tables with
+    /// `smfel sweep merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepAction {
+    /// Join the tables of a sharded sweep (OUT/shard-K-of-N folders) into OUT/sweep.csv, the
+    /// table one machine would have written.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+struct MergeArgs {
+    /// The shard folders, e.g. out/sweep/shard-*-of-4.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// The sweep folder the shards ran into (their --out).
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    /// Overwrite an existing sweep.csv.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Debug, Args)]
@@ -247,9 +325,10 @@ pub fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run(args),
         Some(Command::Check(args)) => check(&args),
-        Some(Command::Sweep(args)) => sweep(args),
+        Some(Command::Sweep(args)) => sweep(*args),
         Some(Command::Config(args)) => print_config(&args),
         Some(Command::Compare(args)) => compare(args),
+        Some(Command::Bench(args)) => bench(args),
     };
     ExitCode::from(code)
 }
@@ -442,10 +521,57 @@ fn run_error_code(e: &RunError) -> u8 {
 }
 
 fn sweep(args: SweepArgs) -> u8 {
+    if let Some(SweepAction::Merge(m)) = &args.action {
+        return match study::merge(&m.dirs, &m.out, m.force) {
+            Ok(report) => sweep_report(report),
+            Err(e) => {
+                let code = match &e {
+                    SweepError::Output(_) | SweepError::OutputDir(OutputError::Io(_)) => {
+                        exit::OUTPUT
+                    }
+                    _ => exit::INPUT,
+                };
+                error(e);
+                code
+            }
+        };
+    }
     if let Err(code) = install_stop_handler() {
         return code;
     }
     let sets = args.common.sets();
+    let random = match (args.random, args.ranges.is_empty()) {
+        (None, true) => None,
+        (None, false) => {
+            error("sweep: --range needs --random N (how many points to draw)");
+            return exit::INPUT;
+        }
+        (Some(points), _) => {
+            let ranges: Result<Vec<_>, _> = args
+                .ranges
+                .iter()
+                .map(|r| study::scale::parse_range(r, args.log_scale))
+                .collect();
+            match ranges {
+                Ok(ranges) => Some(study::RandomSearch {
+                    points,
+                    seed: args.random_seed,
+                    ranges,
+                }),
+                Err(e) => {
+                    error(e);
+                    return exit::INPUT;
+                }
+            }
+        }
+    };
+    let shard = match args.shard.as_deref().map(study::Shard::parse).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            error(e);
+            return exit::INPUT;
+        }
+    };
     if args.param.len() != args.value_groups.len() {
         error(format!(
             "sweep: {} --param and {} --values; give one --values after each --param",
@@ -476,16 +602,35 @@ fn sweep(args: SweepArgs) -> u8 {
         }
     }
     let opts = SweepOptions {
-        model: args.common.model,
-        config: args.common.config.config,
+        model: args.common.model.clone(),
+        config: args.common.config.config.clone(),
         sets,
         axes,
-        out_dir: args.out,
+        out_dir: args.out.clone(),
         force: args.common.force,
         plant: args.common.plant,
         plots: args.plots,
+        random,
+        shard,
     };
-    let report = match study::sweep(&opts, &STOP) {
+    let bar = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(0);
+        if let Ok(style) =
+            ProgressStyle::with_template("sweep {bar:40} {pos}/{len} points, eta {eta}")
+        {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let result = study::sweep_observed(&opts, &STOP, &progress);
+    bar.finish_and_clear();
+    let report = match result {
         Ok(r) => r,
         Err(e) => {
             let code = match &e {
@@ -496,6 +641,11 @@ fn sweep(args: SweepArgs) -> u8 {
             return code;
         }
     };
+    sweep_report(report)
+}
+
+/// Prints a sweep's (or a merge's) table and maps its outcome to an exit code.
+fn sweep_report(report: study::SweepReport) -> u8 {
     let cell =
         |v: Option<f64>, scale: f64| v.map_or("n/a".to_string(), |v| format!("{:.3}", v * scale));
     let joints = |vs: &[Option<f64>], scale: f64| {
@@ -504,12 +654,11 @@ fn sweep(args: SweepArgs) -> u8 {
             .collect::<Vec<_>>()
             .join("/")
     };
-    let param: String = opts
-        .axes
-        .iter()
-        .map(|a| a.param.as_str())
-        .collect::<Vec<_>>()
-        .join(";");
+    let param: String = report
+        .rows
+        .first()
+        .map(|r| r.param.clone())
+        .unwrap_or_default();
     let width = report
         .rows
         .iter()
@@ -572,6 +721,62 @@ fn sweep(args: SweepArgs) -> u8 {
         exit::OK
     };
     after_print(printed, code)
+}
+
+fn bench(args: BenchArgs) -> u8 {
+    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 3600.0) {
+        error(format!(
+            "bench: --duration must be a number of seconds in (0, 3600], got {}",
+            args.duration
+        ));
+        return exit::INPUT;
+    }
+    if args.reps == 0 || args.log_every == 0 {
+        error("bench: --reps and --log-every must be at least 1");
+        return exit::INPUT;
+    }
+    let models = if args.models.is_empty() {
+        ["two_link", "three_link", "puma560"]
+            .iter()
+            .map(|m| PathBuf::from(format!("models/{m}.xml")))
+            .collect()
+    } else {
+        args.models
+    };
+    let opts = smfel::bench::BenchOptions {
+        models,
+        duration_s: args.duration,
+        reps: args.reps,
+        log_every: args.log_every,
+        testspeed: !args.no_testspeed,
+    };
+    let report = match smfel::bench::bench(&opts) {
+        Ok(r) => r,
+        Err(e) => {
+            let code = run_error_code(&e);
+            error(e);
+            return code;
+        }
+    };
+    let json = args.out.join("bench.json");
+    let saved = std::fs::create_dir_all(&args.out)
+        .and_then(|()| {
+            let text = serde_json::to_string_pretty(&report).map_err(std::io::Error::other)?;
+            std::fs::write(&json, text + "\n")
+        })
+        .map_err(|e| format!("{}: {e}", json.display()));
+    let printed = print_out(&format!(
+        "{}\nbench.json in {}\n",
+        report.table(),
+        json.display()
+    ));
+    match saved {
+        Ok(()) => after_print(printed, exit::OK),
+        Err(e) => {
+            error(e);
+            exit::OUTPUT
+        }
+    }
 }
 
 fn report_text(report: &experiment::RunReport) -> String {
@@ -703,6 +908,11 @@ fn check(args: &CheckArgs) -> u8 {
         exit::FAILURE
     };
     after_print(printed, code)
+}
+
+/// `text` as a TOML string, quoted, so `--log-format` takes a bare word.
+fn toml_string(text: &str) -> String {
+    toml::Value::String(text.to_string()).to_string()
 }
 
 /// Splits `--values` at the commas that are not inside brackets, braces or quotes, so a

@@ -26,7 +26,8 @@
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
 //! * [`plot`]: Fig. 4 and Fig. 5.
 //! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`compare`]: controllers
-//!   × scenarios × seeds; [`check`]: the analytic model against the engine.
+//!   × scenarios × seeds; [`check`]: the analytic model against the engine; [`bench`]: what
+//!   each part of a run costs next to `mj_step`.
 //!
 //! Features: `cli` (default) builds the `smfel` binary and its command-line crates (clap,
 //! indicatif, ctrlc); a library user can turn it off with `default-features = false`.
@@ -47,6 +48,7 @@
 
 pub use nalgebra;
 
+pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod config;

@@ -469,3 +469,29 @@ fn sensor_noise_is_the_same_for_the_same_seed_and_differs_for_another() {
     assert_eq!(a, b, "one seed, one noise");
     assert!(a.iter().zip(&c).filter(|(x, y)| x != y).count() > a.len() / 2);
 }
+
+#[test]
+fn friction_loss_alone_acts_in_a_run_although_the_model_itself_needs_no_solver() {
+    // The paper arm has no constraint, so a run turns MuJoCo's constraint solver off; friction
+    // loss from the scenario is a constraint and must keep it on.
+    let rms = |sets: &[&str]| {
+        let dir = tempfile::tempdir().unwrap();
+        let mut all = vec!["sim.controller=\"pd\""];
+        all.extend_from_slice(sets);
+        let out = common::run_into(
+            dir.path(),
+            &["--no-plots", "--duration", "1.5", "--no-baseline"],
+            &all,
+        );
+        assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+        common::summary(&dir.path().join("out"))["metrics"][0]["rms_e_after_rad"]
+            .as_f64()
+            .unwrap()
+    };
+    let plain = rms(&[]);
+    let with = rms(&["scenario.friction={damping = 0.0, frictionloss_nm = 20.0}"]);
+    assert!(
+        (with - plain).abs() > 1e-3 * plain,
+        "friction loss changed nothing: {plain} vs {with}"
+    );
+}

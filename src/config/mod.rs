@@ -510,6 +510,16 @@ impl Config {
                 format!("must be in (0, 1], got {}", show(f)),
             );
         }
+        if self.log.trajectory == crate::log::binary::TrajectoryFormat::Arrow
+            && self.scenario.sensor_noise.is_some()
+        {
+            return bad(
+                "log.trajectory",
+                "the Arrow log does not record the measured state (q_meas, dq_meas) that \
+                 [scenario.sensor_noise] adds; use \"csv\" under sensor noise"
+                    .into(),
+            );
+        }
         if let Some(r) = &self.nn.robust {
             if self.sim.controller != ControllerKind::Smfel {
                 // What summary.json records must be what ran: only law (10) has the variants.

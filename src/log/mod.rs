@@ -3,13 +3,17 @@
 //! its summary; [`seconds`]: `seconds.csv`, per second of long runs), the benchmark figures of
 //! `smfel compare` ([`robustness`]). All are [`crate::sim::Observer`]s.
 
+pub mod binary;
 pub mod csv;
+pub mod decimate;
 pub mod metrics;
 pub mod network;
 pub mod robustness;
 pub mod seconds;
 
+pub use self::binary::{TrajectoryFormat, TrajectoryLog};
 pub use self::csv::{columns, CsvLog};
+pub use self::decimate::Every;
 pub use self::metrics::{JointMetrics, Metrics, MetricsParams};
 pub use self::network::{NetworkLog, NetworkStats, NetworkSummary};
 pub use self::seconds::SecondsLog;
