@@ -6,6 +6,7 @@
 #   rss.txt                 peak RSS of 10 s and 600 s runs and of a 200-point sweep
 #   cores.txt               one sweep on 1 core and on 2 cores (RAYON_NUM_THREADS)
 # Needs a release build with the arrow feature and mujoco-testspeed (libmujoco-samples).
+# SKIP_BENCH=1, SKIP_WALL=1, SKIP_RSS=1 leave those parts (and their files) out.
 # Timings on a busy machine are noisy: the ratios within one run of this script are what count.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +26,7 @@ secs() { /usr/bin/time -f %e "$@" 2>&1 >/dev/null | tail -1; }
 
 # A whole run of 600 s against mujoco-testspeed for the same 600 000 steps, interleaved: with
 # the default CSV, every 10th row, the Arrow log, no log, and no log but the figures.
+if [ "${SKIP_WALL:-0}" != 1 ]; then
 cases=(csv every10 arrow none none_figures)
 args_csv=(); args_every10=(--log-every 10); args_arrow=(--log-format arrow)
 args_none=(--log-format none); args_none_figures=(--log-format none)
@@ -51,8 +53,10 @@ ts=$(median <"$tmp/ts")
   awk -v a="$(median <"$tmp/none")" -v c="$(median <"$tmp/none_figures")" 'BEGIN {
     printf "figures add (log none): %.1f %%\n", 100 * (c - a) / a }'
 } >"$fig/wall.txt"
+fi
 
 # Peak RSS (kB, /usr/bin/time -v "Maximum resident set size").
+if [ "${SKIP_RSS:-0}" != 1 ]; then
 rss() { /usr/bin/time -v "$@" 2>&1 >/dev/null | awk '/Maximum resident/ {print $6}'; }
 {
   echo "peak RSS (kB) of whole processes on models/two_link.xml"
@@ -62,17 +66,18 @@ rss() { /usr/bin/time -v "$@" 2>&1 >/dev/null | awk '/Maximum resident/ {print $
   echo "sweep of 200 points (nn.alpha x 40, seeds 1..5, 4 s each): $(rss "$bin" sweep \
     --param nn.alpha --values "$(seq -s, 20 20 800)" --seeds 1..5 --duration 4 --force --out "$tmp/s")"
 } >"$fig/rss.txt"
+fi
 
-# One sweep on one core and on two.
+# One sweep on one core and on two (long enough points that start-up does not dominate).
 : >"$tmp/c1"; : >"$tmp/c2"
-sweep=(sweep --param nn.alpha --values 25,50,100,200,300,500,700,1000 --seeds 1..2 --duration 4 --force)
+sweep=(sweep --param nn.alpha --values 25,50,100,200,300,500,700,1000 --seeds 1..2 --duration 20 --force)
 for _ in $(seq "$reps"); do
   RAYON_NUM_THREADS=1 secs "$bin" "${sweep[@]}" --out "$tmp/s1" >>"$tmp/c1"
   RAYON_NUM_THREADS=2 secs "$bin" "${sweep[@]}" --out "$tmp/s2" >>"$tmp/c2"
 done
 c1=$(median <"$tmp/c1"); c2=$(median <"$tmp/c2")
 {
-  echo "16-point sweep (nn.alpha x 8, seeds 1..2, 4 s), median of $reps interleaved repetitions"
+  echo "16-point sweep (nn.alpha x 8, seeds 1..2, 20 s), median of $reps interleaved repetitions"
   echo "1 core: $c1 s; 2 cores: $c2 s"
   awk -v a="$c1" -v b="$c2" 'BEGIN { printf "speed-up: %.2f\n", a / b }'
   echo "cores on this machine: $(nproc)"
