@@ -930,28 +930,8 @@ pub fn run_with(
     // Every controller but PD alone itself is compared with PD alone.
     let baseline = match (&controller, &status) {
         (c, Status::Completed) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
-            let end = match (&plan, pending.take()) {
-                (BaselinePlan::Given(end), _) => end.clone(),
-                (BaselinePlan::Once(cell), _) => cell
-                    .get_or_init(|| {
-                        // An error here would have stopped this run's own set-up: the plant is
-                        // built from the same model.
-                        pd_baseline(
-                            c.pd().clone(),
-                            ideal.as_ref().ok(),
-                            opts.plant,
-                            &model,
-                            &robot,
-                            &bound,
-                            config,
-                            &params,
-                            stop,
-                        )
-                        .unwrap_or(BaselineEnd::Done(None))
-                    })
-                    .clone(),
-                (_, Some(thread)) => thread.join(stop)?,
-                (_, None) => pd_baseline(
+            let own = || {
+                pd_baseline(
                     c.pd().clone(),
                     ideal.as_ref().ok(),
                     opts.plant,
@@ -961,7 +941,19 @@ pub fn run_with(
                     config,
                     &params,
                     stop,
-                )?,
+                )
+            };
+            let end = match (&plan, pending.take()) {
+                (BaselinePlan::Given(end), _) => end.clone(),
+                (BaselinePlan::Once(cell), _) => cell
+                    .get_or_init(|| {
+                        // An error here would have stopped this run's own set-up: the plant is
+                        // built from the same model.
+                        own().unwrap_or(BaselineEnd::Done(None))
+                    })
+                    .clone(),
+                (_, Some(thread)) => thread.join(stop)?,
+                (_, None) => own()?,
             };
             match end {
                 BaselineEnd::Done(b) => b,

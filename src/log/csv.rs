@@ -79,21 +79,7 @@ impl CsvLog {
         dof: usize,
         channels: &[&str],
     ) -> Result<Self, WriteError> {
-        let mut writer = csv::WriterBuilder::new()
-            .buffer_capacity(1 << 16)
-            .from_writer(file);
-        let mut log = CsvLog {
-            path: path.to_path_buf(),
-            writer: None,
-            dof,
-            channels: channels.len(),
-            measured: false,
-        };
-        writer
-            .write_record(columns(dof, channels))
-            .map_err(|e| log.csv_err(e))?;
-        log.writer = Some(writer);
-        Ok(log)
+        Self::from_file_measured(file, path, dof, channels, false)
     }
 
     /// Like [`CsvLog::from_file`], with the measured-state columns of
@@ -105,9 +91,6 @@ impl CsvLog {
         channels: &[&str],
         measured: bool,
     ) -> Result<Self, WriteError> {
-        if !measured {
-            return Self::from_file(file, path, dof, channels);
-        }
         let mut writer = csv::WriterBuilder::new()
             .buffer_capacity(1 << 16)
             .from_writer(file);
@@ -116,11 +99,14 @@ impl CsvLog {
             writer: None,
             dof,
             channels: channels.len(),
-            measured: true,
+            measured,
         };
-        writer
-            .write_record(columns_with_measured(dof, channels))
-            .map_err(|e| log.csv_err(e))?;
+        let header = if measured {
+            columns_with_measured(dof, channels)
+        } else {
+            columns(dof, channels)
+        };
+        writer.write_record(header).map_err(|e| log.csv_err(e))?;
         log.writer = Some(writer);
         Ok(log)
     }
