@@ -68,18 +68,21 @@ rss() { /usr/bin/time -v "$@" 2>&1 >/dev/null | awk '/Maximum resident/ {print $
 } >"$fig/rss.txt"
 fi
 
-# One sweep on one core and on two (long enough points that start-up does not dominate).
-: >"$tmp/c1"; : >"$tmp/c2"
-sweep=(sweep --param nn.alpha --values 25,50,100,200,300,500,700,1000 --seeds 1..2 --duration 20 --force)
-for _ in $(seq "$reps"); do
-  RAYON_NUM_THREADS=1 secs "$bin" "${sweep[@]}" --out "$tmp/s1" >>"$tmp/c1"
-  RAYON_NUM_THREADS=2 secs "$bin" "${sweep[@]}" --out "$tmp/s2" >>"$tmp/c2"
-done
-c1=$(median <"$tmp/c1"); c2=$(median <"$tmp/c2")
+# One sweep on one core and on two, with short (4 s) and long (20 s) points: each point's
+# start-up (model, folder, summary) weighs more in the short ones.
 {
-  echo "16-point sweep (nn.alpha x 8, seeds 1..2, 20 s), median of $reps interleaved repetitions"
-  echo "1 core: $c1 s; 2 cores: $c2 s"
-  awk -v a="$c1" -v b="$c2" 'BEGIN { printf "speed-up: %.2f\n", a / b }'
+  for d in 4 20; do
+    : >"$tmp/c1"; : >"$tmp/c2"
+    sweep=(sweep --param nn.alpha --values 25,50,100,200,300,500,700,1000 --seeds 1..2 --duration "$d" --force)
+    for _ in $(seq "$reps"); do
+      RAYON_NUM_THREADS=1 secs "$bin" "${sweep[@]}" --out "$tmp/s1" >>"$tmp/c1"
+      RAYON_NUM_THREADS=2 secs "$bin" "${sweep[@]}" --out "$tmp/s2" >>"$tmp/c2"
+    done
+    c1=$(median <"$tmp/c1"); c2=$(median <"$tmp/c2")
+    echo "16-point sweep (nn.alpha x 8, seeds 1..2, $d s), median of $reps interleaved repetitions"
+    echo "1 core: $c1 s; 2 cores: $c2 s"
+    awk -v a="$c1" -v b="$c2" 'BEGIN { printf "speed-up: %.2f\n", a / b }'
+  done
   echo "cores on this machine: $(nproc)"
 } >"$fig/cores.txt"
 cat "$fig"/bench.txt "$fig"/wall.txt "$fig"/rss.txt "$fig"/cores.txt

@@ -1317,6 +1317,8 @@ pub fn baseline_key(opts: &RunOptions) -> Option<String> {
     nn.seed = 0;
     nn.eta = PerJoint::All(0.0);
     nn.freeze_after_s = None;
+    nn.robust = None;
+    nn.activation = crate::control::fel::network::Activation::Tanh;
     config.computed_torque.mass_scale = PerJoint::All(1.0);
     config.pid = Default::default();
     config.smc = Default::default();

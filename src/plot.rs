@@ -351,7 +351,9 @@ impl crate::sim::Observer for PlotRecorder {
         let first = self.i.is_multiple_of(self.bucket);
         for ((source, j), (_, curve)) in self.sources.iter().zip(self.data.series.iter_mut()) {
             let v = match source {
-                Source::Q => input.q[*j],
+                // The plant's true angle, as trajectory.csv logs it (the controller may have
+                // seen a noisy one).
+                Source::Q => step.q_true[*j],
                 Source::QDes => input.q_des[*j],
                 Source::Tau => step.applied[*j],
                 Source::Channel(k) => step.output.channel(*k)[*j],
@@ -359,7 +361,20 @@ impl crate::sim::Observer for PlotRecorder {
             curve.add(first, t, v);
         }
         for (j, slots) in self.phase_ext.iter_mut().enumerate() {
-            let p = (t, input.e[j], input.de[j]);
+            // The true error, as trajectory.csv logs it: what the controller saw when its
+            // measurement was exact, else q_des − q from the plant's true state.
+            let true_error = |d: f64, x: f64, seen_x: f64, seen_e: f64| {
+                if x == seen_x {
+                    seen_e
+                } else {
+                    d - x
+                }
+            };
+            let p = (
+                t,
+                true_error(input.q_des[j], step.q_true[j], input.q[j], input.e[j]),
+                true_error(input.dq_des[j], step.dq_true[j], input.dq[j], input.de[j]),
+            );
             if first {
                 *slots = [p; 4];
             } else {

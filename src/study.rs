@@ -772,7 +772,13 @@ pub fn sweep_with(
     } else {
         Vec::new()
     };
-    write_rows(file, &csv_path, &grid_keys, &rows)?;
+    // The table has every joint's columns even when no point ran (an empty shard, every point
+    // failed), so that shards merge into what one machine writes.
+    let model_dof = crate::mujoco::Model::from_xml(&opts.model)
+        .ok()
+        .and_then(|m| crate::robot::Robot::from_model(&m).ok())
+        .map(|r| r.dof());
+    write_rows(file, &csv_path, &grid_keys, &rows, model_dof)?;
     if let Some(shard) = opts.shard {
         let info = ShardInfo {
             shard,
@@ -954,6 +960,7 @@ fn write_rows(
     path: &Path,
     grid_keys: &[String],
     rows: &[SweepRow],
+    model_dof: Option<usize>,
 ) -> Result<(), WriteError> {
     let err = |source: std::io::Error| WriteError {
         path: path.to_path_buf(),
@@ -964,7 +971,8 @@ fn write_rows(
         other => std::io::Error::other(format!("{other:?}")),
     };
     let mut writer = csv::Writer::from_writer(file);
-    let dof = rows.iter().map(|r| r.rms_e_rad.len()).max().unwrap_or(0);
+    let dof =
+        model_dof.unwrap_or_else(|| rows.iter().map(|r| r.rms_e_rad.len()).max().unwrap_or(0));
     writer
         .write_record(sweep_columns(grid_keys, dof))
         .map_err(|e| err(to_io(e)))?;

@@ -512,3 +512,85 @@ fn bad_scale_flags_get_one_clear_error() {
         common::assert_clean_error(&result, 2, &["log.trajectory", "--features arrow"]);
     }
 }
+
+#[test]
+fn under_sensor_noise_the_figures_kept_in_memory_show_the_true_state_like_the_csv() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml");
+    let sets = [
+        "scenario.sensor_noise.q_std_rad=0.02".to_string(),
+        "scenario.sensor_noise.dq_std_rad_s=0.5".to_string(),
+    ];
+    let (config, _) = Config::load_for_model(&path, None, &sets).unwrap();
+    let mut setup = Setup::new(&path, &config, PlantKind::Mujoco).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let csv_path = dir.path().join("t.csv");
+    let dof = setup.robot.dof();
+    let channels = smfel::control::Controller::channels(&setup.controller);
+    let file = std::fs::File::create(&csv_path).unwrap();
+    let mut csv = CsvLog::from_file_measured(file, &csv_path, dof, channels, true).unwrap();
+    let steps = 2500;
+    let mut recorder = PlotRecorder::new(dof, steps, channels);
+    let mut params = setup.params.clone();
+    params.steps = steps;
+    let mut scenarios = setup.scenarios.clone();
+    sim::run(
+        &mut setup.plant,
+        &mut setup.controller,
+        &setup.bound.reference,
+        &mut scenarios,
+        &params,
+        &mut (&mut csv, &mut recorder),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    csv.finish().unwrap();
+    // The CSV's q, e, de are the true ones; the recorder must draw the same.
+    let from_csv = PlotData::from_csv(&csv_path, dof).unwrap();
+    assert_eq!(recorder.finish(), from_csv);
+}
+
+#[test]
+fn empty_shards_and_shards_of_failed_points_merge_into_the_single_machine_table() {
+    let model = common::model();
+    let model = model.to_str().unwrap();
+    // Two points, one of which fails (the control period is not a multiple of the timestep),
+    // over three shards: shard 3 has no point, shard 2 only the failed one.
+    let base = [
+        "sweep",
+        model,
+        "--param",
+        "sim.dt_s",
+        "--values",
+        "0.001,0.0015",
+        "--duration",
+        "0.2",
+        "--out",
+        "study",
+    ];
+    let (one, many) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let whole = in_dir(one.path(), &base);
+    assert_eq!(whole.status.code(), Some(2), "{}", common::stderr(&whole));
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let mut args = base.to_vec();
+        args.extend(["--shard", &shard]);
+        let out = in_dir(many.path(), &args);
+        assert!(!common::stderr(&out).contains("panicked"));
+    }
+    let out = in_dir(
+        many.path(),
+        &[
+            "sweep",
+            "merge",
+            "study/shard-1-of-3",
+            "study/shard-2-of-3",
+            "study/shard-3-of-3",
+            "--out",
+            "study",
+        ],
+    );
+    ok(&out);
+    let a = std::fs::read_to_string(one.path().join("study/sweep.csv")).unwrap();
+    let b = std::fs::read_to_string(many.path().join("study/sweep.csv")).unwrap();
+    assert_eq!(a, b);
+}

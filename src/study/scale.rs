@@ -339,6 +339,15 @@ impl Shards {
     /// The merged table: the header, then every row in point order.
     pub fn merged(&self) -> Result<String, SweepError> {
         let total = self.parts[0].0.total_points;
+        // The shards' own points bound the table; a corrupt `total_points` is refused, not
+        // allocated.
+        let listed: usize = self.parts.iter().map(|(info, _)| info.points.len()).sum();
+        if total != listed {
+            return Err(SweepError::Usage(format!(
+                "the shards list {listed} points in all, but their sweep_shard.json says \
+                 total_points = {total}"
+            )));
+        }
         let mut rows: Vec<Option<&str>> = vec![None; total];
         for (info, lines) in &self.parts {
             for (&i, line) in info.points.iter().zip(lines) {
