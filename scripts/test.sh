@@ -17,6 +17,9 @@ cargo clippy --release --all-targets --all-features -- -D warnings
 echo "== the library without the CLI crates (default-features = false)"
 cargo check --release --no-default-features --lib
 
+echo "== cargo doc -D warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --all-features --quiet
+
 echo "== cargo test"
 PROPTEST_CASES="${PROPTEST_CASES:-512}" cargo test --release --all-targets --all-features
 

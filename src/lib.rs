@@ -26,7 +26,7 @@
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
 //! * [`plot`]: Fig. 4 and Fig. 5.
 //! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`compare`]: controllers
-//!   × scenarios × seeds; [`check`]: the analytic model against the engine; [`bench`]: what
+//!   × scenarios × seeds; [`check`]: the analytic model against the engine; [`bench`](mod@bench): what
 //!   each part of a run costs next to `mj_step`.
 //!
 //! Features: `cli` (default) builds the `smfel` binary and its command-line crates (clap,
