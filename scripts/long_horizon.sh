@@ -87,3 +87,4 @@ for v in "${arms[@]}"; do
 done
 target/release/examples/long_horizon --title "Three-link and PUMA 560 arms, $arms_s s" \
   "$arms_out" "${arm_names[@]}" | tee "$arms_out/table.md"
+scripts/adaptive_alpha.sh

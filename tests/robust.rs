@@ -351,3 +351,45 @@ fn under_a_torque_limit_the_paper_law_winds_up_and_the_robust_preset_does_not() 
         assert!(metric(&robust, j, "rms_e_after_rad") < 2e-3);
     }
 }
+
+/// The diagnostics log α(k): the configured α for law (10), the adapted one, within its
+/// limits and moving, under adaptive α.
+#[test]
+fn network_csv_logs_alpha_fixed_for_law_10_and_adapted_within_its_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let alpha_columns = |out: &Path| {
+        let (header, rows) = common::read_csv(&out.join("network.csv"));
+        let k = |name: &str| header.iter().position(|h| h == name).unwrap();
+        let (a1, a2) = (k("alpha1"), k("alpha2"));
+        rows.iter()
+            .map(|r| (r[a1], r[a2]))
+            .collect::<Vec<(f64, f64)>>()
+    };
+    let (paper, _) = run(dir.path(), "paper", "1", &["--set", "log.network=true"]);
+    assert!(alpha_columns(&paper).iter().all(|&(a, b)| a == 300.0 && b == 300.0));
+    let (adaptive, _) = run(
+        dir.path(),
+        "adaptive",
+        "3",
+        &[
+            "--set",
+            "log.network=true",
+            "--set",
+            "nn.robust.alpha_gamma=100",
+            "--set",
+            "nn.robust.alpha_nu=0.02",
+            "--set",
+            "nn.robust.alpha_min=50",
+            "--set",
+            "nn.robust.alpha_max=600",
+        ],
+    );
+    let alphas = alpha_columns(&adaptive);
+    assert!(alphas
+        .iter()
+        .all(|&(a, b)| (50.0..=600.0).contains(&a) && (50.0..=600.0).contains(&b)));
+    let (lo, hi) = alphas
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &(a, _)| (lo.min(a), hi.max(a)));
+    assert!(hi - lo > 100.0, "alpha adapts: {lo}..{hi}");
+}

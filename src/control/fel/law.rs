@@ -24,6 +24,11 @@ pub trait LearningLaw: std::fmt::Debug {
     /// from the network's last forward pass and its weights W(k) as they are now. Must not
     /// allocate.
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64);
+    /// The variable-structure gain α in force (N m/s), for the diagnostics; NaN for a law
+    /// without one.
+    fn alpha(&self) -> f64 {
+        f64::NAN
+    }
 }
 
 /// Learning law (10) of the paper, with the boundary-layer sign (23) sgn(s) ≈ s / (|s| + δ):
@@ -47,6 +52,9 @@ pub struct SlidingMode {
 impl LearningLaw for SlidingMode {
     fn name(&self) -> &'static str {
         "sliding_mode"
+    }
+    fn alpha(&self) -> f64 {
+        self.alpha
     }
     fn controller_name(&self) -> &'static str {
         "smfel"

@@ -46,7 +46,9 @@ pub const SATURATION_THRESHOLD: f64 = 0.01;
 /// * `w1_norm`: ‖W1(k)‖, Frobenius, bias column included;
 /// * `w2_norm`: ‖W2(k)‖, output bias included;
 /// * `w2_bias`: the output bias weight w2_{n+1}(k) (N m), what is left of the network when all
-///   its hidden neurons saturate.
+///   its hidden neurons saturate;
+/// * `alpha`: the variable-structure gain α(k) in force at the step (N m/s): `nn.alpha`, or
+///   the adapted one under `nn.robust`'s adaptive α; NaN for the gradient law, which has none.
 ///
 /// At the first step, which has no previous one, the three `dtau_n*` are NaN.
 pub const NETWORK_DIAGNOSTICS: &[&str] = &[
@@ -58,6 +60,7 @@ pub const NETWORK_DIAGNOSTICS: &[&str] = &[
     "w1_norm",
     "w2_norm",
     "w2_bias",
+    "alpha",
 ];
 
 /// The bounds of Theorem 2.2, (5) to (7), measured along a run: the largest value seen.
@@ -224,6 +227,7 @@ impl<L: LearningLaw> Controller for Fel<L> {
                     net.w1().norm(),
                     net.w2().norm(),
                     net.w2()[net.hidden()],
+                    self.laws[j].alpha(),
                 ];
                 for (d, v) in diag.iter_mut().zip(values) {
                     d[j] = v;

@@ -241,6 +241,9 @@ impl LearningLaw for Robust {
     fn controller_name(&self) -> &'static str {
         "smfel"
     }
+    fn alpha(&self) -> f64 {
+        Robust::alpha(self)
+    }
 
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
         if self.is_paper() {
