@@ -366,7 +366,9 @@ fn network_csv_logs_alpha_fixed_for_law_10_and_adapted_within_its_limits() {
             .collect::<Vec<(f64, f64)>>()
     };
     let (paper, _) = run(dir.path(), "paper", "1", &["--set", "log.network=true"]);
-    assert!(alpha_columns(&paper).iter().all(|&(a, b)| a == 300.0 && b == 300.0));
+    assert!(alpha_columns(&paper)
+        .iter()
+        .all(|&(a, b)| a == 300.0 && b == 300.0));
     let (adaptive, _) = run(
         dir.path(),
         "adaptive",
@@ -390,6 +392,8 @@ fn network_csv_logs_alpha_fixed_for_law_10_and_adapted_within_its_limits() {
         .all(|&(a, b)| (50.0..=600.0).contains(&a) && (50.0..=600.0).contains(&b)));
     let (lo, hi) = alphas
         .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &(a, _)| (lo.min(a), hi.max(a)));
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &(a, _)| {
+            (lo.min(a), hi.max(a))
+        });
     assert!(hi - lo > 100.0, "alpha adapts: {lo}..{hi}");
 }
