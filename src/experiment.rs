@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::{Bound, Config, ConfigError, ControllerKind, PerJoint};
-use crate::control::computed_torque::ComputedTorque;
+use crate::control::computed_torque::{ComputedTorque, ToldPayload};
 use crate::control::fel::law::{Gradient, LearningLaw, SlidingMode};
 use crate::control::fel::network::{Network, NetworkWeights};
 use crate::control::fel::robust::Robust;
@@ -305,8 +305,12 @@ impl AnyController {
             ControllerKind::ComputedTorque => {
                 let mut belief = analytic_model(model)?;
                 scale_links(&mut belief, &bound.mass_scale);
-                inform(&mut belief, config, model);
-                AnyController::ComputedTorque(Box::new(ComputedTorque::new(Box::new(belief), pd)))
+                let later = inform(&mut belief, config, model);
+                let mut ct = ComputedTorque::new(Box::new(belief), pd);
+                if let Some(p) = later {
+                    ct = ct.told_of(p);
+                }
+                AnyController::ComputedTorque(Box::new(ct))
             }
             ControllerKind::Smfel => {
                 let laws = (0..dof)
@@ -428,8 +432,9 @@ fn fel<L: LearningLaw>(config: &Config, pd: Pd, laws: Vec<L>) -> Fel<L> {
 }
 
 /// With `scenario.model_error.informed`, tells the believed model what it can model of the
-/// other scenarios: a payload present from the start and the added viscous damping.
-fn inform(belief: &mut AnalyticModel, config: &Config, model: &Model) {
+/// other scenarios: a payload present from the start and the added viscous damping. A payload
+/// that arrives later is returned, for the controller to take on at its time.
+fn inform(belief: &mut AnalyticModel, config: &Config, model: &Model) -> Option<ToldPayload> {
     let informed = config
         .scenario
         .model_error
@@ -442,16 +447,27 @@ fn inform(belief: &mut AnalyticModel, config: &Config, model: &Model) {
         config.sim.dt_s,
     );
     let (true, Ok(set)) = (informed, set) else {
-        return;
+        return None;
     };
-    if let Some(p) = set.payload.filter(|p| p.at_s <= 0.0) {
-        Dynamics::add_payload(
-            belief,
-            p.joint,
-            p.mass_kg,
-            p.inertia_factor,
-            p.inertia_iso_kgm2,
-        );
+    let mut later = None;
+    if let Some(p) = set.payload {
+        if p.at_s <= 0.0 {
+            Dynamics::add_payload(
+                belief,
+                p.joint,
+                p.mass_kg,
+                p.inertia_factor,
+                p.inertia_iso_kgm2,
+            );
+        } else {
+            later = Some(ToldPayload {
+                at_s: p.at_s,
+                joint: p.joint,
+                mass_kg: p.mass_kg,
+                inertia_factor: p.inertia_factor,
+                inertia_iso_kgm2: p.inertia_iso_kgm2,
+            });
+        }
     }
     if let Some(f) = set.friction {
         for (j, d) in f.damping.iter().enumerate() {
@@ -459,6 +475,7 @@ fn inform(belief: &mut AnalyticModel, config: &Config, model: &Model) {
             Dynamics::set_damping(belief, j, now + d);
         }
     }
+    later
 }
 
 /// Condition (11) with the design bounds of `nn.robust`'s projection, when it is on.

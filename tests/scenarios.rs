@@ -495,3 +495,29 @@ fn friction_loss_alone_acts_in_a_run_although_the_model_itself_needs_no_solver()
         "friction loss changed nothing: {plain} vs {with}"
     );
 }
+
+#[test]
+fn computed_torque_told_of_a_payload_arriving_mid_run_takes_it_on_at_its_time() {
+    let rms = |sets: &[&str]| {
+        let dir = tempfile::tempdir().unwrap();
+        let mut all = vec![
+            "sim.controller=\"computed_torque\"",
+            "metrics.transient_s=2.0",
+        ];
+        all.extend_from_slice(sets);
+        let out = common::run_into(dir.path(), &["--no-plots", "--no-baseline"], &all);
+        assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+        let s = common::summary(&dir.path().join("out"));
+        (0..2)
+            .map(|j| s["metrics"][j]["rms_e_after_rad"].as_f64().unwrap())
+            .fold(0.0, f64::max)
+    };
+    let payload = "scenario.payload={mass_kg = 4.0, at_s = 2.0}";
+    let nominal = rms(&[]);
+    let blind = rms(&[payload]);
+    let told = rms(&[payload, "scenario.model_error={informed = true}"]);
+    // From 2 s on: told, it tracks as without the payload (the heavier arm changes only the
+    // zero-order-hold error); not told, about a hundred times worse.
+    assert!(told < 2.0 * nominal, "told {told} vs nominal {nominal}");
+    assert!(blind > 50.0 * told, "blind {blind} vs told {told}");
+}

@@ -23,6 +23,24 @@ pub struct ComputedTorque {
     acc: DVector<f64>,
     bias: DVector<f64>,
     passive: DVector<f64>,
+    told: Option<ToldPayload>,
+}
+
+/// A payload the controller is told of, with its arrival time: from the first step that
+/// starts at t ≥ `at_s` (the step at which the engine's payload scenario adds it) the believed
+/// model carries it too.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToldPayload {
+    /// Arrival time (s).
+    pub at_s: f64,
+    /// The joint whose moving body takes it (index, joint 1 = 0).
+    pub joint: usize,
+    /// Added mass (kg).
+    pub mass_kg: f64,
+    /// The body's rotational inertia becomes `inertia_factor` · I + `inertia_iso_kgm2` · 1.
+    pub inertia_factor: f64,
+    /// See `inertia_factor` (kg m²).
+    pub inertia_iso_kgm2: f64,
 }
 
 impl ComputedTorque {
@@ -40,7 +58,15 @@ impl ComputedTorque {
             acc: DVector::zeros(n),
             bias: DVector::zeros(n),
             passive: DVector::zeros(n),
+            told: None,
         }
+    }
+
+    /// The same controller, told that `payload` arrives during the run: its believed model
+    /// takes it on at the payload's time (`scenario.model_error.informed`).
+    pub fn told_of(mut self, payload: ToldPayload) -> Self {
+        self.told = Some(payload);
+        self
     }
 }
 
@@ -56,6 +82,11 @@ impl Controller for ComputedTorque {
     }
 
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
+        if let Some(p) = self.told.filter(|p| input.t_s + 1e-9 >= p.at_s) {
+            self.model
+                .add_payload(p.joint, p.mass_kg, p.inertia_factor, p.inertia_iso_kgm2);
+            self.told = None;
+        }
         let q = input.q.as_slice();
         let dq = input.dq.as_slice();
         self.model.mass_matrix(q, &mut self.m);
