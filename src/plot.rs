@@ -476,12 +476,7 @@ fn panel(
         }
         .map_err(|e| e.to_string())?;
         let color = s.color;
-        drawn.label(s.label.clone()).legend(move |(x, y)| {
-            PathElement::new(
-                vec![(x, y), (x + 24, y)],
-                ShapeStyle::from(color).stroke_width(3),
-            )
-        });
+        drawn.label(s.label.clone()).legend(legend_swatch(color));
     }
     chart
         .configure_series_labels()
@@ -491,6 +486,16 @@ fn panel(
         .border_style(BLACK.mix(0.4))
         .draw()
         .map_err(|e| e.to_string())
+}
+
+/// A legend entry's swatch: a short thick line in the series' colour.
+fn legend_swatch(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| {
+        PathElement::new(
+            vec![(x, y), (x + 24, y)],
+            ShapeStyle::from(color).stroke_width(3),
+        )
+    }
 }
 
 const ACTUAL: RGBColor = RGBColor(31, 119, 180);
@@ -1146,12 +1151,7 @@ pub fn compare_errors(png: &Path, fig: &CompareErrors<'_>) -> Result<(), PlotErr
                     ))
                     .map_err(|e| e.to_string())?
                     .label(c.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(
-                            vec![(x, y), (x + 24, y)],
-                            ShapeStyle::from(color).stroke_width(3),
-                        )
-                    });
+                    .legend(legend_swatch(color));
             }
             chart
                 .configure_series_labels()
@@ -1260,12 +1260,7 @@ pub fn long_horizon(
                         ))
                         .map_err(|e| e.to_string())?
                         .label(label.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(
-                                vec![(x, y), (x + 24, y)],
-                                ShapeStyle::from(color).stroke_width(3),
-                            )
-                        });
+                        .legend(legend_swatch(color));
                 }
                 if k == 0 && j == 0 {
                     chart

@@ -133,15 +133,8 @@ impl Observer for TrajectoryLog {
     }
 }
 
-/// `fsync` on a character device such as /dev/full reports EINVAL; that is not a data loss.
 #[cfg(feature = "arrow")]
-fn ignore_unsupported(e: std::io::Error) -> std::io::Result<()> {
-    if e.kind() == std::io::ErrorKind::InvalidInput {
-        Ok(())
-    } else {
-        Err(e)
-    }
-}
+use super::csv::ignore_unsupported;
 
 /// Streams steps to an Arrow IPC file, one record batch per [`ARROW_BATCH_ROWS`] rows.
 #[cfg(feature = "arrow")]

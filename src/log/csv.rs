@@ -124,19 +124,10 @@ impl CsvLog {
 
     /// Flushes and closes the file (also syncing it to disk). Idempotent.
     pub fn finish(&mut self) -> Result<(), WriteError> {
-        if let Some(writer) = self.writer.take() {
-            let file = writer.into_inner().map_err(|e| WriteError {
-                path: self.path.clone(),
-                source: std::io::Error::new(e.error().kind(), e.error().to_string()),
-            })?;
-            file.sync_all()
-                .or_else(ignore_unsupported)
-                .map_err(|source| WriteError {
-                    path: self.path.clone(),
-                    source,
-                })?;
+        match self.writer.take() {
+            Some(writer) => close(writer, &self.path),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// The file.
@@ -200,8 +191,21 @@ impl CsvLog {
     }
 }
 
+/// Flushes `writer`, syncs its file to disk and closes it; errors name `path`. Every per-step
+/// CSV of a run (`trajectory.csv`, `network.csv`, `seconds.csv`) ends this way.
+pub(crate) fn close(writer: csv::Writer<File>, path: &Path) -> Result<(), WriteError> {
+    let err = |source| WriteError {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = writer
+        .into_inner()
+        .map_err(|e| err(std::io::Error::new(e.error().kind(), e.error().to_string())))?;
+    file.sync_all().or_else(ignore_unsupported).map_err(err)
+}
+
 /// `fsync` on a character device such as /dev/full reports EINVAL; that is not a data loss.
-fn ignore_unsupported(e: std::io::Error) -> std::io::Result<()> {
+pub(crate) fn ignore_unsupported(e: std::io::Error) -> std::io::Result<()> {
     if e.kind() == std::io::ErrorKind::InvalidInput {
         Ok(())
     } else {

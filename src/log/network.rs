@@ -63,20 +63,10 @@ impl NetworkLog {
 
     /// Flushes, syncs and closes the file. Idempotent.
     pub fn finish(&mut self) -> Result<(), WriteError> {
-        if let Some(writer) = self.writer.take() {
-            let err = |source| WriteError {
-                path: self.path.clone(),
-                source,
-            };
-            let file = writer
-                .into_inner()
-                .map_err(|e| err(std::io::Error::new(e.error().kind(), e.error().to_string())))?;
-            match file.sync_all() {
-                Err(e) if e.kind() != std::io::ErrorKind::InvalidInput => return Err(err(e)),
-                _ => {}
-            }
+        match self.writer.take() {
+            Some(writer) => super::csv::close(writer, &self.path),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn write_step(w: &mut csv::Writer<File>, step: &Step<'_>) -> csv::Result<()> {

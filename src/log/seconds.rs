@@ -174,20 +174,10 @@ impl SecondsLog {
         if self.n > 0 {
             self.write_rows()?;
         }
-        if let Some(writer) = self.writer.take() {
-            let err = |source| WriteError {
-                path: self.path.clone(),
-                source,
-            };
-            let file = writer
-                .into_inner()
-                .map_err(|e| err(std::io::Error::new(e.error().kind(), e.error().to_string())))?;
-            match file.sync_all() {
-                Err(e) if e.kind() != std::io::ErrorKind::InvalidInput => return Err(err(e)),
-                _ => {}
-            }
+        match self.writer.take() {
+            Some(writer) => super::csv::close(writer, &self.path),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
