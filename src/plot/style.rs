@@ -1,0 +1,206 @@
+//! What every figure shares: the font, the error type, the panel and figure frames, the
+//! legend swatch and the colours of a run's curves.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+/// Default font file.
+pub const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// A figure that could not be drawn.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// No usable font.
+    #[error(
+        "{}: cannot load the plot font ({reason}); install fonts-dejavu-core \
+         (scripts/setup.sh) or set SMFEL_FONT to a TTF file",
+        path.display()
+    )]
+    Font {
+        /// The font file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// The CSV could not be read back.
+    #[error("{}: cannot read the trajectory for plotting: {reason}", path.display())]
+    Read {
+        /// The CSV file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// Drawing or encoding failed.
+    #[error("{}: cannot draw the figure: {reason}", path.display())]
+    Draw {
+        /// The PNG file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}
+
+static FONT: OnceLock<Result<(), PlotError>> = OnceLock::new();
+
+/// Loads the plot font once (from `SMFEL_FONT` or the default path); an error names the file.
+/// A run calls it before it starts, so a missing font is found before the simulation.
+pub fn ensure_font() -> Result<(), PlotError> {
+    let result = FONT.get_or_init(|| {
+        let path = std::env::var_os("SMFEL_FONT")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_FONT));
+        let fail = |reason: String| PlotError::Font {
+            path: path.clone(),
+            reason,
+        };
+        let bytes = std::fs::read(&path).map_err(|e| fail(e.to_string()))?;
+        // Registered once per process for the lifetime of the program.
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+            .map_err(|_| fail("not a TrueType font".into()))
+    });
+    match result {
+        Ok(()) => Ok(()),
+        Err(PlotError::Font { path, reason }) => Err(PlotError::Font {
+            path: path.clone(),
+            reason: reason.clone(),
+        }),
+        Err(_) => unreachable!("only font errors are cached"),
+    }
+}
+
+pub(super) fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return -1.0..1.0;
+    }
+    let pad = ((hi - lo) * 0.06).max(1e-9);
+    (lo - pad)..(hi + pad)
+}
+
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+pub(super) struct Series<'s> {
+    pub(super) label: String,
+    color: RGBColor,
+    dashed: bool,
+    points: &'s [(f64, f64)],
+}
+
+impl<'s> Series<'s> {
+    pub(super) fn new(
+        label: String,
+        color: RGBColor,
+        dashed: bool,
+        points: &'s [(f64, f64)],
+    ) -> Self {
+        Series {
+            label,
+            color,
+            dashed,
+            points,
+        }
+    }
+}
+
+pub(super) fn panel(
+    area: &Area<'_>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series<'_>],
+    x_range: Option<std::ops::Range<f64>>,
+) -> Result<(), String> {
+    let xr =
+        x_range.unwrap_or_else(|| range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0))));
+    let yr = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr, yr)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for s in series {
+        // Plotters joins thick polylines with miters, which spike at the sharp reversals of a
+        // chattering signal; dense curves are drawn one pixel wide instead.
+        let width = if s.points.len() > 800 { 1 } else { 2 };
+        let style = ShapeStyle::from(s.color).stroke_width(width);
+        let pts = s.points.iter().copied();
+        let drawn = if s.points.len() == 1 {
+            chart.draw_series(pts.map(|p| Circle::new(p, 6, ShapeStyle::from(s.color).filled())))
+        } else if s.dashed {
+            chart.draw_series(DashedLineSeries::new(pts, 8, 6, style))
+        } else {
+            chart.draw_series(LineSeries::new(pts, style))
+        }
+        .map_err(|e| e.to_string())?;
+        let color = s.color;
+        drawn.label(s.label.clone()).legend(legend_swatch(color));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// A legend entry's swatch: a short thick line in the series' colour.
+pub(super) fn legend_swatch(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| {
+        PathElement::new(
+            vec![(x, y), (x + 24, y)],
+            ShapeStyle::from(color).stroke_width(3),
+        )
+    }
+}
+
+pub(super) const ACTUAL: RGBColor = RGBColor(31, 119, 180);
+pub(super) const DESIRED: RGBColor = RGBColor(214, 39, 40);
+pub(super) const TAU_N: RGBColor = RGBColor(44, 160, 44);
+pub(super) const TAU: RGBColor = RGBColor(148, 103, 189);
+
+/// One PNG: white background, a title, a grid of `(rows, cols)` panels filled by `body`.
+pub(super) fn figure(
+    png: &Path,
+    size: (u32, u32),
+    title: &str,
+    grid: (usize, usize),
+    body: impl FnOnce(&[Area<'_>]) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    ensure_font()?;
+    let draw = || -> Result<(), String> {
+        let root = BitMapBackend::new(png, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root
+            .titled(title, ("sans-serif", 26))
+            .map_err(|e| e.to_string())?;
+        body(&root.split_evenly(grid))?;
+        root.present().map_err(|e| e.to_string())
+    };
+    draw().map_err(|reason| PlotError::Draw {
+        path: png.to_path_buf(),
+        reason,
+    })
+}
