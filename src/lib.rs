@@ -24,13 +24,16 @@
 //! * [`report`]: the Theorem 2.2 check, the paper's claims, `summary.json`.
 //! * [`nonfinite`]: NaN and ±∞ in `summary.json` as `"NaN"`, `"inf"`, never `null`.
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
-//! * [`plot`]: Fig. 4 and Fig. 5.
+//! * [`plot`]: the figures, one file per family: Fig. 4 and Fig. 5, the network, the sweep's
+//!   heat map, the comparison, the long horizon.
 //! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`compare`]: controllers
 //!   × scenarios × seeds; [`check`]: the analytic model against the engine; [`bench`](mod@bench): what
 //!   each part of a run costs next to `mj_step`.
+//! * `cli` (feature `cli`): the command line, one file per command; `smfel::cli::main()` is
+//!   the whole `smfel` binary, for a crate that wants the same front end.
 //!
-//! Features: `cli` (default) builds the `smfel` binary and its command-line crates (clap,
-//! indicatif, ctrlc); a library user can turn it off with `default-features = false`.
+//! Features: `cli` (default) builds the `smfel` binary, the `cli` module and its command-line
+//! crates (clap, indicatif, ctrlc); a library user can turn it off with `default-features = false`.
 //!
 //! Environment: `MUJOCO_INCLUDE_DIR`, `MUJOCO_LIB_DIR` (build time, see `build.rs`) and
 //! `SMFEL_FONT` (a TTF file for the figures).
@@ -50,6 +53,8 @@ pub use nalgebra;
 
 pub mod bench;
 pub mod check;
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod compare;
 pub mod config;
 pub mod control;

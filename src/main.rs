@@ -1,7 +1,6 @@
-//! `smfel`: the command-line front end. All the work is in the library.
-
-mod cli;
+//! `smfel`: the command-line front end. All the work is in the library, the front end
+//! included ([`smfel::cli`], feature `cli`).
 
 fn main() -> std::process::ExitCode {
-    cli::main()
+    smfel::cli::main()
 }

@@ -9,6 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
+use smfel::report::ClaimId;
 
 /// `smfel run models/two_link.xml --no-plots ARGS` into `dir/name`; its summary.
 fn run(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, Value) {
@@ -27,20 +28,20 @@ fn run(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, Value) {
     (out, summary)
 }
 
-/// The claim starting with `prefix` for `joint` (1-based).
-fn claim<'a>(summary: &'a Value, prefix: &str, joint: u64) -> &'a Value {
+/// Claim `id` for `joint` (1-based).
+fn claim(summary: &Value, id: ClaimId, joint: u64) -> &Value {
     summary["claims"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|c| c["claim"].as_str().unwrap().starts_with(prefix) && c["joint"] == joint)
-        .unwrap_or_else(|| panic!("no claim {prefix} for joint {joint}"))
+        .find(|c| ClaimId::of_text(c["claim"].as_str().unwrap()) == Some(id) && c["joint"] == joint)
+        .unwrap_or_else(|| panic!("no claim {id} for joint {joint}"))
 }
 
-const TORQUE: [&str; 2] = ["bounded torque", "no chattering"];
-const WEIGHTS: &str = "weights settle";
-const END: &str = "end of run";
-const NEW: [&str; 4] = [TORQUE[0], TORQUE[1], WEIGHTS, END];
+const TORQUE: [ClaimId; 2] = [ClaimId::BoundedTorque, ClaimId::NoChattering];
+const WEIGHTS: ClaimId = ClaimId::WeightsSettle;
+const END: ClaimId = ClaimId::EndOfRun;
+const NEW: [ClaimId; 4] = [TORQUE[0], TORQUE[1], WEIGHTS, END];
 
 fn metric(summary: &Value, j: usize, key: &str) -> f64 {
     summary["metrics"][j][key]
@@ -56,8 +57,8 @@ fn the_short_default_run_has_a_bounded_smooth_torque_as_its_csv_shows() {
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     for joint in [1u64, 2] {
         let j = joint as usize - 1;
-        for prefix in NEW {
-            assert_eq!(claim(&summary, prefix, joint)["pass"], true, "{prefix}");
+        for id in NEW {
+            assert_eq!(claim(&summary, id, joint)["pass"], true, "{id}");
         }
         // max |τ| and std(Δτ) after the transient, from the CSV's τ column.
         let tau: Vec<f64> = rows
@@ -116,11 +117,11 @@ fn the_30_s_default_run_fails_torque_and_weights_while_the_tau_c_share_passes() 
     let (_, summary) = run(dir.path(), "long", &["--duration", "30"]);
     for joint in [1u64, 2] {
         let j = joint as usize - 1;
-        for prefix in ["RMS(τc)/RMS(τ)", END] {
-            assert_eq!(claim(&summary, prefix, joint)["pass"], true, "{prefix}");
+        for id in [ClaimId::TauCShare, END] {
+            assert_eq!(claim(&summary, id, joint)["pass"], true, "{id}");
         }
-        for prefix in [TORQUE[0], TORQUE[1], WEIGHTS] {
-            assert_eq!(claim(&summary, prefix, joint)["pass"], false, "{prefix}");
+        for id in [TORQUE[0], TORQUE[1], WEIGHTS] {
+            assert_eq!(claim(&summary, id, joint)["pass"], false, "{id}");
         }
         let max = metric(&summary, j, "max_abs_tau_after_nm");
         assert!(max > 1000.0, "joint {joint}: max |τ| = {max} N m");
@@ -147,11 +148,11 @@ fn bounded_runs_pass_every_new_claim_that_applies() {
         &["--duration", "30", "--set", "sim.controller=integrator"],
     );
     for joint in [1u64, 2] {
-        for prefix in NEW {
-            assert_eq!(claim(&gradient, prefix, joint)["pass"], true, "{prefix}");
+        for id in NEW {
+            assert_eq!(claim(&gradient, id, joint)["pass"], true, "{id}");
         }
-        for prefix in [TORQUE[0], TORQUE[1], END] {
-            assert_eq!(claim(&integrator, prefix, joint)["pass"], true, "{prefix}");
+        for id in [TORQUE[0], TORQUE[1], END] {
+            assert_eq!(claim(&integrator, id, joint)["pass"], true, "{id}");
         }
         let w = claim(&integrator, WEIGHTS, joint);
         assert!(w["pass"].is_null());
@@ -186,8 +187,8 @@ fn missing_evidence_reads_na_with_the_reason() {
     assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
     let summary = common::summary(&out);
     for joint in [1u64, 2] {
-        for prefix in TORQUE {
-            let c = claim(&summary, prefix, joint);
+        for id in TORQUE {
+            let c = claim(&summary, id, joint);
             assert!(c["pass"].is_null(), "{c}");
             assert!(c["this_run"].as_str().unwrap().contains("stiffness"), "{c}");
         }

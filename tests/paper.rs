@@ -6,6 +6,8 @@ use common::rms;
 
 use std::path::Path;
 
+use smfel::report::ClaimId;
+
 const COLUMNS: &str = "t,q1,q2,dq1,dq2,q_des1,q_des2,dq_des1,dq_des2,e1,e2,de1,de2,tau_c1,tau_c2,tau_n1,tau_n2,tau1,tau2,s_p1,s_p2";
 
 fn col(header: &[String], name: &str) -> usize {
@@ -79,16 +81,18 @@ fn default_preset_reproduces_the_papers_claims_on_mujoco() {
     // The qualitative claims, as the summary states them: a transient of a fraction of a
     // second, then s_p = 0 attracting (versus PD alone with the same gains).
     let claims = summary["claims"].as_array().unwrap();
-    let verdict = |prefix: &str, joint: u64| {
+    let verdict = |id: ClaimId, joint: u64| {
         claims
             .iter()
-            .find(|c| c["claim"].as_str().unwrap().starts_with(prefix) && c["joint"] == joint)
-            .unwrap_or_else(|| panic!("claim {prefix} joint {joint}"))["pass"]
+            .find(|c| {
+                ClaimId::of_text(c["claim"].as_str().unwrap()) == Some(id) && c["joint"] == joint
+            })
+            .unwrap_or_else(|| panic!("claim {id} joint {joint}"))["pass"]
             .clone()
     };
     for joint in [1, 2] {
-        assert_eq!(verdict("τc eliminated", joint), true);
-        assert_eq!(verdict("s_p = 0 attracting", joint), true);
+        assert_eq!(verdict(ClaimId::TauCEliminated, joint), true);
+        assert_eq!(verdict(ClaimId::SlidingSurface, joint), true);
         let elim = summary["metrics"][joint as usize - 1]["tau_c_eliminated_from_s"]
             .as_f64()
             .unwrap();
@@ -283,19 +287,14 @@ fn the_papers_alpha_25_passes_the_papers_claims_with_a_wider_network_on_five_see
         out.to_str().unwrap(),
     ]);
     assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
-    let paper_claims = [
-        "τc eliminated",
-        "RMS(τc)/RMS(τ)",
-        "RMS tracking error",
-        "s_p = 0 attracting",
-    ];
+
     for seed in 1..=5 {
         let summary = common::summary(&out.join(format!("nn.seed={seed}")));
         assert_eq!(summary["config"]["nn"]["alpha"], 25.0);
         assert_eq!(summary["config"]["nn"]["hidden"], 200);
         for c in summary["claims"].as_array().unwrap() {
-            let name = c["claim"].as_str().unwrap();
-            if paper_claims.iter().any(|p| name.starts_with(p)) {
+            let id = ClaimId::of_text(c["claim"].as_str().unwrap());
+            if id.is_some_and(ClaimId::is_papers) {
                 assert_eq!(c["pass"], true, "seed {seed}: {c}");
             }
         }

@@ -3,14 +3,134 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::summary::Baseline;
+use super::baseline::Baseline;
 use super::theorem::TheoremCheck;
 use crate::log::JointMetrics;
 use crate::sim::Status;
 
+/// Which claim a [`Claim`] is: code and tests select claims by this, never by their prose.
+///
+/// `summary.json` stores no id (its `claims` entries stay as they were); a claim read back
+/// from it gets its id from its text by [`ClaimId::of_text`], the inverse of the
+/// constructors in [`claims`], which a unit test checks for every id.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum ClaimId {
+    /// τc is eliminated after a short transient (the paper: ≈ 0.25 s).
+    TauCEliminated,
+    /// RMS(τc)/RMS(τ) after the transient: the network carries the torque.
+    TauCShare,
+    /// RMS tracking error after the transient.
+    TrackingError,
+    /// s_p = 0 is attracting: RMS(s_p) after the transient against PD alone.
+    SlidingSurface,
+    /// Condition (11) of Theorem 2.2: α > n B_A B_W1 B_Ẋ B_W2 + B_τ̇.
+    Condition11,
+    /// Bounded torque (7): max |τ| against max |τ*|.
+    BoundedTorque,
+    /// No chattering (23): std(Δτ) against std(Δτ*).
+    NoChattering,
+    /// The weights settle (6): ‖W1‖_F and ‖w2‖ stop growing.
+    WeightsSettle,
+    /// End of run: RMS e over the end window no worse than PD alone's.
+    EndOfRun,
+}
+
+impl ClaimId {
+    /// Every claim, in the order of the table.
+    pub const ALL: [ClaimId; 9] = [
+        ClaimId::TauCEliminated,
+        ClaimId::TauCShare,
+        ClaimId::TrackingError,
+        ClaimId::SlidingSurface,
+        ClaimId::Condition11,
+        ClaimId::BoundedTorque,
+        ClaimId::NoChattering,
+        ClaimId::WeightsSettle,
+        ClaimId::EndOfRun,
+    ];
+
+    /// The words the claim's text starts with, whatever its parameters.
+    pub const fn lead(self) -> &'static str {
+        match self {
+            ClaimId::TauCEliminated => "τc eliminated",
+            ClaimId::TauCShare => "RMS(τc)/RMS(τ)",
+            ClaimId::TrackingError => "RMS tracking error",
+            ClaimId::SlidingSurface => "s_p = 0 attracting",
+            ClaimId::Condition11 => "condition (11)",
+            ClaimId::BoundedTorque => "bounded torque",
+            ClaimId::NoChattering => "no chattering",
+            ClaimId::WeightsSettle => "weights settle",
+            ClaimId::EndOfRun => "end of run",
+        }
+    }
+
+    /// The id of a claim's text as [`claims`] writes it (e.g. read from `summary.json`), or
+    /// `None` for a text no claim has.
+    pub fn of_text(text: &str) -> Option<ClaimId> {
+        ClaimId::ALL
+            .into_iter()
+            .find(|id| text.starts_with(id.lead()))
+    }
+
+    /// Whether it is one of the paper's own claims (the first four), as opposed to the
+    /// condition check and the engineering claims.
+    pub fn is_papers(self) -> bool {
+        matches!(
+            self,
+            ClaimId::TauCEliminated
+                | ClaimId::TauCShare
+                | ClaimId::TrackingError
+                | ClaimId::SlidingSurface
+        )
+    }
+}
+
+impl std::fmt::Display for ClaimId {
+    /// The claim's [`lead`](ClaimId::lead).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.lead())
+    }
+}
+
+/// A claim's text that no [`ClaimId`] starts with, met reading a summary back.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown claim `{0}`")]
+pub struct UnknownClaim(pub String);
+
+/// A claim as `summary.json` stores it, without its id.
+#[derive(Deserialize)]
+struct ClaimRecord {
+    claim: String,
+    joint: u32,
+    paper: String,
+    this_run: String,
+    pass: Option<bool>,
+}
+
+impl TryFrom<ClaimRecord> for Claim {
+    type Error = UnknownClaim;
+
+    fn try_from(r: ClaimRecord) -> Result<Self, UnknownClaim> {
+        let id = ClaimId::of_text(&r.claim).ok_or_else(|| UnknownClaim(r.claim.clone()))?;
+        Ok(Claim {
+            id,
+            claim: r.claim,
+            joint: r.joint,
+            paper: r.paper,
+            this_run: r.this_run,
+            pass: r.pass,
+        })
+    }
+}
+
 /// One line of the claims table: a claim of the paper, and what this run shows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ClaimRecord")]
 pub struct Claim {
+    /// Which claim it is (not serialized: `summary.json` keeps its keys).
+    #[serde(skip_serializing)]
+    pub id: ClaimId,
     /// What is claimed.
     pub claim: String,
     /// Joint (1-based).
@@ -21,6 +141,43 @@ pub struct Claim {
     pub this_run: String,
     /// Whether the run supports the claim; null when the run is too short to tell.
     pub pass: Option<bool>,
+}
+
+/// The claims table as `smfel run` prints it: a header line, then one line per claim with its
+/// joint, the paper's figure, this run's and the verdict (pass, FAIL or n/a).
+#[derive(Debug, Clone, Copy)]
+pub struct ClaimsTable<'a>(pub &'a [Claim]);
+
+impl std::fmt::Display for ClaimsTable<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use super::text::pad;
+        let mut line = |claim: &str, joint: &str, paper: &str, this_run: &str, verdict: &str| {
+            writeln!(
+                f,
+                "{}  {:>5}  {}  {}  {verdict}",
+                pad(claim, 62),
+                joint,
+                pad(paper, 40),
+                pad(this_run, 28)
+            )
+        };
+        line("metric", "joint", "paper", "this run", "verdict")?;
+        for c in self.0 {
+            let verdict = match c.pass {
+                Some(true) => "pass",
+                Some(false) => "FAIL",
+                None => "n/a",
+            };
+            line(
+                &c.claim,
+                &c.joint.to_string(),
+                &c.paper,
+                &c.this_run,
+                verdict,
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// The torque bound: max |τ| after the transient may be this many times max |τ*|, the largest
@@ -114,6 +271,7 @@ fn verdicts(
     for (j, m) in metrics.iter().enumerate() {
         let joint = j as u32 + 1;
         out.push(Claim {
+            id: ClaimId::TauCEliminated,
             claim: "τc eliminated after a short transient".into(),
             joint,
             paper: "≈ 0.25 s".into(),
@@ -128,6 +286,7 @@ fn verdicts(
                 .map(|_| m.tau_c_eliminated_from_s.is_some_and(|t| t < 1.0)),
         });
         out.push(Claim {
+            id: ClaimId::TauCShare,
             claim: format!("RMS(τc)/RMS(τ) for t ≥ {transient_s} s"),
             joint,
             paper: "≈ 0 (< 10 %)".into(),
@@ -135,6 +294,7 @@ fn verdicts(
             pass: m.tau_c_share_after.map(|s| s < 0.10),
         });
         out.push(Claim {
+            id: ClaimId::TrackingError,
             claim: format!("RMS tracking error for t ≥ {transient_s} s"),
             joint,
             paper: "follows closely (< 5 mrad)".into(),
@@ -147,6 +307,7 @@ fn verdicts(
                 _ => None,
             };
             out.push(Claim {
+                id: ClaimId::SlidingSurface,
                 claim: format!("s_p = 0 attracting: RMS(s_p), t ≥ {transient_s} s, vs PD alone"),
                 joint,
                 paper: "error held near s_p = 0 (< 10 %)".into(),
@@ -157,6 +318,7 @@ fn verdicts(
         if let Some(th) = theorem {
             let t = &th[j];
             out.push(Claim {
+                id: ClaimId::Condition11,
                 claim: "condition (11): α > n B_A B_W1 B_Ẋ B_W2 + B_τ̇".into(),
                 joint,
                 paper: "sufficient for finite-time s_c = 0".into(),
@@ -204,6 +366,7 @@ fn engineering_claims(
     let end = (m.rms_e_end_rad, pd.and_then(|p| p.rms_e_end_rad));
     [
         Claim {
+            id: ClaimId::BoundedTorque,
             claim: format!(
                 "bounded torque: max |τ|, t ≥ {transient_s} s, ≤ {TORQUE_BOUND_FACTOR} × max |τ*|"
             ),
@@ -218,6 +381,7 @@ fn engineering_claims(
             pass: bound.map(|r| r <= TORQUE_BOUND_FACTOR),
         },
         Claim {
+            id: ClaimId::NoChattering,
             claim: format!(
                 "no chattering: std(Δτ), t ≥ {transient_s} s, ≤ {CHATTER_FACTOR} × std(Δτ*)"
             ),
@@ -232,6 +396,7 @@ fn engineering_claims(
             pass: smooth.map(|r| r <= CHATTER_FACTOR),
         },
         Claim {
+            id: ClaimId::WeightsSettle,
             claim: format!(
                 "weights settle: ‖W1‖_F, ‖w2‖ each grow < {} % in the last 1/4",
                 100.0 * WEIGHT_GROWTH_LIMIT
@@ -245,6 +410,7 @@ fn engineering_claims(
             pass: growth.map(|(a, b)| a < WEIGHT_GROWTH_LIMIT && b < WEIGHT_GROWTH_LIMIT),
         },
         Claim {
+            id: ClaimId::EndOfRun,
             claim: match m.end_window_from_s {
                 Some(t) => format!("end of run: RMS e for t ≥ {t} s ≤ PD alone's"),
                 None => "end of run: RMS e over the last 10 % ≤ PD alone's".into(),
@@ -300,11 +466,11 @@ mod tests {
         }
     }
 
-    fn find<'a>(claims: &'a [Claim], prefix: &str) -> &'a Claim {
+    fn find(claims: &[Claim], id: ClaimId) -> &Claim {
         claims
             .iter()
-            .find(|c| c.claim.starts_with(prefix))
-            .unwrap_or_else(|| panic!("no claim {prefix}: {claims:#?}"))
+            .find(|c| c.id == id)
+            .unwrap_or_else(|| panic!("no claim {id:?}: {claims:#?}"))
     }
 
     fn judge(m: JointMetrics, base: Option<&Baseline>, evidence: &Evidence) -> Vec<Claim> {
@@ -321,11 +487,11 @@ mod tests {
             ..good()
         };
         let c = judge(chattering, None, &Evidence::default());
-        let bound = find(&c, "bounded torque");
+        let bound = find(&c, ClaimId::BoundedTorque);
         assert_eq!(bound.pass, Some(false));
         assert!(bound.claim.contains("≤ 2 × max |τ*|"), "{}", bound.claim);
         assert_eq!(bound.this_run, "63.9 × (5108/80.0 N m)");
-        let smooth = find(&c, "no chattering");
+        let smooth = find(&c, ClaimId::NoChattering);
         assert_eq!(smooth.pass, Some(false));
         assert!(smooth.claim.contains("≤ 10 × std(Δτ*)"), "{}", smooth.claim);
         // Exactly at the factors the claims still pass; just above, they fail.
@@ -336,8 +502,8 @@ mod tests {
                 ..good()
             };
             let c = judge(edge, None, &Evidence::default());
-            assert_eq!(find(&c, "bounded torque").pass, Some(pass));
-            assert_eq!(find(&c, "no chattering").pass, Some(pass));
+            assert_eq!(find(&c, ClaimId::BoundedTorque).pass, Some(pass));
+            assert_eq!(find(&c, ClaimId::NoChattering).pass, Some(pass));
         }
     }
 
@@ -353,8 +519,8 @@ mod tests {
             weights_missing: None,
         };
         let c = judge(refused, None, &evidence);
-        for prefix in ["bounded torque", "no chattering"] {
-            let claim = find(&c, prefix);
+        for id in [ClaimId::BoundedTorque, ClaimId::NoChattering] {
+            let claim = find(&c, id);
             assert_eq!(claim.pass, None);
             assert!(claim.this_run.contains("stiffness"), "{}", claim.this_run);
         }
@@ -363,7 +529,11 @@ mod tests {
             std_dtau_ideal_nm: Some(0.0),
             ..good()
         };
-        let claim = find(&judge(still, None, &Evidence::default()), "no chattering").clone();
+        let claim = find(
+            &judge(still, None, &Evidence::default()),
+            ClaimId::NoChattering,
+        )
+        .clone();
         assert_eq!(claim.pass, None);
         assert!(claim.this_run.contains("constant"), "{}", claim.this_run);
     }
@@ -373,13 +543,13 @@ mod tests {
         let mut growing = good();
         growing.set_weight_norms((100.0, 10.0), (104.0, 10.6));
         let c = judge(growing, None, &Evidence::default());
-        let w = find(&c, "weights settle");
+        let w = find(&c, ClaimId::WeightsSettle);
         assert_eq!(w.pass, Some(false), "‖w2‖ grew 6 %");
         assert_eq!(w.this_run, "W1 +4.0 %, w2 +6.0 %");
         let mut settled = good();
         settled.set_weight_norms((100.0, 10.0), (104.9, 9.0));
         let c = judge(settled, None, &Evidence::default());
-        assert_eq!(find(&c, "weights settle").pass, Some(true));
+        assert_eq!(find(&c, ClaimId::WeightsSettle).pass, Some(true));
         let none = JointMetrics {
             w1_norm_growth_last_quarter: None,
             w2_norm_growth_last_quarter: None,
@@ -389,7 +559,7 @@ mod tests {
             ideal_torque_missing: None,
             weights_missing: Some("integrator has no weights".into()),
         };
-        let w = find(&judge(none, None, &evidence), "weights settle").clone();
+        let w = find(&judge(none, None, &evidence), ClaimId::WeightsSettle).clone();
         assert_eq!(w.pass, None);
         assert_eq!(w.this_run, "n/a (integrator has no weights)");
     }
@@ -405,12 +575,12 @@ mod tests {
             }],
         };
         let c = judge(ours.clone(), Some(&worse), &Evidence::default());
-        let end = find(&c, "end of run");
+        let end = find(&c, ClaimId::EndOfRun);
         assert_eq!(end.pass, Some(false), "1.7 mrad against PD's 1.0");
         assert!(end.claim.contains("t ≥ 3.6 s"), "{}", end.claim);
         assert_eq!(end.this_run, "1.700 vs 1.000 mrad");
         let c = judge(ours, None, &Evidence::default());
-        let end = find(&c, "end of run");
+        let end = find(&c, ClaimId::EndOfRun);
         assert_eq!(end.pass, None);
         assert!(end.this_run.contains("no PD-alone baseline"));
     }
@@ -427,10 +597,7 @@ mod tests {
             &Status::Completed,
         );
         assert!(verdicts.iter().all(|c| c.pass.is_none()), "{verdicts:#?}");
-        let share = verdicts
-            .iter()
-            .find(|c| c.claim.starts_with("RMS(τc)"))
-            .unwrap();
+        let share = find(&verdicts, ClaimId::TauCShare);
         assert_eq!(share.pass, None);
         let bad = JointMetrics {
             rms_e_after_rad: Some(0.05),
@@ -485,5 +652,46 @@ mod tests {
         );
         assert!(bad.iter().all(|c| c.pass == Some(false)), "{bad:#?}");
         assert!(bad[0].this_run.starts_with("diverged at t = 1.500 s"));
+    }
+
+    #[test]
+    fn every_claim_is_recognised_by_its_text_and_read_back_with_its_id() {
+        let good = good();
+        let th = TheoremCheck {
+            bounds: crate::control::fel::TheoremBounds::default(),
+            n_hidden: 200,
+            alpha: 25.0,
+            condition_11_rhs: 1.0,
+            condition_11_holds: true,
+            abs_s_c0_nm: None,
+            hitting_time_bound_12_s: None,
+            hitting_time_measured_s: None,
+            design: None,
+        };
+        for end_window in [Some(3.6), None] {
+            let m = JointMetrics {
+                end_window_from_s: end_window,
+                ..good.clone()
+            };
+            let base = baseline(&m);
+            let all = claims(
+                &[m],
+                Some(std::slice::from_ref(&th)),
+                Some(&base),
+                1.0,
+                &Evidence::default(),
+                &Status::Completed,
+            );
+            let ids: Vec<ClaimId> = all.iter().map(|c| c.id).collect();
+            assert_eq!(ids, ClaimId::ALL, "one claim of each id, in table order");
+            for c in &all {
+                assert_eq!(ClaimId::of_text(&c.claim), Some(c.id), "{}", c.claim);
+                let json = serde_json::to_value(c).unwrap();
+                assert!(json.get("id").is_none(), "summary.json keeps its keys");
+                let back: Claim = serde_json::from_value(json).unwrap();
+                assert_eq!(&back, c);
+            }
+        }
+        assert!(ClaimId::of_text("something else").is_none());
     }
 }

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+pub use super::baseline::Baseline;
 use super::claims::Claim;
 use super::theorem::TheoremCheck;
 use crate::config::Config;
@@ -73,15 +74,6 @@ pub struct OutputState {
     pub reason: Option<String>,
 }
 
-/// Metrics of the comparison run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Baseline {
-    /// The comparison controller ("pd").
-    pub controller: String,
-    /// Its per-joint metrics.
-    pub metrics: Vec<JointMetrics>,
-}
-
 impl Summary {
     /// Writes the summary as pretty JSON into `file` (named `path` in messages), synced.
     pub fn write_to(&self, mut file: File, path: &Path) -> Result<(), WriteError> {
@@ -94,5 +86,27 @@ impl Summary {
         text.push(b'\n');
         file.write_all(&text).map_err(err)?;
         file.sync_all().map_err(err)
+    }
+}
+
+/// What `smfel run` prints: the versions, the plant, the controller and the length of the run,
+/// then the [`ClaimsTable`](super::ClaimsTable) and the [`HittingTimes`](super::HittingTimes).
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "smfel {} | MuJoCo {} | {} plant | controller {:?} | {} steps, {:.3} s simulated\n",
+            self.smfel_version,
+            self.mujoco_version,
+            self.plant,
+            self.config.sim.controller,
+            self.rows,
+            self.simulated_s
+        )?;
+        write!(f, "{}", super::ClaimsTable(&self.claims))?;
+        if let Some(theorem) = &self.theorem {
+            write!(f, "{}", super::HittingTimes(theorem))?;
+        }
+        Ok(())
     }
 }

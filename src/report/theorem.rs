@@ -36,6 +36,27 @@ pub struct TheoremCheck {
     pub design: Option<DesignCheck>,
 }
 
+/// The hitting times of s_c per joint, measured and bound (12), one line per joint as
+/// `smfel run` prints them.
+#[derive(Debug, Clone, Copy)]
+pub struct HittingTimes<'a>(pub &'a [TheoremCheck]);
+
+impl std::fmt::Display for HittingTimes<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4} s"));
+        for (j, t) in self.0.iter().enumerate() {
+            writeln!(
+                f,
+                "joint {}: hitting time of s_c measured {}, bound (12) {}",
+                j + 1,
+                fmt(t.hitting_time_measured_s),
+                fmt(t.hitting_time_bound_12_s)
+            )?;
+        }
+        Ok(())
+    }
+}
+
 /// Condition (11) when the projection makes B_W1 and B_W2 design constants.
 ///
 /// Before the run, with B_A of the activation, (11) reads α > K B_Ẋ + B_τ̇ with the known

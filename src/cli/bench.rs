@@ -1,0 +1,79 @@
+//! `smfel bench`: what each part of a run costs next to `mj_step`, per model.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::common::{after_print, bad_input, error, fail, print_out};
+use super::exit;
+
+#[derive(Debug, Args)]
+pub(super) struct BenchArgs {
+    /// The MJCF models (default: the paper arm and the three- and six-joint arms).
+    models: Vec<PathBuf>,
+    /// Simulated seconds per repetition.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    duration: f64,
+    /// Interleaved repetitions per case (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    reps: usize,
+    /// N of the decimated-logging cases.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    log_every: u64,
+    /// Do not time mujoco-testspeed (libmujoco-samples) beside the cases.
+    #[arg(long)]
+    no_testspeed: bool,
+    /// Folder for bench.json.
+    #[arg(long, value_name = "DIR", default_value = "out/bench")]
+    out: PathBuf,
+}
+
+pub(super) fn bench(args: BenchArgs) -> u8 {
+    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 3600.0) {
+        return bad_input(format!(
+            "bench: --duration must be a number of seconds in (0, 3600], got {}",
+            args.duration
+        ));
+    }
+    if args.reps == 0 || args.log_every == 0 {
+        return bad_input("bench: --reps and --log-every must be at least 1");
+    }
+    let models = if args.models.is_empty() {
+        ["two_link", "three_link", "puma560"]
+            .iter()
+            .map(|m| PathBuf::from(format!("models/{m}.xml")))
+            .collect()
+    } else {
+        args.models
+    };
+    let opts = crate::bench::BenchOptions {
+        models,
+        duration_s: args.duration,
+        reps: args.reps,
+        log_every: args.log_every,
+        testspeed: !args.no_testspeed,
+    };
+    let report = match crate::bench::bench(&opts) {
+        Ok(r) => r,
+        Err(e) => return fail(&e),
+    };
+    let json = args.out.join("bench.json");
+    let saved = std::fs::create_dir_all(&args.out)
+        .and_then(|()| {
+            let text = serde_json::to_string_pretty(&report).map_err(std::io::Error::other)?;
+            std::fs::write(&json, text + "\n")
+        })
+        .map_err(|e| format!("{}: {e}", json.display()));
+    let printed = print_out(&format!(
+        "{}\nbench.json in {}\n",
+        report.table(),
+        json.display()
+    ));
+    match saved {
+        Ok(()) => after_print(printed, exit::OK),
+        Err(e) => {
+            error(e);
+            exit::OUTPUT
+        }
+    }
+}

@@ -1,0 +1,155 @@
+//! What the commands share: the config and experiment flags, stderr and stdout, the stop
+//! flag and the progress bars.
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::exit::{self, Class, Classify};
+use super::DEFAULT_MODEL;
+use crate::experiment::PlantKind;
+
+#[derive(Debug, Args, Default)]
+pub(super) struct ConfigArgs {
+    /// TOML config laid over the built-in defaults (e.g. configs/paper.toml).
+    #[arg(long, value_name = "FILE")]
+    pub(super) config: Option<PathBuf>,
+    /// Override one key, e.g. --set nn.alpha=300 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub(super) sets: Vec<String>,
+}
+
+/// What `run` and `sweep` share.
+#[derive(Debug, Args, Default)]
+pub(super) struct ExperimentArgs {
+    /// The MJCF model.
+    #[arg(default_value = DEFAULT_MODEL)]
+    pub(super) model: PathBuf,
+    #[command(flatten)]
+    pub(super) config: ConfigArgs,
+    /// Simulated seconds (overrides sim.duration_s).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub(super) duration: Option<f64>,
+    /// Overwrite results already in the output folder.
+    #[arg(long)]
+    pub(super) force: bool,
+    /// The plant to drive.
+    #[arg(long, value_enum, default_value = "mujoco")]
+    pub(super) plant: PlantKind,
+    /// Skip the PD-alone comparison run (sim.baseline = false); its claims then read n/a.
+    #[arg(long)]
+    pub(super) no_baseline: bool,
+    /// Log one trajectory row every N control steps (log.every); metrics, claims and figures
+    /// still use every step.
+    #[arg(long, value_name = "N")]
+    pub(super) log_every: Option<String>,
+    /// The trajectory log's format (log.trajectory): csv, arrow (built with --features
+    /// arrow) or none.
+    #[arg(long, value_name = "FORMAT")]
+    pub(super) log_format: Option<String>,
+}
+
+impl ExperimentArgs {
+    /// The `--set` overrides, `--duration` and `--no-baseline` included.
+    pub(super) fn sets(&self) -> Vec<String> {
+        let mut sets = self.config.sets.clone();
+        if let Some(d) = self.duration {
+            sets.push(format!("sim.duration_s={d:?}"));
+        }
+        if self.no_baseline {
+            sets.push("sim.baseline=false".into());
+        }
+        if let Some(n) = &self.log_every {
+            sets.push(format!("log.every={n}"));
+        }
+        if let Some(f) = &self.log_format {
+            sets.push(format!("log.trajectory={}", toml_string(f)));
+        }
+        sets
+    }
+}
+
+/// Set by SIGINT/SIGTERM: the running command stops at the next step and keeps what it has.
+pub(super) static STOP: AtomicBool = AtomicBool::new(false);
+
+/// One `error:` line on stderr; a stderr that cannot be written is ignored (the exit code
+/// still tells).
+pub(super) fn error(msg: impl std::fmt::Display) {
+    let _ = writeln!(std::io::stderr().lock(), "error: {msg}");
+}
+
+/// How writing a report to stdout went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Printed {
+    /// Written.
+    Ok,
+    /// The reader went away (`smfel run | head -1`): nothing more to say, and the results on
+    /// disk are complete.
+    Closed,
+    /// Another error (a full disk): reported on stderr.
+    Failed,
+}
+
+/// Writes `text` to stdout: the one way the binary prints its reports (`println!` would panic
+/// on a closed pipe or a full device).
+pub(super) fn print_out(text: &str) -> Printed {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Printed::Ok,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Printed::Closed,
+        Err(e) => {
+            error(format!("stdout: cannot write the report: {e}"));
+            Printed::Failed
+        }
+    }
+}
+
+/// The exit code after printing: a failed stdout turns success into [`exit::OUTPUT`]; a
+/// command's own failure code is kept (it says more).
+pub(super) fn after_print(printed: Printed, code: u8) -> u8 {
+    if printed == Printed::Failed && code == exit::OK {
+        exit::OUTPUT
+    } else {
+        code
+    }
+}
+
+pub(super) fn install_stop_handler() -> Result<(), u8> {
+    ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)).map_err(|e| {
+        error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+        exit::FAILURE
+    })
+}
+
+/// Reports `e` on stderr and returns the exit code of its class.
+pub(super) fn fail(e: &(impl std::fmt::Display + Classify)) -> u8 {
+    error(e);
+    e.class().code()
+}
+
+/// Reports a bad input (a flag, a model, a config) on stderr and returns [`exit::INPUT`].
+pub(super) fn bad_input(msg: impl std::fmt::Display) -> u8 {
+    error(msg);
+    Class::Input.code()
+}
+
+/// A progress bar on stderr with `template`, hidden when stderr is not a terminal.
+pub(super) fn progress_bar(len: u64, template: &str) -> ProgressBar {
+    if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new(len);
+        if let Ok(style) = ProgressStyle::with_template(template) {
+            bar.set_style(style);
+        }
+        bar
+    } else {
+        ProgressBar::hidden()
+    }
+}
+
+/// `text` as a TOML string, quoted, so `--log-format` takes a bare word.
+pub(super) fn toml_string(text: &str) -> String {
+    toml::Value::String(text.to_string()).to_string()
+}

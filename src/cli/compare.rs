@@ -1,0 +1,174 @@
+//! `smfel compare`: controllers × scenarios × seeds, in parallel, and the table of the cells.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::common::{after_print, bad_input, error, fail, install_stop_handler, print_out};
+use super::common::{progress_bar, ExperimentArgs, STOP};
+use super::exit;
+use crate::compare::{self, CompareOptions};
+use crate::config::Config;
+use crate::study;
+
+#[derive(Debug, Args)]
+pub(super) struct CompareArgs {
+    #[command(flatten)]
+    common: ExperimentArgs,
+    /// Controllers, comma-separated (default: all), e.g. pd,smfel,computed_torque.
+    #[arg(long, value_name = "C1,C2,...")]
+    controllers: Option<String>,
+    /// Scenario kinds with their default magnitudes, comma-separated (default: all), from
+    /// nominal, payload, friction, disturbance, sensor_noise, actuator, model_error.
+    #[arg(long, value_name = "S1,S2,...")]
+    scenarios: Option<String>,
+    /// Seeds: a range (1..3, inclusive) or a list (1,2,3) (default 1..3).
+    #[arg(long, value_name = "A..B|S1,S2,...")]
+    seeds: Option<String>,
+    /// A study TOML: controllers, seeds, set, [[scenario]] tables (flags override it).
+    #[arg(long, value_name = "FILE")]
+    study: Option<PathBuf>,
+    /// Success threshold on the max-joint RMS e after the transient (rad).
+    #[arg(long, value_name = "RAD", default_value_t = crate::compare::DEFAULT_THRESHOLD_RAD)]
+    threshold: f64,
+    /// Half-width of the settling band of the error envelope (rad).
+    #[arg(long, value_name = "RAD", default_value_t = crate::compare::DEFAULT_SETTLE_BAND_RAD)]
+    settle_band: f64,
+    /// Output folder: the tables, the figures, and cells/ with one run folder per cell.
+    #[arg(long, value_name = "DIR", default_value = "out/compare")]
+    out: PathBuf,
+    /// Also draw every cell's Fig. 4 and Fig. 5.
+    #[arg(long)]
+    cell_plots: bool,
+}
+
+/// `smfel compare`: the study from the defaults, the study file and the flags, then the table.
+pub(super) fn compare(args: CompareArgs) -> u8 {
+    if let Err(code) = install_stop_handler() {
+        return code;
+    }
+    let sets = args.common.sets();
+    for (flag, v) in [
+        ("--threshold", args.threshold),
+        ("--settle-band", args.settle_band),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return bad_input(format!("{flag} must be a finite number > 0, got {v}"));
+        }
+    }
+    let model = args.common.model.clone();
+    let config = match Config::load_for_model(&model, args.common.config.config.as_deref(), &sets) {
+        Ok((c, _)) => c,
+        Err(e) => {
+            return bad_input(e);
+        }
+    };
+    let mut study = match compare::default_study(&model, &config) {
+        Ok(s) => s,
+        Err(e) => return fail(&e),
+    };
+    if let Some(path) = &args.study {
+        study = match compare::read_study(path, &model, &config, study) {
+            Ok(s) => s,
+            Err(e) => return fail(&e),
+        };
+    }
+    let list = |s: &str| -> Vec<String> {
+        s.split(',')
+            .map(|x| x.trim().to_string())
+            .filter(|x| !x.is_empty())
+            .collect()
+    };
+    if let Some(c) = &args.controllers {
+        let mut kinds = Vec::new();
+        for name in list(c) {
+            let parsed = toml::Value::String(name.clone())
+                .try_into::<crate::config::ControllerKind>()
+                .ok();
+            match parsed {
+                Some(k) => kinds.push(k),
+                None => {
+                    return bad_input(format!(
+                        "--controllers: unknown controller `{}`; the controllers are {}",
+                        crate::config::clip(&name),
+                        compare::CONTROLLERS
+                            .map(compare::controller_name)
+                            .join(", ")
+                    ));
+                }
+            }
+        }
+        if kinds.is_empty() {
+            return bad_input("--controllers: give at least one");
+        }
+        study.controllers = kinds;
+    }
+    if let Some(s) = &args.scenarios {
+        study.scenarios = match compare::scenarios_by_name(&model, &config, &list(s)) {
+            Ok(v) if !v.is_empty() => v,
+            Ok(_) => {
+                return bad_input("--scenarios: give at least one");
+            }
+            Err(e) => return fail(&e),
+        };
+    }
+    if let Some(spec) = &args.seeds {
+        match study::seed_values(spec) {
+            Ok(v) => study.seeds = v.iter().filter_map(|s| s.parse().ok()).collect(),
+            Err(e) => {
+                return bad_input(e);
+            }
+        }
+    }
+    let total = study.controllers.len() * study.scenarios.len() * study.seeds.len();
+    let bar = progress_bar(total as u64, "cells {bar:40} {pos}/{len} eta {eta}");
+    let opts = CompareOptions {
+        model,
+        config: args.common.config.config.clone(),
+        sets,
+        study,
+        out_dir: args.out,
+        force: args.common.force,
+        plant: args.common.plant,
+        cell_plots: args.cell_plots,
+        threshold_rad: args.threshold,
+        settle_band_rad: args.settle_band,
+    };
+    let tick = || bar.inc(1);
+    let report = compare::compare(&opts, &STOP, &tick);
+    bar.finish_and_clear();
+    let report = match report {
+        Ok(r) => r,
+        Err(e) => return fail(&e),
+    };
+    let mut text = report.table.clone();
+    for c in report.cells.iter().filter(|c| c.status != "completed") {
+        text += &format!(
+            "\n{} / {} / seed {}: {}{}",
+            c.scenario,
+            compare::controller_name(c.controller),
+            c.seed,
+            c.status,
+            c.reason
+                .as_ref()
+                .map(|r| format!(" ({r})"))
+                .unwrap_or_default()
+        );
+    }
+    text += &format!("\n\nstudy in {}\n", report.out_dir.display());
+    let printed = print_out(&text);
+    for e in &report.figure_errors {
+        error(format!("figure not drawn: {e}"));
+    }
+    let code = if report.interrupted {
+        exit::INTERRUPTED
+    } else if report.cells.iter().any(|c| c.input_error) {
+        exit::INPUT
+    } else if report.cells.iter().any(|c| c.status == "failed") || !report.figure_errors.is_empty()
+    {
+        exit::OUTPUT
+    } else {
+        exit::OK
+    };
+    after_print(printed, code)
+}

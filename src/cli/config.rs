@@ -1,0 +1,48 @@
+//! `smfel config`: the resolved configuration of a model as TOML.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::common::{after_print, bad_input, error, print_out, ConfigArgs};
+use super::exit;
+use super::DEFAULT_MODEL;
+use crate::config::Config;
+
+#[derive(Debug, Args)]
+pub(super) struct PrintConfigArgs {
+    /// The MJCF model, whose preset is laid over the defaults.
+    #[arg(default_value = DEFAULT_MODEL)]
+    model: PathBuf,
+    #[command(flatten)]
+    config: ConfigArgs,
+}
+
+/// Prints the configuration a run of the model would use, after checking it against the model
+/// as a run does (the model loads, its arm is supported, every per-joint value fits).
+pub(super) fn print_config(args: &PrintConfigArgs) -> u8 {
+    let loaded = Config::load_for_model(
+        &args.model,
+        args.config.config.as_deref(),
+        &args.config.sets,
+    )
+    .map_err(|e| e.to_string())
+    .and_then(|(config, preset)| {
+        let model = crate::mujoco::Model::from_xml(&args.model).map_err(|e| e.to_string())?;
+        let robot = crate::robot::Robot::from_model(&model).map_err(|e| e.to_string())?;
+        config
+            .bind(&args.model, &robot.joint_names())
+            .map_err(|e| e.to_string())?;
+        Ok((config, preset))
+    });
+    match loaded {
+        Ok((config, _)) => match toml::to_string_pretty(&config) {
+            Ok(text) => after_print(print_out(&text), exit::OK),
+            Err(e) => {
+                error(e);
+                exit::OUTPUT
+            }
+        },
+        Err(e) => bad_input(e),
+    }
+}

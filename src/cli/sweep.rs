@@ -1,0 +1,291 @@
+//! `smfel sweep` and `smfel sweep merge`: one run per value (or grid point), in parallel, and
+//! the table of the runs.
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+
+use super::common::{after_print, bad_input, error, fail, install_stop_handler, print_out};
+use super::common::{progress_bar, ExperimentArgs, STOP};
+use super::exit::{self, Classify};
+use crate::report::text::pad;
+use crate::study::{self, SweepAxis, SweepOptions};
+
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub(super) struct SweepArgs {
+    /// `smfel sweep merge`.
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    #[command(flatten)]
+    common: ExperimentArgs,
+    /// The dotted config key to sweep, e.g. nn.alpha; repeat --param KEY --values ... pairs
+    /// for a grid (every combination runs).
+    #[arg(long, value_name = "KEY")]
+    param: Vec<String>,
+    /// Comma-separated values, e.g. 25,100,300; lists and strings keep their commas, e.g.
+    /// "[1000, 1000],[500, 500]". The n-th --values belongs to the n-th --param.
+    #[arg(long, value_name = "V1,V2,...", num_args = 1.., allow_negative_numbers = true)]
+    pub(super) values: Vec<String>,
+    /// `values` per occurrence of --values (clap's derive flattens them): filled in `main`.
+    #[arg(skip)]
+    pub(super) value_groups: Vec<Vec<String>>,
+    /// Also sweep nn.seed over a range (1..5, inclusive) or a list (1,2,3), as the last key.
+    #[arg(long, value_name = "A..B|S1,S2,...")]
+    seeds: Option<String>,
+    /// Output folder: sweep.csv and one folder per value.
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    /// Also draw every run's figures.
+    #[arg(long)]
+    plots: bool,
+    /// Seeded random search: N points, each key of --range drawn within its range.
+    #[arg(long, value_name = "N")]
+    random: Option<usize>,
+    /// A key of the random search and its range, KEY=LO:HI or KEY=LO:HI:log (repeatable);
+    /// whole numbers when LO and HI are written as integers.
+    #[arg(long = "range", value_name = "KEY=LO:HI")]
+    ranges: Vec<String>,
+    /// Draw every --range log-uniformly.
+    #[arg(long)]
+    log_scale: bool,
+    /// Seed of the random search.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    random_seed: u64,
+    /// Run only shard K of N of the points (i mod N = K-1); merge the shards' tables with
+    /// `smfel sweep merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+#[derive(Debug, Subcommand)]
+pub(super) enum SweepAction {
+    /// Join the tables of a sharded sweep (OUT/shard-K-of-N folders) into OUT/sweep.csv, the
+    /// table one machine would have written.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub(super) struct MergeArgs {
+    /// The shard folders, e.g. out/sweep/shard-*-of-4.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// The sweep folder the shards ran into (their --out).
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    out: PathBuf,
+    /// Overwrite an existing sweep.csv.
+    #[arg(long)]
+    force: bool,
+}
+
+pub(super) fn sweep(args: SweepArgs) -> u8 {
+    if let Some(SweepAction::Merge(m)) = &args.action {
+        return match study::merge(&m.dirs, &m.out, m.force) {
+            Ok(report) => sweep_report(report),
+            Err(e) => fail(&e),
+        };
+    }
+    if let Err(code) = install_stop_handler() {
+        return code;
+    }
+    let sets = args.common.sets();
+    let random = match (args.random, args.ranges.is_empty()) {
+        (None, true) => None,
+        (None, false) => {
+            return bad_input("sweep: --range needs --random N (how many points to draw)");
+        }
+        (Some(points), _) => {
+            let ranges: Result<Vec<_>, _> = args
+                .ranges
+                .iter()
+                .map(|r| study::scale::parse_range(r, args.log_scale))
+                .collect();
+            match ranges {
+                Ok(ranges) => Some(study::RandomSearch {
+                    points,
+                    seed: args.random_seed,
+                    ranges,
+                }),
+                Err(e) => {
+                    return bad_input(e);
+                }
+            }
+        }
+    };
+    let shard = match args.shard.as_deref().map(study::Shard::parse).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            return bad_input(e);
+        }
+    };
+    if args.param.len() != args.value_groups.len() {
+        return bad_input(format!(
+            "sweep: {} --param and {} --values; give one --values after each --param",
+            args.param.len(),
+            args.value_groups.len()
+        ));
+    }
+    let mut axes: Vec<SweepAxis> = args
+        .param
+        .into_iter()
+        .zip(&args.value_groups)
+        .map(|(param, values)| SweepAxis {
+            param,
+            values: split_values(values),
+        })
+        .collect();
+    if let Some(spec) = &args.seeds {
+        match study::seed_values(spec) {
+            Ok(values) => axes.push(SweepAxis {
+                param: study::SEED_KEY.into(),
+                values,
+            }),
+            Err(e) => {
+                return bad_input(e);
+            }
+        }
+    }
+    let opts = SweepOptions {
+        model: args.common.model.clone(),
+        config: args.common.config.config.clone(),
+        sets,
+        axes,
+        out_dir: args.out.clone(),
+        force: args.common.force,
+        plant: args.common.plant,
+        plots: args.plots,
+        random,
+        shard,
+    };
+    let bar = progress_bar(0, "sweep {bar:40} {pos}/{len} points, eta {eta}");
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let result = study::sweep_observed(&opts, &STOP, &progress);
+    bar.finish_and_clear();
+    let report = match result {
+        Ok(r) => r,
+        Err(e) => return fail(&e),
+    };
+    sweep_report(report)
+}
+
+/// Prints a sweep's (or a merge's) table and maps its outcome to an exit code.
+fn sweep_report(report: study::SweepReport) -> u8 {
+    let cell =
+        |v: Option<f64>, scale: f64| v.map_or("n/a".to_string(), |v| format!("{:.3}", v * scale));
+    let joints = |vs: &[Option<f64>], scale: f64| {
+        vs.iter()
+            .map(|v| cell(*v, scale))
+            .collect::<Vec<_>>()
+            .join("/")
+    };
+    let param: String = report
+        .rows
+        .first()
+        .map(|r| r.param.clone())
+        .unwrap_or_default();
+    let width = report
+        .rows
+        .iter()
+        .map(|r| r.value.chars().count())
+        .chain([param.chars().count(), 16])
+        .max()
+        .unwrap_or(16);
+    let mut text = format!(
+        "{}  {:>11}  {:>16}  {:>16}  {:>16}  {:>13}\n",
+        pad(&param, width),
+        "status",
+        "RMS e mrad",
+        "τc share %",
+        "PD RMS e mrad",
+        "τc elim s"
+    );
+    for r in &report.rows {
+        text += &format!(
+            "{}  {:>11}  {:>16}  {:>16}  {:>16}  {:>13}\n",
+            pad(&r.value, width),
+            r.status,
+            joints(&r.rms_e_rad, 1e3),
+            joints(&r.tau_c_share, 100.0),
+            joints(&r.pd_rms_e_rad, 1e3),
+            joints(&r.tau_c_eliminated_from_s, 1.0),
+        );
+    }
+    text += &format!("\nsweep table in {}\n", report.csv.display());
+    if let Some(Ok(png)) = &report.heatmap {
+        text += &format!("heat map in {}\n", png.display());
+    }
+    let printed = print_out(&text);
+    let code = if let Some(Err(reason)) = &report.heatmap {
+        error(format!(
+            "{}: {reason}; the table is in {}",
+            study::SWEEP_HEATMAP_PNG,
+            report.csv.display()
+        ));
+        exit::OUTPUT
+    } else if let Some(first) = report.failures.first() {
+        error(format!(
+            "sweep value {}: {}; {} of {} points failed, every row is in {}",
+            crate::config::clip(&first.value),
+            first.error,
+            report.failures.len(),
+            report.rows.len(),
+            report.csv.display()
+        ));
+        first.error.class().code()
+    } else if report.interrupted {
+        error(format!(
+            "sweep interrupted; finished runs are in {}",
+            report.csv.display()
+        ));
+        exit::INTERRUPTED
+    } else {
+        exit::OK
+    };
+    after_print(printed, code)
+}
+
+/// Splits `--values` at the commas that are not inside brackets, braces or quotes, so a
+/// per-joint list `[1, 2]` or a string `"a,b"` stays one value.
+fn split_values(args: &[String]) -> Vec<String> {
+    let mut values = Vec::new();
+    for arg in args {
+        let (mut depth, mut quote, mut start) = (0i32, None, 0);
+        for (i, c) in arg.char_indices() {
+            match (quote, c) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, '"' | '\'') => quote = Some(c),
+                (None, '[' | '{') => depth += 1,
+                (None, ']' | '}') => depth -= 1,
+                (None, ',') if depth <= 0 => {
+                    values.push(arg[start..i].trim().to_string());
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        values.push(arg[start..].trim().to_string());
+    }
+    values
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_split_at_top_level_commas_only() {
+        let args = [
+            "25,100".to_string(),
+            "[1000, 1000],[500,500]".into(),
+            "'a,b',x".into(),
+        ];
+        assert_eq!(
+            split_values(&args),
+            ["25", "100", "[1000, 1000]", "[500,500]", "'a,b'", "x"]
+        );
+    }
+}
