@@ -41,6 +41,25 @@ pub trait LearningLaw: std::fmt::Debug {
 /// discretised by forward Euler within the control step: the rates come from W(k), X(k),
 /// T_H(k) and s_c(k), then W(k+1) = W(k) + dt · Ẇ(k). With frozen inputs this moves the output
 /// by τ̇n = −α sgn(s_c) (1 + Σ_i A_i w2_i²), A_i = f'(·), which is identity (15).
+///
+/// ```
+/// use smfel::control::fel::law::{smooth_sign, LearningLaw, SlidingMode};
+/// use smfel::control::fel::network::{Activation, Network};
+/// use smfel::nalgebra::{dmatrix, dvector};
+///
+/// // Two hidden neurons on one input (and the bias), as the network (8) of one joint.
+/// let (w1, w2) = (dmatrix![0.3, -0.1; -0.2, 0.4], dvector![0.5, -0.3, 0.1]);
+/// let mut net = Network::new(Activation::Tanh, w1, w2);
+/// net.inputs_mut()[0] = 0.2;
+/// let before = net.forward();
+/// let mut law = SlidingMode { alpha: 25.0, delta: 0.05 };
+/// let (s_c, dt) = (1.0, 1e-3); // the learning error s_c = τc (N m), over one 1 ms step
+/// // Identity (15): with the inputs frozen τn moves by −α sgn(s_c)(1 + Σ A_i w2_i²) dt.
+/// let predicted = -25.0 * smooth_sign(s_c, 0.05) * (1.0 + net.sum_a_w2_squared()) * dt;
+/// law.learn(&mut net, s_c, dt);
+/// let moved = net.forward() - before;
+/// assert!((moved - predicted).abs() < 0.01 * predicted.abs());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlidingMode {
     /// Variable-structure gain α (N m/s).
@@ -61,6 +80,43 @@ impl LearningLaw for SlidingMode {
     }
 
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
+        self.step(net, s_c, dt_s, &());
+    }
+}
+
+/// What a step of law (10) adds to each weight's forward-Euler update: the leakage terms of
+/// [`super::robust::Robust`]. Each method gets the weight at step k, `w`, and law (10)'s new
+/// value for it, `next` = w + dt · L(k), and returns the weight at k + 1. `()` adds nothing.
+pub trait Leakage {
+    /// A weight of W1.
+    fn w1(&self, w: f64, next: f64) -> f64;
+    /// A hidden output weight w2_i, i = 1..n.
+    fn w2(&self, w: f64, next: f64) -> f64;
+    /// The output bias w2_(n+1).
+    fn bias(&self, w: f64, next: f64) -> f64;
+}
+
+impl Leakage for () {
+    #[inline]
+    fn w1(&self, _: f64, next: f64) -> f64 {
+        next
+    }
+    #[inline]
+    fn w2(&self, _: f64, next: f64) -> f64 {
+        next
+    }
+    #[inline]
+    fn bias(&self, _: f64, next: f64) -> f64 {
+        next
+    }
+}
+
+impl SlidingMode {
+    /// One forward-Euler step of law (10) over `dt_s`, every weight's update passed through
+    /// `leak` (`&()`: law (10) alone). The only place law (10) is written: [`LearningLaw::learn`]
+    /// and [`super::robust::Robust`] both step through it. Allocates nothing.
+    #[inline]
+    pub fn step<L: Leakage>(&self, net: &mut Network, s_c: f64, dt_s: f64, leak: &L) {
         let gain = self.alpha * smooth_sign(s_c, self.delta) * dt_s;
         let (w1, w2, x, th, _) = net.parts_mut();
         let xx = x.norm_squared();
@@ -70,10 +126,17 @@ impl LearningLaw for SlidingMode {
         for i in 0..n {
             let c = gain * w2[i] / xx;
             for (j, xj) in x.iter().enumerate() {
-                w1[(i, j)] -= c * xj;
+                let w = w1[(i, j)];
+                w1[(i, j)] = leak.w1(w, w - c * xj);
             }
         }
-        w2.axpy(-gain / tt, th, 1.0);
+        let g2 = -gain / tt;
+        for i in 0..n {
+            let w = w2[i];
+            w2[i] = leak.w2(w, w + g2 * th[i]);
+        }
+        let w = w2[n];
+        w2[n] = leak.bias(w, w + g2 * th[n]);
     }
 }
 

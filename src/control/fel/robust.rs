@@ -25,7 +25,7 @@
 //! other; the projection never clamps it. W1's bias column is part of its rows, as in
 //! B_W1 ≥ ‖W1_i‖.
 
-use super::law::{smooth_sign, LearningLaw, SlidingMode};
+use super::law::{Leakage, LearningLaw, SlidingMode};
 use super::network::Network;
 
 /// Switching σ-modification (Ioannou and Kokotović 1983; Ioannou and Sun, *Robust Adaptive
@@ -178,54 +178,66 @@ impl Robust {
     }
 
     /// One step with every term, whichever are on (the general path; [`LearningLaw::learn`]
-    /// takes it unless [`Robust::is_paper`]).
+    /// takes it unless [`Robust::is_paper`]): law (10)'s step ([`SlidingMode::step`]) with the
+    /// leakage around it, then the projection and the adaptive α.
     pub fn learn_robust(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
         if s_c.abs() <= self.dead_zone_nm && self.dead_zone_nm > 0.0 {
             return;
         }
-        let gain = self.law.alpha * smooth_sign(s_c, self.law.delta) * dt_s;
         let e_mod = self.e_mod_kappa * s_c.abs();
-        let (w1, w2, x, th, _) = net.parts_mut();
-        let n = w1.nrows();
+        let n = net.hidden();
         let (leak1, leak2) = match &self.sigma {
             Some(s) => {
                 let mut h2 = 0.0;
-                for w in w2.iter().take(if self.leak_bias { n + 1 } else { n }) {
+                for w in net.w2().iter().take(if self.leak_bias { n + 1 } else { n }) {
                     h2 += w * w;
                 }
                 (
-                    e_mod + s.rate(w1.norm(), s.w1_radius),
+                    e_mod + s.rate(net.w1().norm(), s.w1_radius),
                     e_mod + s.rate(h2.sqrt(), s.w2_radius),
                 )
             }
             None => (e_mod, e_mod),
         };
-        let xx = x.norm_squared();
-        let tt = th.norm_squared();
-        // W1 first: its rate uses the hidden w2_i at time k.
-        for i in 0..n {
-            let c = gain * w2[i] / xx;
-            for (j, xj) in x.iter().enumerate() {
-                let w = w1[(i, j)];
-                w1[(i, j)] = w - c * xj - dt_s * leak1 * w;
-            }
-        }
-        let g2 = -gain / tt;
-        for i in 0..n {
-            let w = w2[i];
-            w2[i] = w + g2 * th[i] - dt_s * leak2 * w;
-        }
-        if self.leak_bias {
-            let w = w2[n];
-            w2[n] = w + g2 * th[n] - dt_s * leak2 * w;
-        } else {
-            w2[n] += g2 * th[n];
-        }
+        let leak = Leak {
+            w1: dt_s * leak1,
+            w2: dt_s * leak2,
+            bias: self.leak_bias,
+        };
+        self.law.step(net, s_c, dt_s, &leak);
         if let Some(p) = &self.projection {
             p.apply(net);
         }
         if let Some(a) = &self.adaptive {
             self.law.alpha = a.step(self.law.alpha, s_c, dt_s);
+        }
+    }
+}
+
+/// The leakage of one step: w(k+1) = law (10)'s value − dt · rate · w(k), with the rates of
+/// the e- and σ-modification (times dt) for W1 and the hidden w2; the output bias takes the
+/// w2 rate only with [`Robust::leak_bias`].
+struct Leak {
+    w1: f64,
+    w2: f64,
+    bias: bool,
+}
+
+impl Leakage for Leak {
+    #[inline]
+    fn w1(&self, w: f64, next: f64) -> f64 {
+        next - self.w1 * w
+    }
+    #[inline]
+    fn w2(&self, w: f64, next: f64) -> f64 {
+        next - self.w2 * w
+    }
+    #[inline]
+    fn bias(&self, w: f64, next: f64) -> f64 {
+        if self.bias {
+            next - self.w2 * w
+        } else {
+            next
         }
     }
 }
