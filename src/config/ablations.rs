@@ -5,50 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::value::{check_each, check_range, Range};
 use super::{Config, ConfigError, PerJoint};
-
-/// `[pid]`: `sim.controller = "pid"`, τ = kP e + kI ∫e + kD ė with the `[pd]` gains.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PidConfig {
-    /// Integral gains kI per joint (N m/(rad s)). Absent (the default): kI = kP²/(4 kD) per
-    /// joint, the Ziegler–Nichols ratio Ti = 4 Td of integral to derivative time (see
-    /// [`crate::control::pid::Pid`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ki: Option<PerJoint>,
-}
-
-/// `[smc]`: `sim.controller = "smc"`, τ = kD s_p + K sat(s_p/φ) on s_p = ė + (kP/kD) e.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SmcConfig {
-    /// Switching gain K per joint (N m, default 200): on the paper's arm about 1.5 times the
-    /// largest torque its reference needs beyond the PD (gravity and inertia, ≈ 130 N m at
-    /// joint 1, see the computed-torque runs' τn).
-    #[serde(default = "smc_gain")]
-    pub gain: PerJoint,
-    /// Boundary-layer width φ per joint (rad/s, default 0.2): inside the layer the switching
-    /// term is the extra gain K/φ = 1000 N m s/rad on s_p, ten times kD, which the 1 ms loop
-    /// still samples stably on the paper's arm.
-    #[serde(default = "smc_phi")]
-    pub phi: PerJoint,
-}
-
-fn smc_gain() -> PerJoint {
-    PerJoint::All(200.0)
-}
-fn smc_phi() -> PerJoint {
-    PerJoint::All(0.2)
-}
-
-impl Default for SmcConfig {
-    fn default() -> Self {
-        SmcConfig {
-            gain: smc_gain(),
-            phi: smc_phi(),
-        }
-    }
-}
+pub use crate::control::pid::PidConfig;
+pub use crate::control::smc::SmcConfig;
 
 /// `[log]`: optional per-step files beside `trajectory.csv`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,37 +74,13 @@ pub fn check(config: &Config) -> Result<(), ConfigError> {
         key,
         message,
     };
-    let each = |key: &str, values: &PerJoint, positive: bool| -> Result<(), ConfigError> {
-        for (j, v) in values.values().iter().enumerate() {
-            let ok = v.is_finite() && (*v > 0.0 || (!positive && *v == 0.0));
-            if !ok {
-                let key = match values {
-                    PerJoint::All(_) => key.to_string(),
-                    PerJoint::Each(_) => format!("{key}[{j}]"),
-                };
-                let bound = if positive { "> 0" } else { ">= 0" };
-                return Err(bad(
-                    key,
-                    format!("must be a finite number {bound}, got {v}"),
-                ));
-            }
-        }
-        Ok(())
-    };
-    each("nn.eta", &config.nn.eta, false)?;
+    let origin = config.origin.as_str();
+    check_each(origin, "nn.eta", &config.nn.eta, Range::NonNegative)?;
     if let Some(t) = config.nn.freeze_after_s {
-        if !(t.is_finite() && t >= 0.0) {
-            return Err(bad(
-                "nn.freeze_after_s".into(),
-                format!("must be a finite number >= 0, got {t}"),
-            ));
-        }
+        check_range(origin, "nn.freeze_after_s", t, Range::NonNegative, None)?;
     }
-    if let Some(ki) = &config.pid.ki {
-        each("pid.ki", ki, false)?;
-    }
-    each("smc.gain", &config.smc.gain, false)?;
-    each("smc.phi", &config.smc.phi, true)?;
+    config.pid.check(origin)?;
+    config.smc.check(origin)?;
     if config.log.every == 0 {
         return Err(bad(
             "log.every".into(),

@@ -5,9 +5,9 @@ use std::path::Path;
 
 use nalgebra::DVector;
 
+use super::value::Joints;
 use super::{Config, ConfigError, PerJoint};
 use crate::control::pd::Pd;
-use crate::control::pid::Pid;
 use crate::trajectory::Sinusoid;
 
 /// A configuration's per-joint values for an arm of a given number of joints.
@@ -33,37 +33,6 @@ pub struct Bound {
     pub smc_phi: DVector<f64>,
 }
 
-impl PerJoint {
-    /// One value per joint of an arm with `joints` (names, joint 1 first), or an error naming
-    /// `key`, the number of values given and the joints the model has.
-    pub fn resolve(
-        &self,
-        origin: &str,
-        key: &str,
-        model: &Path,
-        joints: &[String],
-    ) -> Result<DVector<f64>, ConfigError> {
-        match self {
-            PerJoint::All(v) => Ok(DVector::from_element(joints.len(), *v)),
-            PerJoint::Each(values) if values.len() == joints.len() => {
-                Ok(DVector::from_column_slice(values))
-            }
-            PerJoint::Each(values) => Err(ConfigError::Key {
-                origin: origin.into(),
-                key: key.into(),
-                message: format!(
-                    "has {} values, but {} has {} joints ({}); give one value per joint, or a \
-                     single number for all",
-                    values.len(),
-                    model.display(),
-                    joints.len(),
-                    joints.join(", ")
-                ),
-            }),
-        }
-    }
-}
-
 impl Config {
     /// Resolves every per-joint value for the arm in `model` with the given joints. Fails, naming
     /// the key, when a list has the wrong length, or when the PD gains or the reference are
@@ -80,15 +49,17 @@ impl Config {
             ),
         };
         super::ablations::check(self)?;
-        let r = |key: &str, v: &PerJoint| v.resolve(&self.origin, key, model, joints);
+        let joints = Joints {
+            origin: &self.origin,
+            model,
+            names: joints,
+        };
+        let r = |key: &str, v: &PerJoint| joints.resolve(key, v);
         let pd = self
             .pd
             .as_ref()
-            .ok_or_else(|| missing("pd", "pd.kp=100 --set pd.kd=20"))?;
-        let pd = Pd {
-            kp: r("pd.kp", &pd.kp)?,
-            kd: r("pd.kd", &pd.kd)?,
-        };
+            .ok_or_else(|| missing("pd", "pd.kp=100 --set pd.kd=20"))?
+            .bind(&joints)?;
         let t = self.trajectory.as_ref().ok_or_else(|| {
             missing(
                 "trajectory",
@@ -96,15 +67,14 @@ impl Config {
                  trajectory.period_s=2 --set trajectory.phase_rad=-1.5707963267948966",
             )
         })?;
-        let ki = match &self.pid.ki {
-            Some(ki) => r("pid.ki", ki)?,
-            None => Pid::ki_rule(&pd),
-        };
+        let ki = self.pid.ki(&pd, &joints)?;
+        let eta = r("nn.eta", &self.nn.eta)?;
+        let (smc_gain, smc_phi) = self.smc.bind(&joints)?;
         Ok(Bound {
-            eta: r("nn.eta", &self.nn.eta)?,
+            eta,
             ki,
-            smc_gain: r("smc.gain", &self.smc.gain)?,
-            smc_phi: r("smc.phi", &self.smc.phi)?,
+            smc_gain,
+            smc_phi,
             pd,
             reference: Sinusoid {
                 offset_rad: r("trajectory.offset_rad", &t.offset_rad)?,
@@ -112,15 +82,11 @@ impl Config {
                 period_s: r("trajectory.period_s", &t.period_s)?,
                 phase_rad: r("trajectory.phase_rad", &t.phase_rad)?,
             },
-            mass_scale: r(
-                "computed_torque.mass_scale",
-                &self.computed_torque.mass_scale,
-            )?
-            .component_mul(&self.scenario.belief_scale(
-                &self.origin,
-                model,
-                joints,
-            )?),
+            mass_scale: self.computed_torque.mass_scale(&joints)?.component_mul(
+                &self
+                    .scenario
+                    .belief_scale(&self.origin, model, joints.names)?,
+            ),
             alpha: r("nn.alpha", &self.nn.alpha)?,
             delta: r("nn.delta", &self.nn.delta)?,
         })

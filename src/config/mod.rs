@@ -11,10 +11,6 @@
 //! number per joint. The built-in defaults assume no joint count; what only makes sense for
 //! one arm (its PD gains and reference) lives in that arm's preset.
 
-use std::fmt;
-use std::path::PathBuf;
-
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 
 use crate::control::fel::network::{Activation, Input};
@@ -24,12 +20,19 @@ pub mod bind;
 pub mod layers;
 pub mod robust;
 pub mod scenario;
+pub mod value;
 
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
+pub use crate::control::computed_torque::ComputedTorqueConfig;
+pub use crate::control::pd::PdConfig;
 
 pub use self::bind::Bound;
 pub use self::layers::preset_for;
 pub use self::scenario::ScenarioConfig;
+pub use self::value::{
+    check_each, check_range, clip, clip_message, show, ConfigError, Joints, PerJoint, Range,
+    MAX_ECHO, MAX_JOINTS,
+};
 
 /// The built-in defaults, for any arm.
 pub const DEFAULT_TOML: &str = include_str!("../../configs/default.toml");
@@ -109,16 +112,6 @@ pub struct Config {
     pub origin: String,
 }
 
-/// `[computed_torque]`: the model-based alternative, τ = M̂(q)(q̈_des + kD ė + kP e) + Ĉq̇ + Ĝ
-/// with the `[pd]` gains as outer-loop gains (1/s², 1/s).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ComputedTorqueConfig {
-    /// The controller's belief about the mass and rotational inertia of the link each joint
-    /// moves, as multiples of the model's (default 1: a perfect model); per joint.
-    pub mass_scale: PerJoint,
-}
-
 /// `[sim]`: the loop.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -139,16 +132,6 @@ pub struct SimConfig {
 
 fn yes() -> bool {
     true
-}
-
-/// `[pd]`: the conventional feedback controller τc = kD ė + kP e (2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PdConfig {
-    /// kP per joint (N m/rad).
-    pub kp: PerJoint,
-    /// kD per joint (N m s/rad).
-    pub kd: PerJoint,
 }
 
 /// `[trajectory]`: q_des_j(t) = offset_j + amplitude_j sin(2π t / period_j + phase_j), the
@@ -212,165 +195,6 @@ pub struct MetricsConfig {
     pub window_s: f64,
 }
 
-/// A per-joint value: one number for every joint, or a list of one number per joint. It is
-/// written back the way it was given.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PerJoint {
-    /// The same value for every joint.
-    All(f64),
-    /// One value per joint, joint 1 first.
-    Each(Vec<f64>),
-}
-
-impl PerJoint {
-    /// The values given (one for [`PerJoint::All`]).
-    pub fn values(&self) -> &[f64] {
-        match self {
-            PerJoint::All(v) => std::slice::from_ref(v),
-            PerJoint::Each(v) => v,
-        }
-    }
-}
-
-impl Serialize for PerJoint {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            PerJoint::All(v) => s.serialize_f64(*v),
-            PerJoint::Each(v) => v.serialize(s),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for PerJoint {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = PerJoint;
-            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a number (every joint) or a list of one number per joint")
-            }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PerJoint, E> {
-                Ok(PerJoint::All(v))
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PerJoint, E> {
-                Ok(PerJoint::All(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PerJoint, E> {
-                Ok(PerJoint::All(v as f64))
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerJoint, A::Error> {
-                let mut values = Vec::new();
-                while let Some(v) = seq.next_element::<f64>()? {
-                    if values.len() >= MAX_JOINTS {
-                        return Err(de::Error::custom(format!("more than {MAX_JOINTS} values")));
-                    }
-                    values.push(v);
-                }
-                if values.is_empty() {
-                    return Err(de::Error::invalid_length(0, &self));
-                }
-                Ok(PerJoint::Each(values))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// The most joints a per-joint list may name.
-pub const MAX_JOINTS: usize = 1000;
-
-/// A configuration that cannot be used.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ConfigError {
-    /// The file could not be read.
-    #[error("{}: cannot read config: {source}", path.display())]
-    Read {
-        /// The config file.
-        path: PathBuf,
-        /// The OS error.
-        source: std::io::Error,
-    },
-    /// The path is not a regular file (a FIFO, a device, a socket).
-    #[error("{}: not a regular file; a config is a TOML file", path.display())]
-    NotAFile {
-        /// The path given.
-        path: PathBuf,
-    },
-    /// The file is larger than [`layers::MAX_CONFIG_BYTES`].
-    #[error("{}: config file is larger than 1 MiB", path.display())]
-    TooLarge {
-        /// The config file.
-        path: PathBuf,
-    },
-    /// The file holds nothing but white space or comments.
-    #[error("{}: config file is empty (leave out --config for the defaults)", path.display())]
-    Empty {
-        /// The config file.
-        path: PathBuf,
-    },
-    /// The file is not valid TOML.
-    #[error("{origin}: invalid TOML{at}: {message}")]
-    Syntax {
-        /// The file, or "built-in preset".
-        origin: String,
-        /// " at line L, column C", when known.
-        at: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// A key is unknown, has the wrong type, or is out of range.
-    #[error("{origin}: key `{key}`: {message}")]
-    Key {
-        /// Where the configuration came from.
-        origin: String,
-        /// The dotted key, e.g. `nn.alpha`.
-        key: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A `--set` argument is malformed.
-    #[error("--set {arg}: {message}")]
-    Set {
-        /// The argument as given.
-        arg: String,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// The longest echo of a user's value in a message (characters).
-pub const MAX_ECHO: usize = 120;
-
-/// `text`, cut to [`MAX_ECHO`] characters with `…` if longer: for echoing what a user gave.
-pub fn clip(text: &str) -> String {
-    match text.char_indices().nth(MAX_ECHO) {
-        Some((end, _)) => format!("{}…", &text[..end]),
-        None => text.to_string(),
-    }
-}
-
-/// A message that may quote a user's value (serde's, TOML's): every word cut with [`clip`],
-/// and the whole to eight times that.
-pub fn clip_message(text: &str) -> String {
-    let words: Vec<String> = text.split(' ').map(clip).collect();
-    let joined = words.join(" ");
-    match joined.char_indices().nth(8 * MAX_ECHO) {
-        Some((end, _)) => format!("{}…", &joined[..end]),
-        None => joined,
-    }
-}
-
-/// A number as a message shows it: plainly, or in exponent form when very large or small (so
-/// `1e308` does not print as 309 digits).
-pub fn show(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 /// The largest `nn.init_range`: beyond ~9e307 the uniform distribution overflows.
 pub const MAX_INIT_RANGE: f64 = 1e3;
 /// The most τc elimination windows a run may have (`sim.duration_s / metrics.window_s`): the
@@ -387,30 +211,10 @@ impl Config {
                 message,
             })
         };
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                bad(key, format!("must be a finite number > 0, got {}", show(v)))
-            }
-        };
-        let non_negative = |key: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                bad(
-                    key,
-                    format!("must be a finite number >= 0, got {}", show(v)),
-                )
-            }
-        };
-        let finite = |key: &str, v: f64| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                bad(key, format!("must be a finite number, got {}", show(v)))
-            }
-        };
+        let positive = |key: &str, v: f64| check_range(origin, key, v, Range::Positive, None);
+        let non_negative =
+            |key: &str, v: f64| check_range(origin, key, v, Range::NonNegative, None);
+        let each = |key: &str, values: &PerJoint, range| check_each(origin, key, values, range);
         positive("sim.duration_s", self.sim.duration_s)?;
         positive("sim.dt_s", self.sim.dt_s)?;
         positive("sim.max_abs_dq_rad_s", self.sim.max_abs_dq_rad_s)?;
@@ -425,19 +229,8 @@ impl Config {
         if steps > 1e10 {
             return bad("sim.duration_s", "more than 1e10 control steps".into());
         }
-        let each =
-            |key: &str, values: &PerJoint, check: &dyn Fn(&str, f64) -> Result<(), ConfigError>| {
-                match values {
-                    PerJoint::All(v) => check(key, *v),
-                    PerJoint::Each(vs) => vs
-                        .iter()
-                        .enumerate()
-                        .try_for_each(|(j, v)| check(&format!("{key}[{j}]"), *v)),
-                }
-            };
         if let Some(pd) = &self.pd {
-            each("pd.kp", &pd.kp, &non_negative)?;
-            each("pd.kd", &pd.kd, &positive)?;
+            pd.check(origin)?;
         }
         if !(1..=1000).contains(&self.nn.hidden) {
             return bad(
@@ -456,8 +249,8 @@ impl Config {
                 return bad("nn.inputs", format!("{input:?} is listed twice"));
             }
         }
-        each("nn.alpha", &self.nn.alpha, &non_negative)?;
-        each("nn.delta", &self.nn.delta, &positive)?;
+        each("nn.alpha", &self.nn.alpha, Range::NonNegative)?;
+        each("nn.delta", &self.nn.delta, Range::Positive)?;
         non_negative("nn.init_range", self.nn.init_range)?;
         if self.nn.init_range > MAX_INIT_RANGE {
             return bad(
@@ -469,10 +262,11 @@ impl Config {
             );
         }
         if let Some(t) = &self.trajectory {
-            each("trajectory.offset_rad", &t.offset_rad, &finite)?;
-            each("trajectory.amplitude_rad", &t.amplitude_rad, &finite)?;
-            each("trajectory.period_s", &t.period_s, &positive)?;
-            each("trajectory.phase_rad", &t.phase_rad, &finite)?;
+            let finite = Range::Finite("");
+            each("trajectory.offset_rad", &t.offset_rad, finite)?;
+            each("trajectory.amplitude_rad", &t.amplitude_rad, finite)?;
+            each("trajectory.period_s", &t.period_s, Range::Positive)?;
+            each("trajectory.phase_rad", &t.phase_rad, finite)?;
         }
         non_negative("metrics.transient_s", self.metrics.transient_s)?;
         positive("metrics.window_s", self.metrics.window_s)?;
@@ -497,11 +291,7 @@ impl Config {
                 ),
             );
         }
-        each(
-            "computed_torque.mass_scale",
-            &self.computed_torque.mass_scale,
-            &positive,
-        )?;
+        self.computed_torque.check(origin)?;
         self.scenario.validate(origin)?;
         let f = self.metrics.elim_fraction;
         if !(f.is_finite() && f > 0.0 && f <= 1.0) {

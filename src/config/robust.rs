@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::value::{check_range, Range};
 use super::{show, ConfigError};
 use crate::control::fel::law::SlidingMode;
 use crate::control::fel::robust::{AdaptiveAlpha, Projection, Robust, SigmaMod};
@@ -69,19 +70,12 @@ impl RobustConfig {
             })
         };
         let range = |key: &str, v: f64, positive: bool| {
-            let ok = v.is_finite() && v <= MAX && (v > 0.0 || (!positive && v == 0.0));
-            if ok {
-                Ok(())
+            let range = if positive {
+                Range::Positive
             } else {
-                let bound = if positive { "> 0" } else { ">= 0" };
-                bad(
-                    key,
-                    format!(
-                        "must be a finite number {bound} and <= 1e12, got {}",
-                        show(v)
-                    ),
-                )
-            }
+                Range::NonNegative
+            };
+            check_range(origin, &format!("nn.robust.{key}"), v, range, Some(MAX))
         };
         let together = |keys: &[(&str, Option<f64>)]| {
             let given: Vec<&str> = keys.iter().filter(|k| k.1.is_some()).map(|k| k.0).collect();

@@ -9,6 +9,7 @@ use std::path::Path;
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
+use super::value::{check_each, check_range, Range};
 use super::{show, ConfigError, PerJoint};
 use crate::robot::Robot;
 use crate::scenario::{
@@ -207,65 +208,48 @@ impl ScenarioConfig {
                 message,
             })
         };
-        let check = |key: &str, v: f64, ok: bool, what: &str| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                bad(
-                    key,
-                    format!("must be a finite number {what}, got {}", show(v)),
-                )
-            }
+        let check = |key: &str, v: f64, range| {
+            check_range(origin, &format!("scenario.{key}"), v, range, None)
         };
-        let each = |key: &str, values: &PerJoint, test: &dyn Fn(f64) -> bool, what: &str| {
-            for (j, &v) in values.values().iter().enumerate() {
-                let k = match values {
-                    PerJoint::All(_) => key.to_string(),
-                    PerJoint::Each(_) => format!("{key}[{j}]"),
-                };
-                check(&k, v, test(v), what)?;
-            }
-            Ok(())
+        let each = |key: &str, values: &PerJoint, range| {
+            check_each(origin, &format!("scenario.{key}"), values, range)
         };
+        let (non_negative, positive) = (Range::NonNegative, Range::Positive);
         if let Some(p) = &self.payload {
-            check("payload.mass_kg", p.mass_kg, true, "(kg)")?;
-            check("payload.at_s", p.at_s, p.at_s >= 0.0, ">= 0")?;
+            check("payload.mass_kg", p.mass_kg, Range::Finite("(kg)"))?;
+            check("payload.at_s", p.at_s, non_negative)?;
             if let Some(i) = p.inertia_kgm2 {
-                check("payload.inertia_kgm2", i, i >= 0.0, ">= 0")?;
+                check("payload.inertia_kgm2", i, non_negative)?;
             }
         }
         if let Some(f) = &self.friction {
-            each("friction.damping", &f.damping, &|v| v >= 0.0, ">= 0")?;
-            let fl = &f.frictionloss_nm;
-            each("friction.frictionloss_nm", fl, &|v| v >= 0.0, ">= 0")?;
+            each("friction.damping", &f.damping, non_negative)?;
+            each("friction.frictionloss_nm", &f.frictionloss_nm, non_negative)?;
         }
         if let Some(d) = &self.disturbance {
-            each("disturbance.torque_nm", &d.torque_nm, &|_| true, "(N m)")?;
-            check("disturbance.start_s", d.start_s, d.start_s >= 0.0, ">= 0")?;
+            each(
+                "disturbance.torque_nm",
+                &d.torque_nm,
+                Range::Finite("(N m)"),
+            )?;
+            check("disturbance.start_s", d.start_s, non_negative)?;
             if let Some(t) = d.duration_s {
-                check("disturbance.duration_s", t, t > 0.0, "> 0")?;
+                check("disturbance.duration_s", t, positive)?;
             }
-            let f = d.frequency_hz;
-            check("disturbance.frequency_hz", f, f > 0.0, "> 0")?;
+            check("disturbance.frequency_hz", d.frequency_hz, positive)?;
         }
         if let Some(n) = &self.sensor_noise {
-            each(
-                "sensor_noise.q_std_rad",
-                &n.q_std_rad,
-                &|v| v >= 0.0,
-                ">= 0",
-            )?;
-            let dq = &n.dq_std_rad_s;
-            each("sensor_noise.dq_std_rad_s", dq, &|v| v >= 0.0, ">= 0")?;
+            each("sensor_noise.q_std_rad", &n.q_std_rad, non_negative)?;
+            each("sensor_noise.dq_std_rad_s", &n.dq_std_rad_s, non_negative)?;
             if let Some(fc) = n.cutoff_hz {
-                check("sensor_noise.cutoff_hz", fc, fc > 0.0, "> 0")?;
+                check("sensor_noise.cutoff_hz", fc, positive)?;
             }
         }
         if let Some(a) = &self.actuator {
             if let Some(limit) = &a.torque_limit_nm {
-                each("actuator.torque_limit_nm", limit, &|v| v > 0.0, "> 0")?;
+                each("actuator.torque_limit_nm", limit, positive)?;
             }
-            check("actuator.lag_s", a.lag_s, a.lag_s >= 0.0, ">= 0")?;
+            check("actuator.lag_s", a.lag_s, non_negative)?;
             if a.delay_steps > MAX_DELAY_STEPS {
                 return bad(
                     "actuator.delay_steps",
@@ -277,7 +261,7 @@ impl ScenarioConfig {
             }
         }
         if let Some(m) = &self.model_error {
-            each("model_error.mass_scale", &m.mass_scale, &|v| v > 0.0, "> 0")?;
+            each("model_error.mass_scale", &m.mass_scale, positive)?;
         }
         Ok(())
     }

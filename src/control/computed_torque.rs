@@ -8,9 +8,11 @@
 //! τ = τc − τn.
 
 use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
+use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
 use crate::dynamics::Dynamics;
 
 /// Computed-torque control on a believed model of the arm.
@@ -106,6 +108,33 @@ impl Controller for ComputedTorque {
             tau_n[i] = -model_part;
             tau[i] = feedback + model_part;
         }
+    }
+}
+
+/// `[computed_torque]`: the model-based alternative, τ = M̂(q)(q̈_des + kD ė + kP e) + Ĉq̇ + Ĝ
+/// with the `[pd]` gains as outer-loop gains (1/s², 1/s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComputedTorqueConfig {
+    /// The controller's belief about the mass and rotational inertia of the link each joint
+    /// moves, as multiples of the model's (default 1: a perfect model); per joint.
+    pub mass_scale: PerJoint,
+}
+
+impl ComputedTorqueConfig {
+    /// Range checks: every mass scale > 0.
+    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        check_each(
+            origin,
+            "computed_torque.mass_scale",
+            &self.mass_scale,
+            Range::Positive,
+        )
+    }
+
+    /// `mass_scale` per joint for the arm `joints`.
+    pub fn mass_scale(&self, joints: &Joints) -> Result<DVector<f64>, ConfigError> {
+        joints.resolve("computed_torque.mass_scale", &self.mass_scale)
     }
 }
 

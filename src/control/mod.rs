@@ -195,6 +195,41 @@ pub const FEL_CHANNELS: &[&str] = &["tau_c", "tau_n"];
 ///
 /// `update` runs once per control step on the per-step path: it must not allocate (write into
 /// `out`, which is sized by [`ControlOutput::for_controller`]).
+///
+/// A controller of one's own is this trait and nothing else; a saturated proportional law:
+///
+/// ```
+/// use smfel::control::{ControlInput, ControlOutput, Controller};
+///
+/// /// τ_j = clamp(k e_j, −limit, limit).
+/// struct SaturatedP {
+///     k: f64,
+///     limit: f64,
+///     dof: usize,
+/// }
+///
+/// impl Controller for SaturatedP {
+///     fn name(&self) -> &'static str {
+///         "saturated_p"
+///     }
+///     fn dof(&self) -> usize {
+///         self.dof
+///     }
+///     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
+///         for j in 0..self.dof {
+///             out.tau[j] = (self.k * input.e[j]).clamp(-self.limit, self.limit);
+///         }
+///     }
+/// }
+///
+/// let mut c = SaturatedP { k: 500.0, limit: 20.0, dof: 2 };
+/// let mut input = ControlInput::new(2, 1e-3);
+/// input.q.copy_from_slice(&[0.01, -1.0]);
+/// input.update_errors(); // e = q_des − q = [−0.01, 1]
+/// let mut out = ControlOutput::for_controller(&c); // sized once, before the loop
+/// c.update(&input, &mut out);
+/// assert_eq!(out.tau.as_slice(), &[-5.0, 20.0]);
+/// ```
 pub trait Controller {
     /// Short name, for logs and summaries.
     fn name(&self) -> &'static str;

@@ -1,13 +1,35 @@
 //! The conventional feedback controller (CFC): a PD law per joint.
 
 use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
 
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
+use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
 
 /// PD law τc = kD ė + kP e, equation (2) of the paper, with per-joint gains.
 ///
 /// As a controller on its own it is the paper's scheme without the network: it publishes the
 /// feedback-error-learning channels with τc = τ and τn = 0.
+///
+/// ```
+/// use smfel::control::pd::Pd;
+/// use smfel::control::{ControlInput, ControlOutput, Controller};
+/// use smfel::nalgebra::dvector;
+///
+/// let mut pd = Pd {
+///     kp: dvector![1000.0, 1000.0],
+///     kd: dvector![100.0, 100.0],
+/// };
+/// let mut input = ControlInput::new(2, 1e-3);
+/// input.q_des[0] = 0.01; // joint 1 is 10 mrad behind its reference
+/// input.dq[1] = 0.2; // joint 2 moves away from its reference at 0.2 rad/s
+/// input.update_errors(); // e = q_des − q, ė = q̇_des − q̇
+/// let mut out = ControlOutput::for_controller(&pd);
+/// pd.update(&input, &mut out);
+/// assert_eq!(out.tau.as_slice(), &[1000.0 * 0.01, 100.0 * -0.2]);
+/// assert_eq!(out.channel(0), &out.tau); // τc = τ, τn = 0
+/// assert_eq!(pd.lambda()[0], 10.0); // the slope kP/kD of the sliding line (20)
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pd {
     /// Proportional gains kP (N m/rad), one per joint.
@@ -52,6 +74,32 @@ impl Controller for Pd {
         self.torque_into(input, tau_c);
         tau_n.fill(0.0);
         tau.copy_from(tau_c);
+    }
+}
+
+/// `[pd]`: the conventional feedback controller τc = kD ė + kP e (2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PdConfig {
+    /// kP per joint (N m/rad).
+    pub kp: PerJoint,
+    /// kD per joint (N m s/rad).
+    pub kd: PerJoint,
+}
+
+impl PdConfig {
+    /// Range checks: kP ≥ 0 and kD > 0 per joint, naming the key (`pd.kd[1]`).
+    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        check_each(origin, "pd.kp", &self.kp, Range::NonNegative)?;
+        check_each(origin, "pd.kd", &self.kd, Range::Positive)
+    }
+
+    /// The PD law of these gains for the arm `joints`.
+    pub fn bind(&self, joints: &Joints) -> Result<Pd, ConfigError> {
+        Ok(Pd {
+            kp: joints.resolve("pd.kp", &self.kp)?,
+            kd: joints.resolve("pd.kd", &self.kd)?,
+        })
     }
 }
 

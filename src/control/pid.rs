@@ -2,9 +2,11 @@
 //! steady part of the error that the network, or the integrator, otherwise takes over.
 
 use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
+use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
 
 /// PID per joint, without anti-windup:
 ///
@@ -69,6 +71,36 @@ impl Controller for Pid {
             tau_c[j] = self.pd.torque_of(input, j);
             tau_n[j] = -self.ki[j] * self.integral[j];
             tau[j] = tau_c[j] - tau_n[j];
+        }
+    }
+}
+
+/// `[pid]`: `sim.controller = "pid"`, τ = kP e + kI ∫e + kD ė with the `[pd]` gains.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PidConfig {
+    /// Integral gains kI per joint (N m/(rad s)). Absent (the default): kI = kP²/(4 kD) per
+    /// joint, the Ziegler–Nichols ratio Ti = 4 Td of integral to derivative time (see
+    /// [`crate::control::pid::Pid`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ki: Option<PerJoint>,
+}
+
+impl PidConfig {
+    /// Range checks: kI ≥ 0 per joint, when given.
+    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        match &self.ki {
+            Some(ki) => check_each(origin, "pid.ki", ki, Range::NonNegative),
+            None => Ok(()),
+        }
+    }
+
+    /// kI per joint for the arm `joints`: `pid.ki`, or [`Pid::ki_rule`] of the bound PD gains
+    /// when absent.
+    pub fn ki(&self, pd: &Pd, joints: &Joints) -> Result<DVector<f64>, ConfigError> {
+        match &self.ki {
+            Some(ki) => joints.resolve("pid.ki", ki),
+            None => Ok(Pid::ki_rule(pd)),
         }
     }
 }

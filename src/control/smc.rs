@@ -3,9 +3,11 @@
 //! the learning.
 
 use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
+use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
 
 /// Sliding-mode control per joint on s_p = ė + λ e (3), λ = kP/kD (20), with a boundary layer
 /// (Slotine and Li, *Applied Nonlinear Control*, §7.2):
@@ -46,6 +48,54 @@ impl Controller for Smc {
             tau_n[j] = -self.gain[j] * (s_p / self.phi[j]).clamp(-1.0, 1.0);
             tau[j] = tau_c[j] - tau_n[j];
         }
+    }
+}
+
+/// `[smc]`: `sim.controller = "smc"`, τ = kD s_p + K sat(s_p/φ) on s_p = ė + (kP/kD) e.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SmcConfig {
+    /// Switching gain K per joint (N m, default 200): on the paper's arm about 1.5 times the
+    /// largest torque its reference needs beyond the PD (gravity and inertia, ≈ 130 N m at
+    /// joint 1, see the computed-torque runs' τn).
+    #[serde(default = "smc_gain")]
+    pub gain: PerJoint,
+    /// Boundary-layer width φ per joint (rad/s, default 0.2): inside the layer the switching
+    /// term is the extra gain K/φ = 1000 N m s/rad on s_p, ten times kD, which the 1 ms loop
+    /// still samples stably on the paper's arm.
+    #[serde(default = "smc_phi")]
+    pub phi: PerJoint,
+}
+
+fn smc_gain() -> PerJoint {
+    PerJoint::All(200.0)
+}
+fn smc_phi() -> PerJoint {
+    PerJoint::All(0.2)
+}
+
+impl Default for SmcConfig {
+    fn default() -> Self {
+        SmcConfig {
+            gain: smc_gain(),
+            phi: smc_phi(),
+        }
+    }
+}
+
+impl SmcConfig {
+    /// Range checks: K ≥ 0 and φ > 0 per joint.
+    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        check_each(origin, "smc.gain", &self.gain, Range::NonNegative)?;
+        check_each(origin, "smc.phi", &self.phi, Range::Positive)
+    }
+
+    /// (K, φ) per joint for the arm `joints`.
+    pub fn bind(&self, joints: &Joints) -> Result<(DVector<f64>, DVector<f64>), ConfigError> {
+        Ok((
+            joints.resolve("smc.gain", &self.gain)?,
+            joints.resolve("smc.phi", &self.phi)?,
+        ))
     }
 }
 

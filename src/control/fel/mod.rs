@@ -109,6 +109,33 @@ impl<L: LearningLaw> Fel<L> {
     ///
     /// # Panics
     /// If the counts disagree (a programming error).
+    ///
+    /// ```
+    /// use smfel::control::fel::law::SlidingMode;
+    /// use smfel::control::fel::network::{Activation, Input, Network};
+    /// use smfel::control::fel::Fel;
+    /// use smfel::control::pd::Pd;
+    /// use smfel::control::{ControlInput, ControlOutput, Controller};
+    /// use smfel::nalgebra::{dmatrix, dvector};
+    ///
+    /// // One joint: the PD (2), law (10) with the paper's α = 25 N m/s and δ = 0.05 N m, and a
+    /// // network of two hidden neurons on e and ė (a column each, then the bias).
+    /// let pd = Pd { kp: dvector![1000.0], kd: dvector![100.0] };
+    /// let law = SlidingMode { alpha: 25.0, delta: 0.05 };
+    /// let w1 = dmatrix![0.1, -0.2, 0.05; 0.3, 0.1, -0.1];
+    /// let net = Network::new(Activation::Tanh, w1, dvector![0.2, -0.1, 0.0]);
+    /// let mut fel = Fel::new(pd, vec![law], vec![Input::E, Input::De], vec![net]);
+    ///
+    /// let mut input = ControlInput::new(1, 1e-3);
+    /// input.q_des[0] = 0.01;
+    /// input.update_errors();
+    /// let mut out = ControlOutput::for_controller(&fel);
+    /// fel.update(&input, &mut out);
+    /// let (tau_c, tau_n) = (out.channel(0)[0], out.channel(1)[0]);
+    /// assert_eq!(tau_c, 1000.0 * 0.01); // (2)
+    /// assert_eq!(out.tau[0], tau_c - tau_n); // (1)
+    /// assert_eq!(fel.name(), "smfel");
+    /// ```
     pub fn new(pd: Pd, laws: Vec<L>, inputs: Vec<Input>, nets: Vec<Network>) -> Self {
         assert_eq!(nets.len(), pd.kp.len(), "one network per joint");
         assert_eq!(laws.len(), pd.kp.len(), "one law per joint");
