@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::value::{check_each, check_range, Range};
 use super::{show, ConfigError, PerJoint};
 use crate::robot::Robot;
+use crate::scenario::payload::PayloadSpec;
 use crate::scenario::{
     ActuatorModel, Disturbance, DisturbanceKind, Friction, Payload, ScenarioSet, SensorNoise,
 };
@@ -297,11 +298,11 @@ impl ScenarioConfig {
                     ),
                 });
             }
-            let (factor, iso) = match p.inertia_kgm2 {
-                Some(i) => (1.0, i),
-                None => ((m + p.mass_kg) / m, 0.0),
+            let spec = match p.inertia_kgm2 {
+                Some(i) => PayloadSpec::isotropic(joint, p.mass_kg, i),
+                None => PayloadSpec::like_the_link(joint, p.mass_kg, m),
             };
-            set.payload = Some(Payload::new(joint, p.mass_kg, factor, iso, p.at_s));
+            set.payload = Some(Payload::at(spec, p.at_s));
         }
         if let Some(f) = &self.friction {
             set.friction = Some(Friction::new(
