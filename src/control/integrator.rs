@@ -74,15 +74,14 @@ impl Controller for Integrator {
     }
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
         let learning = input.t_s < self.freeze_after_s;
-        let (tau, tau_c, tau_n) = out.fel_mut();
-        for j in 0..self.tau_n.len() {
-            tau_c[j] = self.pd.torque_of(input, j);
-            tau_n[j] = self.tau_n[j];
-            tau[j] = tau_c[j] - tau_n[j];
+        let (alpha, delta, state) = (&self.alpha, &self.delta, &mut self.tau_n);
+        self.pd.update_with(input, out, |j, tau_c| {
+            let tau_n = state[j];
             if learning {
-                self.tau_n[j] -= self.alpha[j] * smooth_sign(tau_c[j], self.delta[j]) * input.dt_s;
+                state[j] -= alpha[j] * smooth_sign(tau_c, delta[j]) * input.dt_s;
             }
-        }
+            tau_n
+        });
     }
 }
 

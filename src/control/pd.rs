@@ -53,6 +53,25 @@ impl Pd {
         }
     }
 
+    /// One step of a controller that is this PD plus one term per joint, into the
+    /// feedback-error-learning channels of `out`: τc_j = kD ė + kP e (2), τn_j =
+    /// `term(j, τc_j)`, τ_j = τc_j − τn_j (1), joint 1 first. The shape [`super::pid::Pid`],
+    /// [`super::smc::Smc`] and [`super::integrator::Integrator`] share.
+    #[inline]
+    pub fn update_with(
+        &self,
+        input: &ControlInput,
+        out: &mut ControlOutput,
+        mut term: impl FnMut(usize, f64) -> f64,
+    ) {
+        let (tau, tau_c, tau_n) = out.fel_mut();
+        for j in 0..self.kp.len() {
+            tau_c[j] = self.torque_of(input, j);
+            tau_n[j] = term(j, tau_c[j]);
+            tau[j] = tau_c[j] - tau_n[j];
+        }
+    }
+
     /// Slope λ = kP / kD of the sliding line s_p = ė + λ e, per equation (20).
     pub fn lambda(&self) -> DVector<f64> {
         self.kp.component_div(&self.kd)

@@ -65,13 +65,11 @@ impl Controller for Pid {
         FEL_CHANNELS
     }
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
-        let (tau, tau_c, tau_n) = out.fel_mut();
-        for j in 0..self.ki.len() {
-            self.integral[j] += input.e[j] * input.dt_s;
-            tau_c[j] = self.pd.torque_of(input, j);
-            tau_n[j] = -self.ki[j] * self.integral[j];
-            tau[j] = tau_c[j] - tau_n[j];
-        }
+        let (ki, integral) = (&self.ki, &mut self.integral);
+        self.pd.update_with(input, out, |j, _| {
+            integral[j] += input.e[j] * input.dt_s;
+            -ki[j] * integral[j]
+        });
     }
 }
 

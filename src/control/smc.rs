@@ -41,13 +41,11 @@ impl Controller for Smc {
         FEL_CHANNELS
     }
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
-        let (tau, tau_c, tau_n) = out.fel_mut();
-        for j in 0..self.gain.len() {
-            tau_c[j] = self.pd.torque_of(input, j);
-            let s_p = tau_c[j] / self.pd.kd[j];
-            tau_n[j] = -self.gain[j] * (s_p / self.phi[j]).clamp(-1.0, 1.0);
-            tau[j] = tau_c[j] - tau_n[j];
-        }
+        let (kd, gain, phi) = (&self.pd.kd, &self.gain, &self.phi);
+        self.pd.update_with(input, out, |j, tau_c| {
+            let s_p = tau_c / kd[j];
+            -gain[j] * (s_p / phi[j]).clamp(-1.0, 1.0)
+        });
     }
 }
 
