@@ -17,6 +17,7 @@
 //! family publishes τc and τn, which the log writes as `tau_c*` and `tau_n*` columns and the
 //! metrics use for the paper's claims.
 
+pub mod any;
 pub mod computed_torque;
 pub mod fel;
 pub mod integrator;

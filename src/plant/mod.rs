@@ -15,9 +15,11 @@
 //! limits it, and through its gear, exactly as the engine computes it.
 
 pub mod analytic;
+pub mod any;
 pub mod mujoco;
 
 pub use self::analytic::AnalyticPlant;
+pub use self::any::{AnyPlant, PlantKind};
 pub use self::mujoco::MujocoPlant;
 pub use crate::robot::ModelError;
 

@@ -1,0 +1,586 @@
+//! One experiment, end to end: model + config → plant + controller → loop → CSV, summary,
+//! figures. This is what `smfel run` calls.
+
+mod baseline;
+mod outputs;
+mod setup;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub use self::baseline::{baseline_key, BaselineEnd, BaselinePlan};
+use self::baseline::{pd_baseline, spawn_baseline};
+use self::outputs::{
+    draw_figures, draw_network_figure, interrupted, output_failed, status_allows_figures,
+    write_summary, written,
+};
+pub use self::setup::{metrics_params, skip_idle_solver, Setup};
+use crate::config::{Config, ConfigError};
+pub use crate::control::any::AnyController;
+use crate::control::fel::SATURATION_THRESHOLD;
+use crate::control::{ControlInput, ControlOutput, Controller};
+use crate::log::binary::TRAJECTORY_ARROW;
+use crate::log::network::NetworkParams;
+use crate::log::SecondsLog;
+use crate::log::{Every, TrajectoryLog};
+use crate::log::{Metrics, NetworkLog, NetworkStats, NetworkSummary};
+use crate::output::{OutputDir, OutputError};
+pub use crate::plant::any::{analytic_model, AnalyticModel, AnyPlant, PlantKind};
+use crate::plant::ModelError;
+use crate::plot::{self, PlotData, PlotError, PlotRecorder};
+use crate::report::summary::OutputState;
+use crate::report::{self, Summary, TheoremCheck};
+use crate::scenario::ScenarioReport;
+use crate::sim::{self, Observer, Phase, SimError, Status, WriteError};
+
+/// Everything a run needs.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The MJCF model.
+    pub model: PathBuf,
+    /// The resolved configuration.
+    pub config: Config,
+    /// The model's preset that is part of `config`, if any (recorded in the summary).
+    pub preset: Option<PathBuf>,
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Overwrite existing results.
+    pub force: bool,
+    /// Plant to drive.
+    pub plant: PlantKind,
+    /// Draw the figures.
+    pub plots: bool,
+}
+
+impl RunOptions {
+    /// A run of `model` with its configuration layered as `smfel run` does (defaults, the
+    /// model's preset, `config_file`, `sets`), into `out_dir`, on MuJoCo, with figures.
+    pub fn for_model(
+        model: impl Into<PathBuf>,
+        config_file: Option<&Path>,
+        sets: &[String],
+        out_dir: impl Into<PathBuf>,
+    ) -> Result<Self, ConfigError> {
+        let model = model.into();
+        let (config, preset) = Config::load_for_model(&model, config_file, sets)?;
+        Ok(RunOptions {
+            model,
+            config,
+            preset,
+            out_dir: out_dir.into(),
+            force: false,
+            plant: PlantKind::Mujoco,
+            plots: true,
+        })
+    }
+}
+
+/// Files a run writes in its output folder.
+pub const TRAJECTORY_CSV: &str = "trajectory.csv";
+/// The summary.
+pub const SUMMARY_JSON: &str = "summary.json";
+/// Fig. 4.
+pub const FIG4_PNG: &str = "fig4_tracking.png";
+/// Fig. 5.
+pub const FIG5_PNG: &str = "fig5_phase.png";
+/// The networks' diagnostics per step, when `log.network = true` (see
+/// [`crate::control::fel::NETWORK_DIAGNOSTICS`]).
+pub const NETWORK_CSV: &str = "network.csv";
+/// The figure of the networks' diagnostics, drawn from `network.csv` when it is written.
+pub const NETWORK_PNG: &str = "network.png";
+/// The per-second record, when `log.seconds = true` (see [`crate::log::seconds`]).
+pub const SECONDS_CSV: &str = "seconds.csv";
+
+/// A run that could not start or could not save its results.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The model is unusable.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The config does not fit the model (e.g. a per-joint list of the wrong length).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The model and the config disagree (e.g. dt vs timestep).
+    #[error("{}: {source}", model.display())]
+    Incompatible {
+        /// The model file.
+        model: PathBuf,
+        /// Why.
+        source: SimError,
+    },
+    /// The output folder cannot be used: it holds results (and no `--force`), another run
+    /// holds it, or it cannot be created.
+    #[error(transparent)]
+    OutputDir(#[from] OutputError),
+    /// Writing an output failed.
+    #[error("{source}")]
+    Output {
+        /// The failed write.
+        source: WriteError,
+        /// Whether the summary was still written (marked as failed).
+        summary_written: bool,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// What a finished run reports.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// The summary as written.
+    pub summary: Summary,
+    /// The output folder.
+    pub out_dir: PathBuf,
+    /// The summary's `network` key, for the controllers with networks.
+    pub network: Option<NetworkSummary>,
+}
+
+/// Condition (11) with the design bounds of `nn.robust`'s projection, when it is on.
+fn design_check(check: TheoremCheck, config: &Config) -> TheoremCheck {
+    let Some(robust) = &config.nn.robust else {
+        return check;
+    };
+    match robust.design_bounds() {
+        Some(design) => {
+            let alpha = robust.alpha_min.unwrap_or(check.alpha).min(check.alpha);
+            check.with_design(design, config.nn.activation.max_slope(), alpha)
+        }
+        None => check,
+    }
+}
+
+/// The controller of a run, forwarded to unchanged, that also records the weight norms
+/// ([`AnyController::weight_norms`]) before the update of step `at_step` (75 % of the run), for
+/// the weight claim. Allocates nothing per step.
+#[derive(Debug)]
+struct NormProbe<'c> {
+    inner: &'c mut AnyController,
+    at_step: u64,
+    norms: Vec<(f64, f64)>,
+    taken: bool,
+}
+
+impl Controller for NormProbe<'_> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    fn channels(&self) -> &'static [&'static str] {
+        self.inner.channels()
+    }
+    fn diagnostics(&self) -> &'static [&'static str] {
+        self.inner.diagnostics()
+    }
+    fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
+        // t_k = k · dt, so the rounding recovers k exactly.
+        if !self.taken && (input.t_s / input.dt_s).round() as u64 == self.at_step {
+            self.taken = self.inner.weight_norms(&mut self.norms);
+        }
+        self.inner.update(input, out)
+    }
+}
+
+/// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
+/// written only when asked for (`log.network`); a previous run's is removed otherwise.
+pub const OUTPUTS: [&str; 8] = [
+    TRAJECTORY_CSV,
+    TRAJECTORY_ARROW,
+    SUMMARY_JSON,
+    FIG4_PNG,
+    FIG5_PNG,
+    NETWORK_CSV,
+    NETWORK_PNG,
+    SECONDS_CSV,
+];
+
+fn output_error(source: WriteError) -> RunError {
+    RunError::Output {
+        source,
+        summary_written: false,
+    }
+}
+
+/// Runs one experiment. `stop` ends it early (marked interrupted, in whichever phase: loop,
+/// baseline, figures); `extra` sees every step too (the CLI's progress bar).
+///
+/// Nothing in the output folder is touched until the model, the config and the font were
+/// accepted; every file is staged and renamed into place at the end (see [`crate::output`]), so
+/// an error before the loop leaves the previous results as they were.
+pub fn run(
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+) -> Result<RunReport, RunError> {
+    run_with(opts, stop, extra, BaselinePlan::Run)
+}
+
+/// [`run`] with the baseline from `plan`.
+pub fn run_with(
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+    plan: BaselinePlan,
+) -> Result<RunReport, RunError> {
+    let config = &opts.config;
+    if opts.model.to_str().is_none() {
+        return Err(RunError::Model(ModelError::Unsupported {
+            path: opts.model.clone(),
+            reason: "the model path is not valid UTF-8 (summary.json records it as text)".into(),
+        }));
+    }
+    if opts.plots {
+        plot::ensure_font()?;
+    }
+    let Setup {
+        model,
+        robot,
+        bound,
+        mut plant,
+        mut controller,
+        params,
+        mut scenarios,
+    } = Setup::new(&opts.model, config, opts.plant)?;
+
+    let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
+    let traj_file = config.log.trajectory.file_name();
+    let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
+    let initial_weights = controller.weights();
+    let dof = robot.dof();
+    let mut csv_tmp = None;
+    let log = match traj_file {
+        Some(name) => {
+            let (file, tmp) = out.create(name).map_err(output_error)?;
+            csv_tmp = Some(tmp);
+            let format = config.log.trajectory;
+            TrajectoryLog::from_file(
+                format,
+                file,
+                &csv_path,
+                dof,
+                controller.channels(),
+                scenarios.changes_measurement(),
+            )
+            .map_err(output_error)?
+        }
+        None => TrajectoryLog::Off,
+    };
+    // `log.every`: the log sees every N-th step; metrics, claims and figures every step.
+    let mut csv = Every::new(log, config.log.every);
+    // The figures' curves, kept in memory while the loop runs (no log is read back).
+    let mut plot_data = opts
+        .plots
+        .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
+    let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
+    let mut metrics = Metrics::new(metrics_params(config, &bound), dof, params.steps, tau_c);
+    // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
+    // model refuses) the torque claims read n/a with the reason.
+    let ideal = analytic_model(&model);
+    if let Ok(chain) = &ideal {
+        metrics = metrics.with_ideal_torque(chain.clone());
+    }
+    let diagnostics = controller.diagnostics();
+    let mut network_stats = NetworkStats::new(
+        NetworkParams {
+            transient_s: config.metrics.transient_s,
+            freeze_after_s: config.nn.freeze_after_s,
+            steps: params.steps,
+            saturation_threshold: SATURATION_THRESHOLD,
+        },
+        dof,
+        diagnostics,
+        tau_c,
+    );
+    let network_csv = out.path(NETWORK_CSV);
+    let mut network_tmp = None;
+    let mut network_log = match (&network_stats, config.log.network) {
+        (Some(_), true) => {
+            let (file, tmp) = out.create(NETWORK_CSV).map_err(output_error)?;
+            network_tmp = Some(tmp);
+            Some(
+                NetworkLog::from_file(file, &network_csv, dof, diagnostics)
+                    .map_err(output_error)?,
+            )
+        }
+        _ => None,
+    };
+    let seconds_csv = out.path(SECONDS_CSV);
+    let mut seconds_log = if config.log.seconds {
+        let (file, _) = out.create(SECONDS_CSV).map_err(output_error)?;
+        let log =
+            SecondsLog::from_file(file, &seconds_csv, dof, config.sim.dt_s, diagnostics, tau_c)
+                .map_err(output_error)?;
+        Some(log)
+    } else {
+        None
+    };
+    let ideal_for_baseline = ideal.as_ref().ok().cloned();
+    let mut pending = match (&plan, &controller) {
+        (BaselinePlan::Run, c) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
+            spawn_baseline(
+                c.pd().clone(),
+                ideal_for_baseline,
+                opts.plant,
+                &model,
+                &robot,
+                &bound,
+                config,
+                &params,
+            )
+        }
+        _ => None,
+    };
+    let mut probe = NormProbe {
+        inner: &mut controller,
+        at_step: params.steps * 3 / 4,
+        norms: vec![(f64::NAN, f64::NAN); dof],
+        taken: false,
+    };
+    let result = sim::run(
+        &mut plant,
+        &mut probe,
+        &bound.reference,
+        &mut scenarios,
+        &params,
+        &mut (
+            (&mut csv, &mut network_log),
+            (
+                (&mut metrics, &mut network_stats),
+                ((&mut seconds_log, &mut plot_data), extra),
+            ),
+        ),
+        stop,
+    );
+    let mut finish_logs = |csv: &mut Every<TrajectoryLog>, net: &mut Option<NetworkLog>| {
+        csv.inner.finish()?;
+        seconds_log.as_mut().map_or(Ok(()), SecondsLog::finish)?;
+        net.as_mut().map_or(Ok(()), NetworkLog::finish)
+    };
+    let (mut status, rows, failure) = match result {
+        Ok(outcome) => match finish_logs(&mut csv, &mut network_log) {
+            Ok(()) => (outcome.status, outcome.rows, None),
+            Err(e) => (output_failed(outcome.rows, &e), outcome.rows, Some(e)),
+        },
+        Err(SimError::Record { source, rows }) => {
+            (output_failed(rows, &source), rows, Some(source))
+        }
+        Err(source) => {
+            return Err(RunError::Incompatible {
+                model: opts.model.clone(),
+                source,
+            })
+        }
+    };
+    drop(csv);
+    drop(network_log);
+    let failed_file = |path: &Path| failure.as_ref().filter(|e| e.path == path);
+    let mut outputs = vec![match traj_file {
+        Some(name) => written(name, failed_file(&csv_path)),
+        None => OutputState {
+            file: TRAJECTORY_CSV.into(),
+            state: "skipped".into(),
+            reason: Some("log.trajectory = \"none\"".into()),
+        },
+    }];
+    if config.log.network && network_stats.is_some() {
+        outputs.push(written(NETWORK_CSV, failed_file(&network_csv)));
+    }
+    if config.log.seconds {
+        outputs.push(written(SECONDS_CSV, failed_file(&seconds_csv)));
+    }
+    let network = network_stats.as_ref().map(NetworkStats::finish);
+    let (norms_at_75pct, taken) = (probe.norms, probe.taken);
+
+    let mut joint_metrics = metrics.finish();
+    let planned_s = params.steps as f64 * params.dt_s;
+    let mut norms_at_end = vec![(f64::NAN, f64::NAN); dof];
+    let weights_missing = if !controller.weight_norms(&mut norms_at_end) {
+        Some(format!("{} has no weights", controller.name()))
+    } else if planned_s < 2.0 * config.metrics.transient_s {
+        Some(format!(
+            "a run of {planned_s} s, shorter than 2 × transient = {} s",
+            2.0 * config.metrics.transient_s
+        ))
+    } else if !taken {
+        Some("the run ended before 75 % of it".into())
+    } else {
+        for (m, (a, b)) in joint_metrics
+            .iter_mut()
+            .zip(norms_at_75pct.iter().zip(&norms_at_end))
+        {
+            m.set_weight_norms(*a, *b);
+        }
+        None
+    };
+    let evidence = report::Evidence {
+        ideal_torque_missing: ideal.as_ref().err().map(|e| format!("no τ*: {e}")),
+        weights_missing,
+    };
+    let theorem: Option<Vec<TheoremCheck>> = controller.theorem_bounds().map(|b| {
+        b.iter()
+            .zip(&joint_metrics)
+            .zip(bound.alpha.iter())
+            .map(|((b, m), alpha)| TheoremCheck::new(*b, config.nn.hidden, *alpha, m))
+            .map(|c| design_check(c, config))
+            .collect()
+    });
+    // Every controller but PD alone itself is compared with PD alone.
+    let baseline = match (&controller, &status) {
+        (c, Status::Completed) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
+            let own = || {
+                pd_baseline(
+                    c.pd().clone(),
+                    ideal.as_ref().ok(),
+                    opts.plant,
+                    &model,
+                    &robot,
+                    &bound,
+                    config,
+                    &params,
+                    stop,
+                )
+            };
+            let end = match (&plan, pending.take()) {
+                (BaselinePlan::Given(end), _) => end.clone(),
+                (BaselinePlan::Once(cell), _) => cell
+                    .get_or_init(|| {
+                        // An error here would have stopped this run's own set-up: the plant is
+                        // built from the same model.
+                        own().unwrap_or(BaselineEnd::Done(None))
+                    })
+                    .clone(),
+                (_, Some(thread)) => thread.join(stop)?,
+                (_, None) => own()?,
+            };
+            match end {
+                BaselineEnd::Done(b) => b,
+                BaselineEnd::Interrupted => {
+                    status = interrupted(rows, params.dt_s, Phase::Baseline);
+                    None
+                }
+            }
+        }
+        _ => None,
+    };
+
+    if opts.plots && rows >= 2 && failure.is_none() && status_allows_figures(&status) {
+        // A run that stopped early has buckets sized for the planned steps: its full CSV, when
+        // there is one, gives the finer ones its figures always had.
+        let full_csv = (config.log.trajectory == crate::log::TrajectoryFormat::Csv
+            && config.log.every == 1)
+            .then_some(csv_tmp.as_ref())
+            .flatten();
+        let data = match (rows < params.steps, full_csv) {
+            (true, Some(tmp)) => PlotData::from_csv(tmp, dof),
+            _ => plot_data
+                .map(PlotRecorder::finish)
+                .ok_or_else(|| PlotError::Read {
+                    path: csv_path.clone(),
+                    reason: "no figure data was kept".into(),
+                }),
+        };
+        outputs.extend(draw_figures(
+            opts,
+            &controller,
+            data,
+            &params,
+            dof,
+            &mut out,
+            stop,
+        ));
+        if let Some(tmp) = &network_tmp {
+            outputs.push(draw_network_figure(tmp, dof, &mut out, stop));
+        }
+        if outputs.iter().any(|o| o.state == "skipped") && stop.load(Ordering::Relaxed) {
+            status = interrupted(rows, params.dt_s, Phase::Figures);
+        }
+    } else {
+        let reason = if opts.plots {
+            "no complete trajectory to draw"
+        } else {
+            "--no-plots"
+        };
+        for name in [FIG4_PNG, FIG5_PNG] {
+            outputs.push(OutputState {
+                file: name.into(),
+                state: "skipped".into(),
+                reason: Some(reason.into()),
+            });
+        }
+    }
+    outputs.push(OutputState {
+        file: SUMMARY_JSON.into(),
+        state: "written".into(),
+        reason: None,
+    });
+
+    let claims = report::claims(
+        &joint_metrics,
+        theorem.as_deref(),
+        baseline.as_ref(),
+        config.metrics.transient_s,
+        &evidence,
+        &status,
+    );
+    let summary = Summary {
+        smfel_version: env!("CARGO_PKG_VERSION").to_string(),
+        mujoco_version: crate::mujoco::version(),
+        model: opts.model.clone(),
+        plant: opts.plant.name().into(),
+        joints: robot.joint_names(),
+        preset: opts.preset.clone(),
+        status,
+        rows,
+        simulated_s: rows as f64 * config.sim.dt_s,
+        config: config.clone(),
+        initial_weights,
+        final_weights: controller.weights(),
+        metrics: joint_metrics,
+        theorem,
+        baseline,
+        claims,
+        outputs,
+        scenarios: (!config.scenario.is_off()).then(|| ScenarioReport {
+            active: config
+                .scenario
+                .active()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            ..scenarios.report()
+        }),
+    };
+    let summary_path = out.path(SUMMARY_JSON);
+    let written = out
+        .create(SUMMARY_JSON)
+        .and_then(|(file, _)| write_summary(&summary, network.as_ref(), file, &summary_path));
+    if written.is_err() {
+        out.discard(SUMMARY_JSON);
+    }
+    // Whatever was computed is kept: the staged files go into place even when one failed.
+    let committed = out.finish();
+    if let Some(source) = failure {
+        return Err(RunError::Output {
+            source,
+            summary_written: written.is_ok() && committed.is_ok(),
+        });
+    }
+    written.and(committed).map_err(output_error)?;
+    if let Some(failed) = summary.outputs.iter().find(|o| o.state == "failed") {
+        return Err(RunError::Output {
+            source: WriteError {
+                path: opts.out_dir.join(&failed.file),
+                source: std::io::Error::other(failed.reason.clone().unwrap_or_default()),
+            },
+            summary_written: true,
+        });
+    }
+    Ok(RunReport {
+        summary,
+        out_dir: opts.out_dir.clone(),
+        network,
+    })
+}

@@ -1,0 +1,207 @@
+//! What a run writes after its loop: the figures and the summary, each recorded with its
+//! state (written, skipped, failed) in the summary's `outputs`.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::DVector;
+
+use super::{RunOptions, FIG4_PNG, FIG5_PNG, NETWORK_PNG};
+use crate::config::PerJoint;
+use crate::control::any::AnyController;
+use crate::control::fel::SATURATION_THRESHOLD;
+use crate::control::Controller;
+use crate::log::NetworkSummary;
+use crate::output::OutputDir;
+use crate::plot::{self, PlotData, PlotError};
+use crate::report::summary::OutputState;
+use crate::report::Summary;
+use crate::sim::{Phase, SimParams, Status, WriteError};
+
+/// `summary.json` with the `network` key after the summary's own keys, for the controllers
+/// with networks. (The key would belong in [`Summary`] itself; it is added here so that the
+/// report module, which another line of work is changing, stays untouched. [`Summary`] reads
+/// such a file back, ignoring the key.)
+pub(super) fn write_summary(
+    summary: &Summary,
+    network: Option<&NetworkSummary>,
+    mut file: std::fs::File,
+    path: &Path,
+) -> Result<(), WriteError> {
+    use std::io::Write;
+    #[derive(serde::Serialize)]
+    struct WithNetwork<'a> {
+        #[serde(flatten)]
+        summary: &'a Summary,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        network: Option<&'a NetworkSummary>,
+    }
+    let Some(network) = network else {
+        return summary.write_to(file, path);
+    };
+    let err = |source| WriteError {
+        path: path.to_path_buf(),
+        source,
+    };
+    let value = WithNetwork {
+        summary,
+        network: Some(network),
+    };
+    let mut text = serde_json::to_vec_pretty(&value).map_err(|e| err(std::io::Error::other(e)))?;
+    text.push(b'\n');
+    file.write_all(&text).map_err(err)?;
+    file.sync_all().map_err(err)
+}
+
+pub(super) fn written(name: &str, failure: Option<&WriteError>) -> OutputState {
+    OutputState {
+        file: name.into(),
+        state: if failure.is_some() {
+            "failed"
+        } else {
+            "written"
+        }
+        .into(),
+        reason: failure.map(|e| e.to_string()),
+    }
+}
+
+pub(super) fn status_allows_figures(status: &Status) -> bool {
+    !matches!(
+        status,
+        Status::Interrupted { .. } | Status::OutputFailed { .. }
+    )
+}
+
+pub(super) fn interrupted(rows: u64, dt_s: f64, phase: Phase) -> Status {
+    Status::Interrupted {
+        step: rows,
+        t_s: rows as f64 * dt_s,
+        phase,
+    }
+}
+
+/// Draws Fig. 4 and Fig. 5 from the run's curves into staged PNGs; a figure that fails is
+/// recorded (and its file discarded), a signal skips the rest.
+pub(super) fn draw_figures(
+    opts: &RunOptions,
+    controller: &AnyController,
+    data: Result<PlotData, PlotError>,
+    params: &SimParams,
+    dof: usize,
+    out: &mut OutputDir,
+    stop: &AtomicBool,
+) -> Vec<OutputState> {
+    let config = &opts.config;
+    let alpha = match controller {
+        AnyController::Smfel(_) | AnyController::Integrator(_) => match &config.nn.alpha {
+            PerJoint::All(a) => format!(", α = {a}"),
+            PerJoint::Each(a) => format!(", α = {a:?}"),
+        },
+        _ => String::new(),
+    };
+    let gains = |v: &DVector<f64>| format!("{:?}", v.as_slice());
+    let pd = controller.pd();
+    let tag = if dof <= 2 {
+        format!(
+            "{} on {}{alpha}, kP = {}, kD = {}",
+            controller.name(),
+            opts.model.display(),
+            gains(&pd.kp),
+            gains(&pd.kd)
+        )
+    } else {
+        format!(
+            "{} on {} (gains in summary.json)",
+            controller.name(),
+            opts.model.display()
+        )
+    };
+    let mut states = Vec::new();
+    for name in [FIG4_PNG, FIG5_PNG] {
+        if stop.load(Ordering::Relaxed) {
+            states.push(OutputState {
+                file: name.into(),
+                state: "skipped".into(),
+                reason: Some("interrupted".into()),
+            });
+            continue;
+        }
+        let drawn = data.as_ref().map_err(|e| e.to_string()).and_then(|data| {
+            let (_, tmp) = out.create(name).map_err(|e| e.to_string())?;
+            let result = if name == FIG4_PNG {
+                plot::fig4(data, &tmp, &format!("Tracking (Fig. 4): {tag}"))
+            } else {
+                plot::fig5(
+                    data,
+                    &tmp,
+                    params.lambda.as_slice(),
+                    config.metrics.transient_s,
+                    &format!("Phase plane (Fig. 5): {tag}"),
+                )
+            };
+            result.map_err(|e| e.to_string())
+        });
+        states.push(match drawn {
+            Ok(()) => OutputState {
+                file: name.into(),
+                state: "written".into(),
+                reason: None,
+            },
+            Err(reason) => {
+                out.discard(name);
+                OutputState {
+                    file: name.into(),
+                    state: "failed".into(),
+                    reason: Some(reason),
+                }
+            }
+        });
+    }
+    states
+}
+
+/// Draws `network.png` from the staged `network.csv`; a failure is recorded and its file
+/// discarded, a signal skips it.
+pub(super) fn draw_network_figure(
+    network_csv: &Path,
+    dof: usize,
+    out: &mut OutputDir,
+    stop: &AtomicBool,
+) -> OutputState {
+    let state = |state: &str, reason: Option<String>| OutputState {
+        file: NETWORK_PNG.into(),
+        state: state.into(),
+        reason,
+    };
+    if stop.load(Ordering::Relaxed) {
+        return state("skipped", Some("interrupted".into()));
+    }
+    let drawn = plot::ColumnCurves::from_csv(network_csv, &plot::network_figure_columns(dof))
+        .map_err(|e| e.to_string())
+        .and_then(|data| {
+            let (_, tmp) = out.create(NETWORK_PNG).map_err(|e| e.to_string())?;
+            plot::network_figure(
+                &data,
+                dof,
+                SATURATION_THRESHOLD,
+                &tmp,
+                "What the networks do (network.csv)",
+            )
+            .map_err(|e| e.to_string())
+        });
+    match drawn {
+        Ok(()) => state("written", None),
+        Err(reason) => {
+            out.discard(NETWORK_PNG);
+            state("failed", Some(reason))
+        }
+    }
+}
+
+pub(super) fn output_failed(rows: u64, e: &WriteError) -> Status {
+    Status::OutputFailed {
+        rows,
+        error: e.to_string(),
+    }
+}
