@@ -1,5 +1,6 @@
-//! A user-written controller in the loop: a PD with gravity compensation from the analytic
-//! model, on any shipped arm, run on MuJoCo with the library's loop, log and metrics.
+//! A user-written controller in the library's experiment: a PD with gravity compensation from
+//! the analytic model, registered by name, then run like a built-in one; it gets the trajectory
+//! log, the summary with the paper's claims, the figures and the PD-alone baseline.
 //!
 //! ```sh
 //! cargo run --release --example custom_controller -- models/three_link.xml
@@ -7,22 +8,18 @@
 //!
 //! A controller implements [`Controller`]: it reads the measured state and the reference from a
 //! [`ControlInput`] and writes its torque (and any named channels) into a [`ControlOutput`]. It
-//! never touches the engine.
+//! never touches the engine. Registered, its name works in `sim.controller`, in a sweep over
+//! `sim.controller` and in a compare study; [`experiment::run_controller`] runs an instance
+//! without registering it.
 
-use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
-use smfel::config::Config;
+use smfel::control::any::AnyController;
+use smfel::control::registry::{self, Entry};
 use smfel::control::{ControlInput, ControlOutput, Controller};
 use smfel::dynamics::Dynamics;
-use smfel::experiment::{analytic_model, metrics_params};
-use smfel::log::{CsvLog, Metrics};
-use smfel::mujoco::Model;
+use smfel::experiment::{self, analytic_model, RunOptions};
 use smfel::nalgebra::DVector;
-use smfel::plant::{MujocoPlant, Plant};
-use smfel::robot::Robot;
-use smfel::sim::{self, SimParams};
 
 /// τ = kD ė + kP e + Ĝ(q): PD plus the gravity torque of a model of the arm.
 #[derive(Debug)]
@@ -57,58 +54,42 @@ impl<D: Dynamics> Controller for PdGravity<D> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let path: PathBuf = std::env::args()
+    // The factory builds it from the config's values for the arm (`[pd]` gains) and the model.
+    registry::register(Entry::new(
+        "pd_gravity",
+        "PD + the analytic model's gravity torque",
+        |_, bound, model| {
+            let n = bound.pd.kp.len();
+            Ok(AnyController::custom(PdGravity {
+                kp: bound.pd.kp.clone(),
+                kd: bound.pd.kd.clone(),
+                model: analytic_model(model)?,
+                gravity: vec![0.0; n],
+                zeros: vec![0.0; n],
+            }))
+        },
+    ))?;
+    let model = std::env::args()
         .nth(1)
-        .unwrap_or_else(|| "models/three_link.xml".into())
-        .into();
-    let model = Arc::new(Model::from_xml(&path)?);
-    let robot = Arc::new(Robot::from_model(&model)?);
-    let n = robot.dof();
-    // The model's preset gives the gains and the reference.
-    let (config, _) = Config::load_for_model(&path, None, &["sim.duration_s=3".into()])?;
-    let bound = config.bind(&path, &robot.joint_names())?;
-
-    let mut controller = PdGravity {
-        kp: bound.pd.kp.clone(),
-        kd: bound.pd.kd.clone(),
-        model: analytic_model(&model)?,
-        gravity: vec![0.0; n],
-        zeros: vec![0.0; n],
-    };
-    let mut plant = MujocoPlant::new(Arc::clone(&model), Arc::clone(&robot))?;
-    plant.reset(bound.reference.start().as_slice(), &vec![0.0; n]);
-    let params = SimParams {
-        dt_s: config.sim.dt_s,
-        steps: config.steps(),
-        max_abs_dq_rad_s: config.sim.max_abs_dq_rad_s,
-        lambda: bound.pd.lambda(),
-    };
-    let out = std::env::temp_dir().join("smfel-custom-controller.csv");
-    let mut csv = CsvLog::create(&out, n, controller.channels())?;
-    let metrics_params = metrics_params(&config, &bound);
-    // This controller has no τc channel: the τc metrics are None.
-    let mut metrics = Metrics::new(metrics_params, n, params.steps, None);
-    let outcome = sim::run(
-        &mut plant,
-        &mut controller,
-        &bound.reference,
-        &mut (),
-        &params,
-        &mut (&mut csv, &mut metrics),
-        &AtomicBool::new(false),
-    )?;
-    csv.finish()?;
-    println!("{} steps, {}", outcome.rows, outcome.status.name());
-    for (j, m) in metrics.finish().iter().enumerate() {
-        let rms = m
-            .rms_e_after_rad
-            .map_or("n/a".into(), |e| format!("{:.3} mrad", e * 1e3));
+        .unwrap_or_else(|| "models/three_link.xml".into());
+    let sets = [
+        "sim.controller=pd_gravity".into(),
+        "sim.duration_s=3".into(),
+    ];
+    let out = std::env::temp_dir().join("smfel-custom-controller");
+    let mut opts = RunOptions::for_model(&model, None, &sets, &out)?;
+    opts.force = true;
+    let report = experiment::run(&opts, &AtomicBool::new(false), &mut ())?;
+    for c in &report.summary.claims {
+        let pass = c.pass.map_or("n/a", |p| if p { "holds" } else { "fails" });
+        println!("joint {}: {}: {} ({pass})", c.joint, c.claim, c.this_run);
+    }
+    if let Some(b) = &report.summary.baseline {
         println!(
-            "joint {}: RMS e after {} s = {rms}",
-            j + 1,
-            config.metrics.transient_s
+            "PD alone on the same run: {:?}",
+            b.metrics[0].rms_e_after_rad
         );
     }
-    println!("log in {}", out.display());
+    println!("results in {}", out.display());
     Ok(())
 }

@@ -17,7 +17,8 @@ pub struct Bound {
     pub pd: Pd,
     /// The reference.
     pub reference: Sinusoid,
-    /// `computed_torque.mass_scale` times `scenario.model_error.mass_scale`, per joint.
+    /// Computed torque's belief per link: `computed_torque.mass_scale` times its alias
+    /// `scenario.model_error.mass_scale`, per joint.
     pub mass_scale: DVector<f64>,
     /// `nn.alpha` per joint (N m/s).
     pub alpha: DVector<f64>,

@@ -38,39 +38,70 @@ pub const TWO_LINK_TOML: &str = include_str!("../../configs/two_link.toml");
 /// The `paper` preset: the paper's own values on its arm.
 pub const PAPER_TOML: &str = include_str!("../../configs/paper.toml");
 
-/// Which controller a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
+/// Which controller a run uses: a name registered in [`crate::control::registry`] (the
+/// built-in ones have constants here). `sim.controller` accepts any registered name; an
+/// unknown one is refused with the list of the known ones. It reads and writes as the name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ControllerKind(&'static str);
+
+#[allow(non_upper_case_globals)]
+impl ControllerKind {
     /// PD + NNFC trained by the sliding-mode law: the paper's scheme.
-    Smfel,
+    pub const Smfel: ControllerKind = ControllerKind("smfel");
     /// The PD law alone (the CFC without the network), for comparison.
-    Pd,
+    pub const Pd: ControllerKind = ControllerKind("pd");
     /// Computed torque on the analytic model, the classical model-based alternative.
-    ComputedTorque,
+    pub const ComputedTorque: ControllerKind = ControllerKind("computed_torque");
     /// PD + the bias-only sliding-mode integrator τ̇n = −α sgn_δ(τc): the network of `smfel`
     /// with all its hidden neurons saturated (uses `nn.alpha`, `nn.delta`).
-    Integrator,
+    pub const Integrator: ControllerKind = ControllerKind("integrator");
     /// PID, τ = kP e + kI ∫e + kD ė (`[pd]` gains and `[pid]`).
-    Pid,
+    pub const Pid: ControllerKind = ControllerKind("pid");
     /// Boundary-layer sliding-mode control τ = kD s_p + K sat(s_p/φ) (`[smc]`).
-    Smc,
+    pub const Smc: ControllerKind = ControllerKind("smc");
     /// PD + NNFC trained by Gomi and Kawato's gradient law (learning rate `nn.eta`).
-    FelGradient,
-}
+    pub const FelGradient: ControllerKind = ControllerKind("fel_gradient");
 
-impl ControllerKind {
     /// The name `sim.controller` takes for it.
     pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Smfel => "smfel",
-            ControllerKind::Pd => "pd",
-            ControllerKind::ComputedTorque => "computed_torque",
-            ControllerKind::Integrator => "integrator",
-            ControllerKind::Pid => "pid",
-            ControllerKind::Smc => "smc",
-            ControllerKind::FelGradient => "fel_gradient",
-        }
+        self.0
+    }
+
+    /// The registered controller called `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        crate::control::registry::get(name).map(|e| ControllerKind(e.name))
+    }
+
+    /// A controller kind that is only a name, registered or not: what the summary of
+    /// [`crate::experiment::run_controller`] records for a user's controller instance.
+    pub fn unregistered(name: &'static str) -> Self {
+        ControllerKind(name)
+    }
+}
+
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+impl Serialize for ControllerKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for ControllerKind {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        ControllerKind::from_name(&name).ok_or_else(|| {
+            let known = crate::control::registry::names()
+                .iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            de::Error::custom(format!("unknown variant `{name}`, expected one of {known}"))
+        })
     }
 }
 
@@ -117,6 +148,12 @@ pub struct ComputedTorqueConfig {
     /// The controller's belief about the mass and rotational inertia of the link each joint
     /// moves, as multiples of the model's (default 1: a perfect model); per joint.
     pub mass_scale: PerJoint,
+    /// Tell the believed model the truth about the scenarios it can model: a payload present
+    /// from the start (`at_s = 0`; one arriving later is taken on at its time) and the added
+    /// viscous damping (default false). Coulomb friction stays unknown.
+    /// `scenario.model_error.informed` is an alias.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub informed: bool,
 }
 
 /// `[sim]`: the loop.

@@ -34,7 +34,9 @@ pub struct ScenarioConfig {
     /// Torque limits, lag and delay between controller and motors.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actuator: Option<ActuatorConfig>,
-    /// What the model-based controllers believe.
+    /// What computed torque believes: an alias of `[computed_torque]`'s `mass_scale` and
+    /// `informed`, kept where it was given so that the summary echoes it (see
+    /// [`ModelErrorConfig`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_error: Option<ModelErrorConfig>,
 }
@@ -134,9 +136,14 @@ pub struct ActuatorConfig {
     pub delay_steps: usize,
 }
 
-/// `[scenario.model_error]`: what the model-based controllers (computed torque) believe: each
-/// link's mass and rotational inertia as a multiple of the true one, like
-/// `computed_torque.mass_scale` (which still works; the two multiply).
+/// `[scenario.model_error]`, a documented alias of computed torque's own belief config: not a
+/// scenario (nothing acts on the plant or the signals), but what computed torque believes.
+/// `mass_scale` multiplies `computed_torque.mass_scale`, `informed` is
+/// `computed_torque.informed` (either one on tells the model); a run with
+/// `scenario.model_error = {mass_scale = 0.7, informed = true}` gives the same trajectory as one
+/// with `computed_torque.mass_scale = 0.7` and `computed_torque.informed = true`. It is kept
+/// under `[scenario]` so that the summaries of the runs that use it (and compare's
+/// `model_error` cells) stay as they were, listed among the active scenarios.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelErrorConfig {
@@ -359,7 +366,8 @@ impl ScenarioConfig {
         Ok(set)
     }
 
-    /// `model_error.mass_scale` per joint (1 when the table is off).
+    /// The alias `model_error.mass_scale` per joint (1 when the table is off), which multiplies
+    /// `computed_torque.mass_scale`.
     pub fn belief_scale(
         &self,
         origin: &str,

@@ -15,7 +15,7 @@ use crate::plant::any::{AnalyticModel, AnyPlant, PlantKind};
 use crate::plant::Plant;
 use crate::report::Baseline;
 use crate::robot::Robot;
-use crate::sim::{self, SimParams, Status};
+use crate::sim::{self, Observer, SimParams, Status, Step, WriteError};
 
 /// Where a run's PD-alone baseline comes from.
 #[derive(Debug, Clone)]
@@ -41,94 +41,107 @@ pub enum BaselineEnd {
     Interrupted,
 }
 
-/// The classical alternative on the same plant and reference: PD alone with the same gains,
-/// metrics only; `None` when it diverged.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn pd_baseline(
-    pd: Pd,
-    ideal: Option<&AnalyticModel>,
-    kind: PlantKind,
-    model: &Arc<Model>,
-    robot: &Arc<Robot>,
-    bound: &Bound,
-    config: &Config,
-    params: &SimParams,
-    stop: &AtomicBool,
-) -> Result<BaselineEnd, RunError> {
-    let mut controller = pd;
-    let mut plant = AnyPlant::new(kind, model, robot)?;
-    plant.reset(bound.reference.start().as_slice(), &vec![0.0; robot.dof()]);
-    // The same scenarios (their seeds too) as the run it is compared with.
-    let mut scenarios =
-        config
-            .scenario
-            .bind(&config.origin, model.path(), robot, config.sim.dt_s)?;
-    start_scenarios(&mut scenarios, &mut plant, config, kind)?;
-    let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
-    let mut metrics = Metrics::new(
-        metrics_params(config, bound),
-        robot.dof(),
-        params.steps,
-        tau_c,
-    );
-    if let Some(model) = ideal {
-        metrics = metrics.with_ideal_torque(model.clone());
+/// What the PD-alone baseline of a run needs, borrowed from the run: the classical alternative
+/// on the same plant, reference and scenarios (their seeds too), PD alone with the run's
+/// `[pd]` gains, metrics only.
+pub(super) struct BaselineRun<'a> {
+    /// The analytic model, for the ideal torque τ* in the metrics.
+    pub ideal: Option<&'a AnalyticModel>,
+    /// The plant.
+    pub kind: PlantKind,
+    /// The model.
+    pub model: &'a Arc<Model>,
+    /// Its arm.
+    pub robot: &'a Arc<Robot>,
+    /// The run's values for the arm.
+    pub bound: &'a Bound,
+    /// The run's config.
+    pub config: &'a Config,
+    /// The loop parameters.
+    pub params: &'a SimParams,
+}
+
+impl<'a> BaselineRun<'a> {
+    /// Runs it; `stop` interrupts it (the run's own signal), `abandon` ends it early when the
+    /// run will not use it. `None` in the end when it diverged.
+    pub fn run(&self, stop: &AtomicBool, abandon: &AtomicBool) -> Result<BaselineEnd, RunError> {
+        let (robot, bound, config) = (self.robot, self.bound, self.config);
+        let mut controller: Pd = bound.pd.clone();
+        let mut plant = AnyPlant::new(self.kind, self.model, robot)?;
+        plant.reset(bound.reference.start().as_slice(), &vec![0.0; robot.dof()]);
+        // The same scenarios (their seeds too) as the run it is compared with.
+        let mut scenarios =
+            config
+                .scenario
+                .bind(&config.origin, self.model.path(), robot, config.sim.dt_s)?;
+        start_scenarios(&mut scenarios, &mut plant, config, self.kind)?;
+        let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
+        let mut metrics = Metrics::new(
+            metrics_params(config, bound),
+            robot.dof(),
+            self.params.steps,
+            tau_c,
+        );
+        if let Some(model) = self.ideal {
+            metrics = metrics.with_ideal_torque(model.clone());
+        }
+        let outcome = sim::run(
+            &mut plant,
+            &mut controller,
+            &bound.reference,
+            &mut scenarios,
+            self.params,
+            &mut (&mut metrics, Abandon(abandon)),
+            stop,
+        );
+        Ok(match outcome {
+            Ok(outcome) => match outcome.status {
+                Status::Completed => BaselineEnd::Done(Some(Baseline {
+                    controller: "pd".into(),
+                    metrics: metrics.finish(),
+                })),
+                Status::Interrupted { .. } => BaselineEnd::Interrupted,
+                Status::Diverged { .. } | Status::OutputFailed { .. } => BaselineEnd::Done(None),
+            },
+            Err(_) => BaselineEnd::Done(None),
+        })
     }
-    let outcome = sim::run(
-        &mut plant,
-        &mut controller,
-        &bound.reference,
-        &mut scenarios,
-        params,
-        &mut metrics,
-        stop,
-    );
-    Ok(match outcome {
-        Ok(outcome) => match outcome.status {
-            Status::Completed => BaselineEnd::Done(Some(Baseline {
-                controller: "pd".into(),
-                metrics: metrics.finish(),
-            })),
-            Status::Interrupted { .. } => BaselineEnd::Interrupted,
-            Status::Diverged { .. } | Status::OutputFailed { .. } => BaselineEnd::Done(None),
-        },
-        Err(_) => BaselineEnd::Done(None),
-    })
-}
 
-/// A PD-alone baseline running on a thread of its own beside the loop.
-pub(super) struct PendingBaseline {
-    handle: Option<std::thread::JoinHandle<Result<BaselineEnd, RunError>>>,
-    /// Raised when the run's own `stop` is: the thread cannot borrow it.
-    stop: Arc<AtomicBool>,
-}
-
-impl PendingBaseline {
-    /// Waits for it, passing a signal on.
-    pub(super) fn join(mut self, stop: &AtomicBool) -> Result<BaselineEnd, RunError> {
-        let Some(handle) = self.handle.take() else {
-            return Ok(BaselineEnd::Done(None));
-        };
-        while !handle.is_finished() {
-            if stop.load(Ordering::Relaxed) {
-                self.stop.store(true, Ordering::Relaxed);
-            }
-            std::thread::sleep(std::time::Duration::from_millis(1));
+    /// Starts it on a thread of `scope` beside the run's loop when a core is free; `None`
+    /// otherwise (the run then computes it after its loop). The thread sees the run's own
+    /// `stop`, so a signal interrupts it at once; `abandon` ends it when its result is not
+    /// wanted.
+    pub fn spawn<'scope>(
+        &'scope self,
+        scope: &'scope std::thread::Scope<'scope, '_>,
+        stop: &'scope AtomicBool,
+        abandon: &'scope AtomicBool,
+    ) -> Option<std::thread::ScopedJoinHandle<'scope, Result<BaselineEnd, RunError>>>
+    where
+        'a: 'scope,
+    {
+        if !core_free() {
+            return None;
         }
-        if stop.load(Ordering::Relaxed) {
-            self.stop.store(true, Ordering::Relaxed);
-        }
-        match handle.join() {
-            Ok(result) => result,
-            Err(payload) => std::panic::resume_unwind(payload),
-        }
+        std::thread::Builder::new()
+            .name("smfel-baseline".into())
+            .spawn_scoped(scope, move || self.run(stop, abandon))
+            .ok()
     }
 }
 
-impl Drop for PendingBaseline {
-    fn drop(&mut self) {
-        // A run that ends without reading its baseline stops it.
-        self.stop.store(true, Ordering::Relaxed);
+/// Ends a baseline loop, as a failed write would, once its flag is raised.
+struct Abandon<'a>(&'a AtomicBool);
+
+impl Observer for Abandon<'_> {
+    fn observe(&mut self, _step: &Step<'_>) -> Result<(), WriteError> {
+        if self.0.load(Ordering::Relaxed) {
+            return Err(WriteError {
+                path: "baseline".into(),
+                source: std::io::Error::other("the run does not use its baseline"),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -137,47 +150,6 @@ impl Drop for PendingBaseline {
 fn core_free() -> bool {
     rayon::current_thread_index().is_none()
         && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2)
-}
-
-/// Starts [`pd_baseline`] on its own thread when a core is free; `None` otherwise (the run then
-/// computes it after its loop).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn spawn_baseline(
-    pd: Pd,
-    ideal: Option<AnalyticModel>,
-    kind: PlantKind,
-    model: &Arc<Model>,
-    robot: &Arc<Robot>,
-    bound: &Bound,
-    config: &Config,
-    params: &SimParams,
-) -> Option<PendingBaseline> {
-    if !core_free() {
-        return None;
-    }
-    let stop = Arc::new(AtomicBool::new(false));
-    let (model, robot, bound) = (Arc::clone(model), Arc::clone(robot), bound.clone());
-    let (config, params, flag) = (config.clone(), params.clone(), Arc::clone(&stop));
-    let handle = std::thread::Builder::new()
-        .name("smfel-baseline".into())
-        .spawn(move || {
-            pd_baseline(
-                pd,
-                ideal.as_ref(),
-                kind,
-                &model,
-                &robot,
-                &bound,
-                &config,
-                &params,
-                &flag,
-            )
-        })
-        .ok()?;
-    Some(PendingBaseline {
-        handle: Some(handle),
-        stop,
-    })
 }
 
 /// What a run's PD-alone baseline depends on, as text: the model, the plant and the config
@@ -204,6 +176,7 @@ pub fn baseline_key(opts: &RunOptions) -> Option<String> {
     nn.robust = None;
     nn.activation = crate::control::fel::network::Activation::Tanh;
     config.computed_torque.mass_scale = PerJoint::All(1.0);
+    config.computed_torque.informed = false;
     config.pid = Default::default();
     config.smc = Default::default();
     config.log = Default::default();

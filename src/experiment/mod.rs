@@ -2,36 +2,34 @@
 //! figures. This is what `smfel run` calls.
 
 mod baseline;
+mod observers;
 mod outputs;
 mod setup;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use self::baseline::BaselineRun;
 pub use self::baseline::{baseline_key, BaselineEnd, BaselinePlan};
-use self::baseline::{pd_baseline, spawn_baseline};
+use self::observers::{Observers, Staged};
 use self::outputs::{
     draw_figures, draw_network_figure, interrupted, output_failed, status_allows_figures,
     write_summary, written,
 };
 pub use self::setup::{metrics_params, skip_idle_solver, Setup};
-use crate::config::{Config, ConfigError};
+use crate::config::{Bound, Config, ConfigError, ControllerKind};
 pub use crate::control::any::AnyController;
-use crate::control::fel::SATURATION_THRESHOLD;
 use crate::control::{ControlInput, ControlOutput, Controller};
 use crate::log::binary::TRAJECTORY_ARROW;
-use crate::log::network::NetworkParams;
-use crate::log::SecondsLog;
-use crate::log::{Every, TrajectoryLog};
-use crate::log::{Metrics, NetworkLog, NetworkStats, NetworkSummary};
+use crate::log::{NetworkStats, NetworkSummary};
 use crate::output::{OutputDir, OutputError};
 pub use crate::plant::any::{analytic_model, AnalyticModel, AnyPlant, PlantKind};
 use crate::plant::ModelError;
 use crate::plot::{self, PlotData, PlotError, PlotRecorder};
 use crate::report::summary::OutputState;
 use crate::report::{self, Summary, TheoremCheck};
-use crate::scenario::ScenarioReport;
-use crate::sim::{self, Observer, Phase, SimError, Status, WriteError};
+use crate::scenario::{ScenarioReport, ScenarioSet};
+use crate::sim::{self, Observer, Phase, SimError, SimParams, Status, WriteError};
 
 /// Everything a run needs.
 #[derive(Debug, Clone)]
@@ -95,6 +93,19 @@ pub const SECONDS_CSV: &str = "seconds.csv";
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RunError {
+    /// A controller given to [`run_controller`] (or built by a registered factory) has another
+    /// number of joints than the arm.
+    #[error("controller `{controller}` drives {dof} joints, but {} has {joints}", model.display())]
+    ControllerDof {
+        /// The controller's name.
+        controller: String,
+        /// Its number of joints.
+        dof: usize,
+        /// The model file.
+        model: PathBuf,
+        /// The arm's number of joints.
+        joints: usize,
+    },
     /// The model is unusable.
     #[error(transparent)]
     Model(#[from] ModelError),
@@ -197,7 +208,7 @@ pub const OUTPUTS: [&str; 8] = [
     SECONDS_CSV,
 ];
 
-fn output_error(source: WriteError) -> RunError {
+pub(super) fn output_error(source: WriteError) -> RunError {
     RunError::Output {
         source,
         summary_written: false,
@@ -225,7 +236,42 @@ pub fn run_with(
     extra: &mut impl Observer,
     plan: BaselinePlan,
 ) -> Result<RunReport, RunError> {
-    let config = &opts.config;
+    preflight(opts)?;
+    let setup = Setup::new(&opts.model, &opts.config, opts.plant)?;
+    execute(opts, setup, stop, extra, plan)
+}
+
+/// Runs a user's controller instance through everything [`run`] does: the loop on the plant of
+/// `opts`, the logs, the metrics, the summary with the paper's claims, the figures and the PD
+/// baseline with the `[pd]` gains of `opts.config`. The summary records `sim.controller` as the
+/// controller's [`Controller::name`]. `controller` must be built for the arm of `opts.model`
+/// (as many joints).
+///
+/// To take part in a sweep over `sim.controller` or in a compare study, or to be named in a
+/// config, a controller is registered instead ([`crate::control::registry::register`]); then
+/// [`run`] builds it.
+pub fn run_controller(
+    opts: &RunOptions,
+    controller: impl Controller + Send + 'static,
+) -> Result<RunReport, RunError> {
+    let mut opts = opts.clone();
+    opts.config.sim.controller = ControllerKind::unregistered(controller.name());
+    preflight(&opts)?;
+    let setup = Setup::with_controller(&opts.model, &opts.config, opts.plant, |_, _, _| {
+        Ok(AnyController::custom(controller))
+    })?;
+    execute(
+        &opts,
+        setup,
+        &AtomicBool::new(false),
+        &mut (),
+        BaselinePlan::Run,
+    )
+}
+
+/// What a run checks before it builds anything: a model path the summary can record, and the
+/// figures' font.
+fn preflight(opts: &RunOptions) -> Result<(), RunError> {
     if opts.model.to_str().is_none() {
         return Err(RunError::Model(ModelError::Unsupported {
             path: opts.model.clone(),
@@ -235,6 +281,68 @@ pub fn run_with(
     if opts.plots {
         plot::ensure_font()?;
     }
+    Ok(())
+}
+
+/// How a run's loop ended: its status, the rows it recorded, the write that failed.
+type LoopEnd = (Status, u64, Option<WriteError>);
+
+/// The loop of a run, then its logs flushed.
+fn run_loop<X: Observer>(
+    setup: &mut LoopParts<'_>,
+    probe: &mut NormProbe<'_>,
+    observers: &mut Observers<'_, X>,
+    stop: &AtomicBool,
+) -> Result<LoopEnd, SimError> {
+    let result = sim::run(
+        setup.plant,
+        probe,
+        &setup.bound.reference,
+        setup.scenarios,
+        setup.params,
+        observers,
+        stop,
+    );
+    Ok(match result {
+        Ok(outcome) => match observers.finish_logs() {
+            Ok(()) => (outcome.status, outcome.rows, None),
+            Err(e) => (output_failed(outcome.rows, &e), outcome.rows, Some(e)),
+        },
+        Err(SimError::Record { source, rows }) => {
+            (output_failed(rows, &source), rows, Some(source))
+        }
+        Err(source) => return Err(source),
+    })
+}
+
+/// What the loop drives, borrowed from the [`Setup`].
+struct LoopParts<'a> {
+    plant: &'a mut AnyPlant,
+    bound: &'a Bound,
+    scenarios: &'a mut ScenarioSet,
+    params: &'a SimParams,
+}
+
+/// Raises a flag when dropped: a run that leaves its baseline thread's scope, by any way,
+/// tells the thread its result is not wanted.
+struct RaiseOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for RaiseOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// A run from its setup: the loop (beside the PD baseline on a scoped thread when a core is
+/// free), then the metrics, the baseline, the figures and the summary.
+fn execute(
+    opts: &RunOptions,
+    setup: Setup,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+    plan: BaselinePlan,
+) -> Result<RunReport, RunError> {
+    let config = &opts.config;
     let Setup {
         model,
         robot,
@@ -243,95 +351,32 @@ pub fn run_with(
         mut controller,
         params,
         mut scenarios,
-    } = Setup::new(&opts.model, config, opts.plant)?;
+    } = setup;
 
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
-    let traj_file = config.log.trajectory.file_name();
-    let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
     let initial_weights = controller.weights();
     let dof = robot.dof();
-    let mut csv_tmp = None;
-    let log = match traj_file {
-        Some(name) => {
-            let (file, tmp) = out.create(name).map_err(output_error)?;
-            csv_tmp = Some(tmp);
-            let format = config.log.trajectory;
-            TrajectoryLog::from_file(
-                format,
-                file,
-                &csv_path,
-                dof,
-                controller.channels(),
-                scenarios.changes_measurement(),
-            )
-            .map_err(output_error)?
-        }
-        None => TrajectoryLog::Off,
-    };
-    // `log.every`: the log sees every N-th step; metrics, claims and figures every step.
-    let mut csv = Every::new(log, config.log.every);
-    // The figures' curves, kept in memory while the loop runs (no log is read back).
-    let mut plot_data = opts
-        .plots
-        .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
-    let tau_c = ControlOutput::for_controller(&controller).channel_index("tau_c");
-    let mut metrics = Metrics::new(metrics_params(config, &bound), dof, params.steps, tau_c);
-    // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
-    // model refuses) the torque claims read n/a with the reason.
     let ideal = analytic_model(&model);
-    if let Ok(chain) = &ideal {
-        metrics = metrics.with_ideal_torque(chain.clone());
-    }
-    let diagnostics = controller.diagnostics();
-    let mut network_stats = NetworkStats::new(
-        NetworkParams {
-            transient_s: config.metrics.transient_s,
-            freeze_after_s: config.nn.freeze_after_s,
-            steps: params.steps,
-            saturation_threshold: SATURATION_THRESHOLD,
-        },
-        dof,
-        diagnostics,
-        tau_c,
-    );
-    let network_csv = out.path(NETWORK_CSV);
-    let mut network_tmp = None;
-    let mut network_log = match (&network_stats, config.log.network) {
-        (Some(_), true) => {
-            let (file, tmp) = out.create(NETWORK_CSV).map_err(output_error)?;
-            network_tmp = Some(tmp);
-            Some(
-                NetworkLog::from_file(file, &network_csv, dof, diagnostics)
-                    .map_err(output_error)?,
-            )
-        }
-        _ => None,
-    };
-    let seconds_csv = out.path(SECONDS_CSV);
-    let mut seconds_log = if config.log.seconds {
-        let (file, _) = out.create(SECONDS_CSV).map_err(output_error)?;
-        let log =
-            SecondsLog::from_file(file, &seconds_csv, dof, config.sim.dt_s, diagnostics, tau_c)
-                .map_err(output_error)?;
-        Some(log)
-    } else {
-        None
-    };
-    let ideal_for_baseline = ideal.as_ref().ok().cloned();
-    let mut pending = match (&plan, &controller) {
-        (BaselinePlan::Run, c) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
-            spawn_baseline(
-                c.pd().clone(),
-                ideal_for_baseline,
-                opts.plant,
-                &model,
-                &robot,
-                &bound,
-                config,
-                &params,
-            )
-        }
-        _ => None,
+    let (mut observers, staged) = Observers::open(
+        opts,
+        &mut out,
+        &controller,
+        &bound,
+        &scenarios,
+        &params,
+        ideal.as_ref().ok(),
+        extra,
+    )?;
+    // Every controller but PD alone itself is compared with PD alone.
+    let wants_baseline = config.sim.baseline && config.sim.controller != ControllerKind::Pd;
+    let baseline_run = BaselineRun {
+        ideal: ideal.as_ref().ok(),
+        kind: opts.plant,
+        model: &model,
+        robot: &robot,
+        bound: &bound,
+        config,
+        params: &params,
     };
     let mut probe = NormProbe {
         inner: &mut controller,
@@ -339,43 +384,50 @@ pub fn run_with(
         norms: vec![(f64::NAN, f64::NAN); dof],
         taken: false,
     };
-    let result = sim::run(
-        &mut plant,
-        &mut probe,
-        &bound.reference,
-        &mut scenarios,
-        &params,
-        &mut (
-            (&mut csv, &mut network_log),
-            (
-                (&mut metrics, &mut network_stats),
-                ((&mut seconds_log, &mut plot_data), extra),
-            ),
-        ),
-        stop,
-    );
-    let mut finish_logs = |csv: &mut Every<TrajectoryLog>, net: &mut Option<NetworkLog>| {
-        csv.inner.finish()?;
-        seconds_log.as_mut().map_or(Ok(()), SecondsLog::finish)?;
-        net.as_mut().map_or(Ok(()), NetworkLog::finish)
+    let mut parts = LoopParts {
+        plant: &mut plant,
+        bound: &bound,
+        scenarios: &mut scenarios,
+        params: &params,
     };
-    let (mut status, rows, failure) = match result {
-        Ok(outcome) => match finish_logs(&mut csv, &mut network_log) {
-            Ok(()) => (outcome.status, outcome.rows, None),
-            Err(e) => (output_failed(outcome.rows, &e), outcome.rows, Some(e)),
-        },
-        Err(SimError::Record { source, rows }) => {
-            (output_failed(rows, &source), rows, Some(source))
+    // Raised when the baseline thread's result will not be used (the run did not complete).
+    let abandon = AtomicBool::new(false);
+    let (looped, from_thread) = std::thread::scope(|scope| {
+        let thread = match &plan {
+            BaselinePlan::Run if wants_baseline => baseline_run.spawn(scope, stop, &abandon),
+            _ => None,
+        };
+        let _abandon = RaiseOnDrop(&abandon);
+        let looped = run_loop(&mut parts, &mut probe, &mut observers, stop);
+        if !matches!(looped, Ok((Status::Completed, _, _))) {
+            abandon.store(true, Ordering::Relaxed);
         }
-        Err(source) => {
-            return Err(RunError::Incompatible {
-                model: opts.model.clone(),
-                source,
-            })
-        }
-    };
+        let from_thread = thread.map(|t| t.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        (looped, from_thread)
+    });
+    let (mut status, rows, failure) = looped.map_err(|source| RunError::Incompatible {
+        model: opts.model.clone(),
+        source,
+    })?;
+    let Observers {
+        csv,
+        network_log,
+        metrics,
+        network_stats,
+        seconds_log: _seconds_log,
+        plot_data,
+        ..
+    } = observers;
     drop(csv);
     drop(network_log);
+    let Staged {
+        traj_file,
+        csv_path,
+        csv_tmp,
+        network_csv,
+        network_tmp,
+        seconds_csv,
+    } = staged;
     let failed_file = |path: &Path| failure.as_ref().filter(|e| e.path == path);
     let mut outputs = vec![match traj_file {
         Some(name) => written(name, failed_file(&csv_path)),
@@ -427,33 +479,21 @@ pub fn run_with(
             .map(|c| design_check(c, config))
             .collect()
     });
-    // Every controller but PD alone itself is compared with PD alone.
-    let baseline = match (&controller, &status) {
-        (c, Status::Completed) if config.sim.baseline && !matches!(c, AnyController::Pd(_)) => {
-            let own = || {
-                pd_baseline(
-                    c.pd().clone(),
-                    ideal.as_ref().ok(),
-                    opts.plant,
-                    &model,
-                    &robot,
-                    &bound,
-                    config,
-                    &params,
-                    stop,
-                )
-            };
-            let end = match (&plan, pending.take()) {
+    let baseline = match &status {
+        Status::Completed if wants_baseline => {
+            let end = match (&plan, from_thread) {
                 (BaselinePlan::Given(end), _) => end.clone(),
                 (BaselinePlan::Once(cell), _) => cell
                     .get_or_init(|| {
                         // An error here would have stopped this run's own set-up: the plant is
                         // built from the same model.
-                        own().unwrap_or(BaselineEnd::Done(None))
+                        baseline_run
+                            .run(stop, &AtomicBool::new(false))
+                            .unwrap_or(BaselineEnd::Done(None))
                     })
                     .clone(),
-                (_, Some(thread)) => thread.join(stop)?,
-                (_, None) => own()?,
+                (_, Some(thread)) => thread?,
+                (_, None) => baseline_run.run(stop, &AtomicBool::new(false))?,
             };
             match end {
                 BaselineEnd::Done(b) => b,
@@ -484,7 +524,8 @@ pub fn run_with(
         };
         outputs.extend(draw_figures(
             opts,
-            &controller,
+            controller.name(),
+            &bound.pd,
             data,
             &params,
             dof,

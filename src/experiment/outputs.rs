@@ -8,9 +8,8 @@ use nalgebra::DVector;
 
 use super::{RunOptions, FIG4_PNG, FIG5_PNG, NETWORK_PNG};
 use crate::config::PerJoint;
-use crate::control::any::AnyController;
 use crate::control::fel::SATURATION_THRESHOLD;
-use crate::control::Controller;
+use crate::control::pd::Pd;
 use crate::log::NetworkSummary;
 use crate::output::OutputDir;
 use crate::plot::{self, PlotData, PlotError};
@@ -83,9 +82,11 @@ pub(super) fn interrupted(rows: u64, dt_s: f64, phase: Phase) -> Status {
 
 /// Draws Fig. 4 and Fig. 5 from the run's curves into staged PNGs; a figure that fails is
 /// recorded (and its file discarded), a signal skips the rest.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn draw_figures(
     opts: &RunOptions,
-    controller: &AnyController,
+    name: &str,
+    pd: &Pd,
     data: Result<PlotData, PlotError>,
     params: &SimParams,
     dof: usize,
@@ -93,19 +94,19 @@ pub(super) fn draw_figures(
     stop: &AtomicBool,
 ) -> Vec<OutputState> {
     let config = &opts.config;
-    let alpha = match controller {
-        AnyController::Smfel(_) | AnyController::Integrator(_) => match &config.nn.alpha {
-            PerJoint::All(a) => format!(", α = {a}"),
-            PerJoint::Each(a) => format!(", α = {a:?}"),
-        },
-        _ => String::new(),
+    // The controllers whose gain `nn.alpha` is say so in their registry entry.
+    let alpha_in_titles = crate::control::registry::get(config.sim.controller.name())
+        .is_some_and(|e| e.alpha_in_titles);
+    let alpha = match (&config.nn.alpha, alpha_in_titles) {
+        (PerJoint::All(a), true) => format!(", α = {a}"),
+        (PerJoint::Each(a), true) => format!(", α = {a:?}"),
+        (_, false) => String::new(),
     };
     let gains = |v: &DVector<f64>| format!("{:?}", v.as_slice());
-    let pd = controller.pd();
     let tag = if dof <= 2 {
         format!(
             "{} on {}{alpha}, kP = {}, kD = {}",
-            controller.name(),
+            name,
             opts.model.display(),
             gains(&pd.kp),
             gains(&pd.kd)
@@ -113,7 +114,7 @@ pub(super) fn draw_figures(
     } else {
         format!(
             "{} on {} (gains in summary.json)",
-            controller.name(),
+            name,
             opts.model.display()
         )
     };

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use super::RunError;
 use crate::config::{Bound, Config, ConfigError};
 use crate::control::any::AnyController;
-use crate::control::ControlOutput;
+use crate::control::{ControlOutput, Controller};
 use crate::log::{Metrics, MetricsParams};
 use crate::mujoco::Model;
 use crate::plant::any::{analytic_model, AnyPlant, PlantKind};
@@ -37,8 +37,20 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// Loads the model, reads the arm, binds the config to it, builds plant and controller.
+    /// Loads the model, reads the arm, binds the config to it, builds plant and controller
+    /// (the one `sim.controller` names, from [`crate::control::registry`]).
     pub fn new(model_path: &Path, config: &Config, kind: PlantKind) -> Result<Self, RunError> {
+        Self::with_controller(model_path, config, kind, AnyController::from_config)
+    }
+
+    /// [`Setup::new`] with the controller built by `controller` from the config, its values
+    /// for the arm and the model; refused when it has another number of joints than the arm.
+    pub fn with_controller(
+        model_path: &Path,
+        config: &Config,
+        kind: PlantKind,
+        controller: impl FnOnce(&Config, &Bound, &Model) -> Result<AnyController, ModelError>,
+    ) -> Result<Self, RunError> {
         let mut loaded = Model::from_xml(model_path).map_err(ModelError::from)?;
         // Friction loss added by a scenario is a constraint: the solver must stay on for it.
         let adds_friction_loss = config
@@ -63,7 +75,15 @@ impl Setup {
             config
                 .scenario
                 .bind(&config.origin, model_path, &robot, config.sim.dt_s)?;
-        let controller = AnyController::from_config(config, &bound, &model)?;
+        let controller = controller(config, &bound, &model)?;
+        if controller.dof() != robot.dof() {
+            return Err(RunError::ControllerDof {
+                controller: controller.name().into(),
+                dof: controller.dof(),
+                model: model_path.to_path_buf(),
+                joints: robot.dof(),
+            });
+        }
         plant.reset(bound.reference.start().as_slice(), &vec![0.0; robot.dof()]);
         start_scenarios(&mut scenarios, &mut plant, config, kind)?;
         let params = SimParams {

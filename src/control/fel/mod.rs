@@ -14,6 +14,7 @@
 //! step to step: how many hidden neurons are saturated, Σ A_i w2_i², and the change of τn split
 //! into the part due to learning and the part due to the inputs moving.
 
+pub mod any_law;
 pub mod law;
 pub mod network;
 pub mod robust;

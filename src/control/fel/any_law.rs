@@ -1,0 +1,52 @@
+//! The learning law a [`super::Fel`] controller runs, chosen at run time: one enum over the
+//! laws, so that every feedback-error-learning controller is the same `Fel<AnyLaw>` and the
+//! per-step dispatch is a static match (no allocation, no dynamic call).
+
+use super::law::{Gradient, LearningLaw};
+use super::network::Network;
+use super::robust::Robust;
+
+/// A learning law of a feedback-error-learning controller.
+#[derive(Debug, Clone)]
+pub enum AnyLaw {
+    /// The paper's sliding-mode law (10), with the robust variants of `nn.robust` around it
+    /// (none of them: the paper's law).
+    SlidingMode(Robust),
+    /// Gomi and Kawato's gradient law.
+    Gradient(Gradient),
+}
+
+impl AnyLaw {
+    /// Whether Theorem 2.2 (condition (11)) is about this law: law (10).
+    pub fn has_theorem(&self) -> bool {
+        matches!(self, AnyLaw::SlidingMode(_))
+    }
+}
+
+impl LearningLaw for AnyLaw {
+    fn name(&self) -> &'static str {
+        match self {
+            AnyLaw::SlidingMode(l) => l.name(),
+            AnyLaw::Gradient(l) => l.name(),
+        }
+    }
+    fn controller_name(&self) -> &'static str {
+        match self {
+            AnyLaw::SlidingMode(l) => l.controller_name(),
+            AnyLaw::Gradient(l) => l.controller_name(),
+        }
+    }
+    #[inline]
+    fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
+        match self {
+            AnyLaw::SlidingMode(l) => l.learn(net, s_c, dt_s),
+            AnyLaw::Gradient(l) => l.learn(net, s_c, dt_s),
+        }
+    }
+    fn alpha(&self) -> f64 {
+        match self {
+            AnyLaw::SlidingMode(l) => LearningLaw::alpha(l),
+            AnyLaw::Gradient(l) => l.alpha(),
+        }
+    }
+}

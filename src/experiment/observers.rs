@@ -1,0 +1,176 @@
+//! What watches a run's loop: the trajectory log, the networks' log and statistics, the
+//! metrics, the per-second record, the figures' curves and the caller's own observer, as one
+//! named struct that sees every step in that order.
+
+use std::path::PathBuf;
+
+use super::{output_error, RunError, RunOptions, NETWORK_CSV, SECONDS_CSV, TRAJECTORY_CSV};
+use crate::control::fel::SATURATION_THRESHOLD;
+use crate::control::{ControlOutput, Controller};
+use crate::log::network::NetworkParams;
+use crate::log::{Every, Metrics, NetworkLog, NetworkStats, SecondsLog, TrajectoryLog};
+use crate::output::OutputDir;
+use crate::plant::any::AnalyticModel;
+use crate::plot::PlotRecorder;
+use crate::scenario::ScenarioSet;
+use crate::sim::{Observer, SimParams, Step, WriteError};
+
+use super::setup::metrics_params;
+use crate::config::Bound;
+
+/// A run's observers.
+pub(super) struct Observers<'x, X: Observer> {
+    /// The trajectory log, seeing every `log.every`-th step.
+    pub csv: Every<TrajectoryLog>,
+    /// `network.csv`, when asked for and the controller has networks.
+    pub network_log: Option<NetworkLog>,
+    /// The summary's metrics (every step).
+    pub metrics: Metrics,
+    /// The summary's `network` key, for the controllers with networks.
+    pub network_stats: Option<NetworkStats>,
+    /// `seconds.csv`, when asked for.
+    pub seconds_log: Option<SecondsLog>,
+    /// The figures' curves, kept in memory while the loop runs (no log is read back).
+    pub plot_data: Option<PlotRecorder>,
+    /// The caller's (the CLI's progress bar).
+    pub extra: &'x mut X,
+}
+
+/// Where the logs are staged.
+pub(super) struct Staged {
+    /// The trajectory log's file name, `None` with `log.trajectory = "none"`.
+    pub traj_file: Option<&'static str>,
+    /// Its final path.
+    pub csv_path: PathBuf,
+    /// Its staged file.
+    pub csv_tmp: Option<PathBuf>,
+    /// `network.csv`'s final path.
+    pub network_csv: PathBuf,
+    /// Its staged file, when written.
+    pub network_tmp: Option<PathBuf>,
+    /// `seconds.csv`'s final path.
+    pub seconds_csv: PathBuf,
+}
+
+impl<'x, X: Observer> Observers<'x, X> {
+    /// Creates the staged logs in `out` and the in-memory observers of a run of `controller`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn open(
+        opts: &RunOptions,
+        out: &mut OutputDir,
+        controller: &impl Controller,
+        bound: &Bound,
+        scenarios: &ScenarioSet,
+        params: &SimParams,
+        ideal: Option<&AnalyticModel>,
+        extra: &'x mut X,
+    ) -> Result<(Self, Staged), RunError> {
+        let config = &opts.config;
+        let dof = controller.dof();
+        let traj_file = config.log.trajectory.file_name();
+        let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
+        let mut csv_tmp = None;
+        let log = match traj_file {
+            Some(name) => {
+                let (file, tmp) = out.create(name).map_err(output_error)?;
+                csv_tmp = Some(tmp);
+                TrajectoryLog::from_file(
+                    config.log.trajectory,
+                    file,
+                    &csv_path,
+                    dof,
+                    controller.channels(),
+                    scenarios.changes_measurement(),
+                )
+                .map_err(output_error)?
+            }
+            None => TrajectoryLog::Off,
+        };
+        // `log.every`: the log sees every N-th step; metrics, claims and figures every step.
+        let csv = Every::new(log, config.log.every);
+        let plot_data = opts
+            .plots
+            .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
+        let tau_c = ControlOutput::for_controller(controller).channel_index("tau_c");
+        let mut metrics = Metrics::new(metrics_params(config, bound), dof, params.steps, tau_c);
+        // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
+        // model refuses) the torque claims read n/a with the reason.
+        if let Some(chain) = ideal {
+            metrics = metrics.with_ideal_torque(chain.clone());
+        }
+        let diagnostics = controller.diagnostics();
+        let network_stats = NetworkStats::new(
+            NetworkParams {
+                transient_s: config.metrics.transient_s,
+                freeze_after_s: config.nn.freeze_after_s,
+                steps: params.steps,
+                saturation_threshold: SATURATION_THRESHOLD,
+            },
+            dof,
+            diagnostics,
+            tau_c,
+        );
+        let network_csv = out.path(NETWORK_CSV);
+        let mut network_tmp = None;
+        let network_log = match (&network_stats, config.log.network) {
+            (Some(_), true) => {
+                let (file, tmp) = out.create(NETWORK_CSV).map_err(output_error)?;
+                network_tmp = Some(tmp);
+                Some(
+                    NetworkLog::from_file(file, &network_csv, dof, diagnostics)
+                        .map_err(output_error)?,
+                )
+            }
+            _ => None,
+        };
+        let seconds_csv = out.path(SECONDS_CSV);
+        let seconds_log = if config.log.seconds {
+            let (file, _) = out.create(SECONDS_CSV).map_err(output_error)?;
+            let log =
+                SecondsLog::from_file(file, &seconds_csv, dof, config.sim.dt_s, diagnostics, tau_c)
+                    .map_err(output_error)?;
+            Some(log)
+        } else {
+            None
+        };
+        let observers = Observers {
+            csv,
+            network_log,
+            metrics,
+            network_stats,
+            seconds_log,
+            plot_data,
+            extra,
+        };
+        let staged = Staged {
+            traj_file,
+            csv_path,
+            csv_tmp,
+            network_csv,
+            network_tmp,
+            seconds_csv,
+        };
+        Ok((observers, staged))
+    }
+
+    /// Flushes the logs: the trajectory, `seconds.csv`, `network.csv`.
+    pub fn finish_logs(&mut self) -> Result<(), WriteError> {
+        self.csv.inner.finish()?;
+        self.seconds_log
+            .as_mut()
+            .map_or(Ok(()), SecondsLog::finish)?;
+        self.network_log.as_mut().map_or(Ok(()), NetworkLog::finish)
+    }
+}
+
+impl<X: Observer> Observer for Observers<'_, X> {
+    fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
+        self.csv.observe(step)?;
+        self.network_log.observe(step)?;
+        self.metrics.observe(step)?;
+        self.network_stats.observe(step)?;
+        self.seconds_log.observe(step)?;
+        self.plot_data.observe(step)?;
+        self.extra.observe(step)
+    }
+}
