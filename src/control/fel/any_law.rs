@@ -30,12 +30,6 @@ impl LearningLaw for AnyLaw {
             AnyLaw::Gradient(l) => l.name(),
         }
     }
-    fn controller_name(&self) -> &'static str {
-        match self {
-            AnyLaw::SlidingMode(l) => l.controller_name(),
-            AnyLaw::Gradient(l) => l.controller_name(),
-        }
-    }
     #[inline]
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
         match self {

@@ -17,9 +17,6 @@ pub fn smooth_sign(s: f64, delta: f64) -> f64 {
 pub trait LearningLaw: std::fmt::Debug {
     /// Short name, for summaries.
     fn name(&self) -> &'static str;
-    /// The name of the [`super::Fel`] controller this law trains, as `sim.controller` spells
-    /// it.
-    fn controller_name(&self) -> &'static str;
     /// One step of learning over `dt_s`, on the learning error `s_c` (N m), using X, T_H and A
     /// from the network's last forward pass and its weights W(k) as they are now. Must not
     /// allocate.
@@ -55,9 +52,6 @@ impl LearningLaw for SlidingMode {
     }
     fn alpha(&self) -> f64 {
         self.alpha
-    }
-    fn controller_name(&self) -> &'static str {
-        "smfel"
     }
 
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
@@ -106,9 +100,6 @@ pub struct Gradient {
 impl LearningLaw for Gradient {
     fn name(&self) -> &'static str {
         "gradient"
-    }
-    fn controller_name(&self) -> &'static str {
-        "fel_gradient"
     }
 
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {

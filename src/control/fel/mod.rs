@@ -176,10 +176,10 @@ impl<L: LearningLaw> Fel<L> {
 }
 
 impl<L: LearningLaw> Controller for Fel<L> {
+    /// "fel": the law does not name the controller; a run names it after its registry entry
+    /// (`smfel`, `fel_gradient`, see [`crate::control::registry`]).
     fn name(&self) -> &'static str {
-        self.laws
-            .first()
-            .map_or("smfel", LearningLaw::controller_name)
+        "fel"
     }
     fn dof(&self) -> usize {
         self.nets.len()
@@ -356,7 +356,7 @@ mod tests {
     #[test]
     fn frozen_weights_do_not_learn() {
         let mut fel = one_joint(Gradient { eta: 50.0 }).frozen_after(1e-3);
-        assert_eq!(fel.name(), "fel_gradient");
+        assert_eq!(fel.name(), "fel");
         let mut out = ControlOutput::for_controller(&fel);
         step(&mut fel, &mut out, 0.0, 0.2, -0.4);
         let learned = fel.networks()[0].weights();

@@ -238,9 +238,6 @@ impl LearningLaw for Robust {
             "sliding_mode_robust"
         }
     }
-    fn controller_name(&self) -> &'static str {
-        "smfel"
-    }
     fn alpha(&self) -> f64 {
         Robust::alpha(self)
     }
