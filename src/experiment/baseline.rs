@@ -107,6 +107,29 @@ impl<'a> BaselineRun<'a> {
         })
     }
 
+    /// The baseline of a completed run, from `plan`: given, shared (computed here by the first
+    /// run that needs it), from the thread beside the loop, or computed now.
+    pub fn resolve(
+        &self,
+        plan: &BaselinePlan,
+        from_thread: Option<Result<BaselineEnd, RunError>>,
+        stop: &AtomicBool,
+    ) -> Result<BaselineEnd, RunError> {
+        let never = AtomicBool::new(false);
+        Ok(match (plan, from_thread) {
+            (BaselinePlan::Given(end), _) => end.clone(),
+            (BaselinePlan::Once(cell), _) => cell
+                .get_or_init(|| {
+                    // An error here would have stopped this run's own set-up: the plant is
+                    // built from the same model.
+                    self.run(stop, &never).unwrap_or(BaselineEnd::Done(None))
+                })
+                .clone(),
+            (_, Some(thread)) => thread?,
+            (_, None) => self.run(stop, &never)?,
+        })
+    }
+
     /// Starts it on a thread of `scope` beside the run's loop when a core is free; `None`
     /// otherwise (the run then computes it after its loop). The thread sees the run's own
     /// `stop`, so a signal interrupts it at once; `abandon` ends it when its result is not

@@ -11,10 +11,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use self::baseline::BaselineRun;
 pub use self::baseline::{baseline_key, BaselineEnd, BaselinePlan};
-use self::observers::{Observers, Staged};
+use self::observers::Observers;
 use self::outputs::{
-    draw_figures, draw_network_figure, interrupted, output_failed, status_allows_figures,
-    write_summary, written,
+    draw_figures, draw_network_figure, interrupted, log_states, output_failed, save,
+    status_allows_figures,
 };
 pub use self::setup::{metrics_params, skip_idle_solver, Setup};
 use crate::config::{Bound, Config, ConfigError, ControllerKind};
@@ -333,6 +333,35 @@ impl Drop for RaiseOnDrop<'_> {
     }
 }
 
+/// The weight claim's evidence: the norms at 75 % of the run (`at_75pct`, taken when `taken`)
+/// and at its end set into `metrics`, or why there are none.
+fn weight_norms_into(
+    controller: &AnyController,
+    at_75pct: &[(f64, f64)],
+    taken: bool,
+    params: &SimParams,
+    config: &Config,
+    metrics: &mut [crate::log::JointMetrics],
+) -> Option<String> {
+    let planned_s = params.steps as f64 * params.dt_s;
+    let mut at_end = vec![(f64::NAN, f64::NAN); at_75pct.len()];
+    if !controller.weight_norms(&mut at_end) {
+        Some(format!("{} has no weights", controller.name()))
+    } else if planned_s < 2.0 * config.metrics.transient_s {
+        Some(format!(
+            "a run of {planned_s} s, shorter than 2 × transient = {} s",
+            2.0 * config.metrics.transient_s
+        ))
+    } else if !taken {
+        Some("the run ended before 75 % of it".into())
+    } else {
+        for (m, (a, b)) in metrics.iter_mut().zip(at_75pct.iter().zip(&at_end)) {
+            m.set_weight_norms(*a, *b);
+        }
+        None
+    }
+}
+
 /// A run from its setup: the loop (beside the PD baseline on a scoped thread when a core is
 /// free), then the metrics, the baseline, the figures and the summary.
 fn execute(
@@ -420,53 +449,18 @@ fn execute(
     } = observers;
     drop(csv);
     drop(network_log);
-    let Staged {
-        traj_file,
-        csv_path,
-        csv_tmp,
-        network_csv,
-        network_tmp,
-        seconds_csv,
-    } = staged;
-    let failed_file = |path: &Path| failure.as_ref().filter(|e| e.path == path);
-    let mut outputs = vec![match traj_file {
-        Some(name) => written(name, failed_file(&csv_path)),
-        None => OutputState {
-            file: TRAJECTORY_CSV.into(),
-            state: "skipped".into(),
-            reason: Some("log.trajectory = \"none\"".into()),
-        },
-    }];
-    if config.log.network && network_stats.is_some() {
-        outputs.push(written(NETWORK_CSV, failed_file(&network_csv)));
-    }
-    if config.log.seconds {
-        outputs.push(written(SECONDS_CSV, failed_file(&seconds_csv)));
-    }
+    let mut outputs = log_states(config, &staged, failure.as_ref(), network_stats.is_some());
     let network = network_stats.as_ref().map(NetworkStats::finish);
     let (norms_at_75pct, taken) = (probe.norms, probe.taken);
-
     let mut joint_metrics = metrics.finish();
-    let planned_s = params.steps as f64 * params.dt_s;
-    let mut norms_at_end = vec![(f64::NAN, f64::NAN); dof];
-    let weights_missing = if !controller.weight_norms(&mut norms_at_end) {
-        Some(format!("{} has no weights", controller.name()))
-    } else if planned_s < 2.0 * config.metrics.transient_s {
-        Some(format!(
-            "a run of {planned_s} s, shorter than 2 × transient = {} s",
-            2.0 * config.metrics.transient_s
-        ))
-    } else if !taken {
-        Some("the run ended before 75 % of it".into())
-    } else {
-        for (m, (a, b)) in joint_metrics
-            .iter_mut()
-            .zip(norms_at_75pct.iter().zip(&norms_at_end))
-        {
-            m.set_weight_norms(*a, *b);
-        }
-        None
-    };
+    let weights_missing = weight_norms_into(
+        &controller,
+        &norms_at_75pct,
+        taken,
+        &params,
+        config,
+        &mut joint_metrics,
+    );
     let evidence = report::Evidence {
         ideal_torque_missing: ideal.as_ref().err().map(|e| format!("no τ*: {e}")),
         weights_missing,
@@ -481,20 +475,7 @@ fn execute(
     });
     let baseline = match &status {
         Status::Completed if wants_baseline => {
-            let end = match (&plan, from_thread) {
-                (BaselinePlan::Given(end), _) => end.clone(),
-                (BaselinePlan::Once(cell), _) => cell
-                    .get_or_init(|| {
-                        // An error here would have stopped this run's own set-up: the plant is
-                        // built from the same model.
-                        baseline_run
-                            .run(stop, &AtomicBool::new(false))
-                            .unwrap_or(BaselineEnd::Done(None))
-                    })
-                    .clone(),
-                (_, Some(thread)) => thread?,
-                (_, None) => baseline_run.run(stop, &AtomicBool::new(false))?,
-            };
+            let end = baseline_run.resolve(&plan, from_thread, stop)?;
             match end {
                 BaselineEnd::Done(b) => b,
                 BaselineEnd::Interrupted => {
@@ -511,14 +492,14 @@ fn execute(
         // there is one, gives the finer ones its figures always had.
         let full_csv = (config.log.trajectory == crate::log::TrajectoryFormat::Csv
             && config.log.every == 1)
-            .then_some(csv_tmp.as_ref())
+            .then_some(staged.csv_tmp.as_ref())
             .flatten();
         let data = match (rows < params.steps, full_csv) {
             (true, Some(tmp)) => PlotData::from_csv(tmp, dof),
             _ => plot_data
                 .map(PlotRecorder::finish)
                 .ok_or_else(|| PlotError::Read {
-                    path: csv_path.clone(),
+                    path: staged.csv_path.clone(),
                     reason: "no figure data was kept".into(),
                 }),
         };
@@ -532,7 +513,7 @@ fn execute(
             &mut out,
             stop,
         ));
-        if let Some(tmp) = &network_tmp {
+        if let Some(tmp) = &staged.network_tmp {
             outputs.push(draw_network_figure(tmp, dof, &mut out, stop));
         }
         if outputs.iter().any(|o| o.state == "skipped") && stop.load(Ordering::Relaxed) {
@@ -594,34 +575,5 @@ fn execute(
             ..scenarios.report()
         }),
     };
-    let summary_path = out.path(SUMMARY_JSON);
-    let written = out
-        .create(SUMMARY_JSON)
-        .and_then(|(file, _)| write_summary(&summary, network.as_ref(), file, &summary_path));
-    if written.is_err() {
-        out.discard(SUMMARY_JSON);
-    }
-    // Whatever was computed is kept: the staged files go into place even when one failed.
-    let committed = out.finish();
-    if let Some(source) = failure {
-        return Err(RunError::Output {
-            source,
-            summary_written: written.is_ok() && committed.is_ok(),
-        });
-    }
-    written.and(committed).map_err(output_error)?;
-    if let Some(failed) = summary.outputs.iter().find(|o| o.state == "failed") {
-        return Err(RunError::Output {
-            source: WriteError {
-                path: opts.out_dir.join(&failed.file),
-                source: std::io::Error::other(failed.reason.clone().unwrap_or_default()),
-            },
-            summary_written: true,
-        });
-    }
-    Ok(RunReport {
-        summary,
-        out_dir: opts.out_dir.clone(),
-        network,
-    })
+    save(opts, summary, network, out, failure)
 }

@@ -6,8 +6,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::DVector;
 
-use super::{RunOptions, FIG4_PNG, FIG5_PNG, NETWORK_PNG};
-use crate::config::PerJoint;
+use super::observers::Staged;
+use super::{
+    output_error, RunError, RunOptions, RunReport, FIG4_PNG, FIG5_PNG, NETWORK_CSV, NETWORK_PNG,
+    SECONDS_CSV, SUMMARY_JSON, TRAJECTORY_CSV,
+};
+use crate::config::{Config, PerJoint};
 use crate::control::fel::SATURATION_THRESHOLD;
 use crate::control::pd::Pd;
 use crate::log::NetworkSummary;
@@ -205,4 +209,71 @@ pub(super) fn output_failed(rows: u64, e: &WriteError) -> Status {
         rows,
         error: e.to_string(),
     }
+}
+
+/// The states of the logs a run wrote: the trajectory (or why not), `network.csv` and
+/// `seconds.csv` when asked for; failed when `failure` is about their file.
+pub(super) fn log_states(
+    config: &Config,
+    staged: &Staged,
+    failure: Option<&WriteError>,
+    has_networks: bool,
+) -> Vec<OutputState> {
+    let failed_file = |path: &Path| failure.filter(|e| e.path == path);
+    let mut outputs = vec![match staged.traj_file {
+        Some(name) => written(name, failed_file(&staged.csv_path)),
+        None => OutputState {
+            file: TRAJECTORY_CSV.into(),
+            state: "skipped".into(),
+            reason: Some("log.trajectory = \"none\"".into()),
+        },
+    }];
+    if config.log.network && has_networks {
+        outputs.push(written(NETWORK_CSV, failed_file(&staged.network_csv)));
+    }
+    if config.log.seconds {
+        outputs.push(written(SECONDS_CSV, failed_file(&staged.seconds_csv)));
+    }
+    outputs
+}
+
+/// Writes `summary.json` and puts every staged file into place (whatever was computed is kept,
+/// even when one file failed); the run's error when a write failed.
+pub(super) fn save(
+    opts: &RunOptions,
+    summary: Summary,
+    network: Option<NetworkSummary>,
+    mut out: OutputDir,
+    failure: Option<WriteError>,
+) -> Result<RunReport, RunError> {
+    let summary_path = out.path(SUMMARY_JSON);
+    let written = out
+        .create(SUMMARY_JSON)
+        .and_then(|(file, _)| write_summary(&summary, network.as_ref(), file, &summary_path));
+    if written.is_err() {
+        out.discard(SUMMARY_JSON);
+    }
+    // Whatever was computed is kept: the staged files go into place even when one failed.
+    let committed = out.finish();
+    if let Some(source) = failure {
+        return Err(RunError::Output {
+            source,
+            summary_written: written.is_ok() && committed.is_ok(),
+        });
+    }
+    written.and(committed).map_err(output_error)?;
+    if let Some(failed) = summary.outputs.iter().find(|o| o.state == "failed") {
+        return Err(RunError::Output {
+            source: WriteError {
+                path: opts.out_dir.join(&failed.file),
+                source: std::io::Error::other(failed.reason.clone().unwrap_or_default()),
+            },
+            summary_written: true,
+        });
+    }
+    Ok(RunReport {
+        summary,
+        out_dir: opts.out_dir.clone(),
+        network,
+    })
 }
