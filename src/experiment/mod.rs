@@ -1,0 +1,579 @@
+//! One experiment, end to end: model + config → plant + controller → loop → CSV, summary,
+//! figures. This is what `smfel run` calls.
+
+mod baseline;
+mod observers;
+mod outputs;
+mod setup;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use self::baseline::BaselineRun;
+pub use self::baseline::{baseline_key, BaselineEnd, BaselinePlan};
+use self::observers::Observers;
+use self::outputs::{
+    draw_figures, draw_network_figure, interrupted, log_states, output_failed, save,
+    status_allows_figures,
+};
+pub use self::setup::{metrics_params, skip_idle_solver, Setup};
+use crate::config::{Bound, Config, ConfigError, ControllerKind};
+pub use crate::control::any::AnyController;
+use crate::control::{ControlInput, ControlOutput, Controller};
+use crate::log::binary::TRAJECTORY_ARROW;
+use crate::log::{NetworkStats, NetworkSummary};
+use crate::output::{OutputDir, OutputError};
+pub use crate::plant::any::{analytic_model, AnalyticModel, AnyPlant, PlantKind};
+use crate::plant::ModelError;
+use crate::plot::{self, PlotData, PlotError, PlotRecorder};
+use crate::report::summary::OutputState;
+use crate::report::{self, Summary, TheoremCheck};
+use crate::scenario::{ScenarioReport, ScenarioSet};
+use crate::sim::{self, Observer, Phase, SimError, SimParams, Status, WriteError};
+
+/// Everything a run needs.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The MJCF model.
+    pub model: PathBuf,
+    /// The resolved configuration.
+    pub config: Config,
+    /// The model's preset that is part of `config`, if any (recorded in the summary).
+    pub preset: Option<PathBuf>,
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Overwrite existing results.
+    pub force: bool,
+    /// Plant to drive.
+    pub plant: PlantKind,
+    /// Draw the figures.
+    pub plots: bool,
+}
+
+impl RunOptions {
+    /// A run of `model` with its configuration layered as `smfel run` does (defaults, the
+    /// model's preset, `config_file`, `sets`), into `out_dir`, on MuJoCo, with figures.
+    pub fn for_model(
+        model: impl Into<PathBuf>,
+        config_file: Option<&Path>,
+        sets: &[String],
+        out_dir: impl Into<PathBuf>,
+    ) -> Result<Self, ConfigError> {
+        let model = model.into();
+        let (config, preset) = Config::load_for_model(&model, config_file, sets)?;
+        Ok(RunOptions {
+            model,
+            config,
+            preset,
+            out_dir: out_dir.into(),
+            force: false,
+            plant: PlantKind::Mujoco,
+            plots: true,
+        })
+    }
+}
+
+/// Files a run writes in its output folder.
+pub const TRAJECTORY_CSV: &str = "trajectory.csv";
+/// The summary.
+pub const SUMMARY_JSON: &str = "summary.json";
+/// Fig. 4.
+pub const FIG4_PNG: &str = "fig4_tracking.png";
+/// Fig. 5.
+pub const FIG5_PNG: &str = "fig5_phase.png";
+/// The networks' diagnostics per step, when `log.network = true` (see
+/// [`crate::control::fel::NETWORK_DIAGNOSTICS`]).
+pub const NETWORK_CSV: &str = "network.csv";
+/// The figure of the networks' diagnostics, drawn from `network.csv` when it is written.
+pub const NETWORK_PNG: &str = "network.png";
+/// The per-second record, when `log.seconds = true` (see [`crate::log::seconds`]).
+pub const SECONDS_CSV: &str = "seconds.csv";
+
+/// A run that could not start or could not save its results.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// A controller given to [`run_controller`] (or built by a registered factory) has another
+    /// number of joints than the arm.
+    #[error("controller `{controller}` drives {dof} joints, but {} has {joints}", model.display())]
+    ControllerDof {
+        /// The controller's name.
+        controller: String,
+        /// Its number of joints.
+        dof: usize,
+        /// The model file.
+        model: PathBuf,
+        /// The arm's number of joints.
+        joints: usize,
+    },
+    /// The model is unusable.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The config does not fit the model (e.g. a per-joint list of the wrong length).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The model and the config disagree (e.g. dt vs timestep).
+    #[error("{}: {source}", model.display())]
+    Incompatible {
+        /// The model file.
+        model: PathBuf,
+        /// Why.
+        source: SimError,
+    },
+    /// The output folder cannot be used: it holds results (and no `--force`), another run
+    /// holds it, or it cannot be created.
+    #[error(transparent)]
+    OutputDir(#[from] OutputError),
+    /// Writing an output failed.
+    #[error("{source}")]
+    Output {
+        /// The failed write.
+        source: WriteError,
+        /// Whether the summary was still written (marked as failed).
+        summary_written: bool,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// What a finished run reports.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// The summary as written.
+    pub summary: Summary,
+    /// The output folder.
+    pub out_dir: PathBuf,
+    /// The summary's `network` key, for the controllers with networks.
+    pub network: Option<NetworkSummary>,
+}
+
+/// Condition (11) with the design bounds of `nn.robust`'s projection, when it is on.
+fn design_check(check: TheoremCheck, config: &Config) -> TheoremCheck {
+    let Some(robust) = &config.nn.robust else {
+        return check;
+    };
+    match robust.design_bounds() {
+        Some(design) => {
+            let alpha = robust.alpha_min.unwrap_or(check.alpha).min(check.alpha);
+            check.with_design(design, config.nn.activation.max_slope(), alpha)
+        }
+        None => check,
+    }
+}
+
+/// The controller of a run, forwarded to unchanged, that also records the weight norms
+/// ([`AnyController::weight_norms`]) before the update of step `at_step` (75 % of the run), for
+/// the weight claim. Allocates nothing per step.
+#[derive(Debug)]
+struct NormProbe<'c> {
+    inner: &'c mut AnyController,
+    at_step: u64,
+    norms: Vec<(f64, f64)>,
+    taken: bool,
+}
+
+impl Controller for NormProbe<'_> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    fn channels(&self) -> &'static [&'static str] {
+        self.inner.channels()
+    }
+    fn diagnostics(&self) -> &'static [&'static str] {
+        self.inner.diagnostics()
+    }
+    fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
+        // t_k = k · dt, so the rounding recovers k exactly.
+        if !self.taken && (input.t_s / input.dt_s).round() as u64 == self.at_step {
+            self.taken = self.inner.weight_norms(&mut self.norms);
+        }
+        self.inner.update(input, out)
+    }
+}
+
+/// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
+/// written only when asked for (`log.network`); a previous run's is removed otherwise.
+pub const OUTPUTS: [&str; 8] = [
+    TRAJECTORY_CSV,
+    TRAJECTORY_ARROW,
+    SUMMARY_JSON,
+    FIG4_PNG,
+    FIG5_PNG,
+    NETWORK_CSV,
+    NETWORK_PNG,
+    SECONDS_CSV,
+];
+
+pub(super) fn output_error(source: WriteError) -> RunError {
+    RunError::Output {
+        source,
+        summary_written: false,
+    }
+}
+
+/// Runs one experiment. `stop` ends it early (marked interrupted, in whichever phase: loop,
+/// baseline, figures); `extra` sees every step too (the CLI's progress bar).
+///
+/// Nothing in the output folder is touched until the model, the config and the font were
+/// accepted; every file is staged and renamed into place at the end (see [`crate::output`]), so
+/// an error before the loop leaves the previous results as they were.
+pub fn run(
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+) -> Result<RunReport, RunError> {
+    run_with(opts, stop, extra, BaselinePlan::Run)
+}
+
+/// [`run`] with the baseline from `plan`.
+pub fn run_with(
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+    plan: BaselinePlan,
+) -> Result<RunReport, RunError> {
+    preflight(opts)?;
+    let setup = Setup::new(&opts.model, &opts.config, opts.plant)?;
+    execute(opts, setup, stop, extra, plan)
+}
+
+/// Runs a user's controller instance through everything [`run`] does: the loop on the plant of
+/// `opts`, the logs, the metrics, the summary with the paper's claims, the figures and the PD
+/// baseline with the `[pd]` gains of `opts.config`. The summary records `sim.controller` as the
+/// controller's [`Controller::name`]. `controller` must be built for the arm of `opts.model`
+/// (as many joints).
+///
+/// To take part in a sweep over `sim.controller` or in a compare study, or to be named in a
+/// config, a controller is registered instead ([`crate::control::registry::register`]); then
+/// [`run`] builds it.
+pub fn run_controller(
+    opts: &RunOptions,
+    controller: impl Controller + Send + 'static,
+) -> Result<RunReport, RunError> {
+    let mut opts = opts.clone();
+    opts.config.sim.controller = ControllerKind::unregistered(controller.name());
+    preflight(&opts)?;
+    let setup = Setup::with_controller(&opts.model, &opts.config, opts.plant, |_, _, _| {
+        Ok(AnyController::custom(controller))
+    })?;
+    execute(
+        &opts,
+        setup,
+        &AtomicBool::new(false),
+        &mut (),
+        BaselinePlan::Run,
+    )
+}
+
+/// What a run checks before it builds anything: a model path the summary can record, and the
+/// figures' font.
+fn preflight(opts: &RunOptions) -> Result<(), RunError> {
+    if opts.model.to_str().is_none() {
+        return Err(RunError::Model(ModelError::Unsupported {
+            path: opts.model.clone(),
+            reason: "the model path is not valid UTF-8 (summary.json records it as text)".into(),
+        }));
+    }
+    if opts.plots {
+        plot::ensure_font()?;
+    }
+    Ok(())
+}
+
+/// How a run's loop ended: its status, the rows it recorded, the write that failed.
+type LoopEnd = (Status, u64, Option<WriteError>);
+
+/// The loop of a run, then its logs flushed.
+fn run_loop<X: Observer>(
+    setup: &mut LoopParts<'_>,
+    probe: &mut NormProbe<'_>,
+    observers: &mut Observers<'_, X>,
+    stop: &AtomicBool,
+) -> Result<LoopEnd, SimError> {
+    let result = sim::run(
+        setup.plant,
+        probe,
+        &setup.bound.reference,
+        setup.scenarios,
+        setup.params,
+        observers,
+        stop,
+    );
+    Ok(match result {
+        Ok(outcome) => match observers.finish_logs() {
+            Ok(()) => (outcome.status, outcome.rows, None),
+            Err(e) => (output_failed(outcome.rows, &e), outcome.rows, Some(e)),
+        },
+        Err(SimError::Record { source, rows }) => {
+            (output_failed(rows, &source), rows, Some(source))
+        }
+        Err(source) => return Err(source),
+    })
+}
+
+/// What the loop drives, borrowed from the [`Setup`].
+struct LoopParts<'a> {
+    plant: &'a mut AnyPlant,
+    bound: &'a Bound,
+    scenarios: &'a mut ScenarioSet,
+    params: &'a SimParams,
+}
+
+/// Raises a flag when dropped: a run that leaves its baseline thread's scope, by any way,
+/// tells the thread its result is not wanted.
+struct RaiseOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for RaiseOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The weight claim's evidence: the norms at 75 % of the run (`at_75pct`, taken when `taken`)
+/// and at its end set into `metrics`, or why there are none.
+fn weight_norms_into(
+    controller: &AnyController,
+    at_75pct: &[(f64, f64)],
+    taken: bool,
+    params: &SimParams,
+    config: &Config,
+    metrics: &mut [crate::log::JointMetrics],
+) -> Option<String> {
+    let planned_s = params.steps as f64 * params.dt_s;
+    let mut at_end = vec![(f64::NAN, f64::NAN); at_75pct.len()];
+    if !controller.weight_norms(&mut at_end) {
+        Some(format!("{} has no weights", controller.name()))
+    } else if planned_s < 2.0 * config.metrics.transient_s {
+        Some(format!(
+            "a run of {planned_s} s, shorter than 2 × transient = {} s",
+            2.0 * config.metrics.transient_s
+        ))
+    } else if !taken {
+        Some("the run ended before 75 % of it".into())
+    } else {
+        for (m, (a, b)) in metrics.iter_mut().zip(at_75pct.iter().zip(&at_end)) {
+            m.set_weight_norms(*a, *b);
+        }
+        None
+    }
+}
+
+/// A run from its setup: the loop (beside the PD baseline on a scoped thread when a core is
+/// free), then the metrics, the baseline, the figures and the summary.
+fn execute(
+    opts: &RunOptions,
+    setup: Setup,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+    plan: BaselinePlan,
+) -> Result<RunReport, RunError> {
+    let config = &opts.config;
+    let Setup {
+        model,
+        robot,
+        bound,
+        mut plant,
+        mut controller,
+        params,
+        mut scenarios,
+    } = setup;
+
+    let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
+    let initial_weights = controller.weights();
+    let dof = robot.dof();
+    let ideal = analytic_model(&model);
+    let (mut observers, staged) = Observers::open(
+        opts,
+        &mut out,
+        &controller,
+        &bound,
+        &scenarios,
+        &params,
+        ideal.as_ref().ok(),
+        extra,
+    )?;
+    // Every controller but PD alone itself is compared with PD alone.
+    let wants_baseline = config.sim.baseline && config.sim.controller != ControllerKind::Pd;
+    let baseline_run = BaselineRun {
+        ideal: ideal.as_ref().ok(),
+        kind: opts.plant,
+        model: &model,
+        robot: &robot,
+        bound: &bound,
+        config,
+        params: &params,
+    };
+    let mut probe = NormProbe {
+        inner: &mut controller,
+        at_step: params.steps * 3 / 4,
+        norms: vec![(f64::NAN, f64::NAN); dof],
+        taken: false,
+    };
+    let mut parts = LoopParts {
+        plant: &mut plant,
+        bound: &bound,
+        scenarios: &mut scenarios,
+        params: &params,
+    };
+    // Raised when the baseline thread's result will not be used (the run did not complete).
+    let abandon = AtomicBool::new(false);
+    let (looped, from_thread) = std::thread::scope(|scope| {
+        let thread = match &plan {
+            BaselinePlan::Run if wants_baseline => baseline_run.spawn(scope, stop, &abandon),
+            _ => None,
+        };
+        let _abandon = RaiseOnDrop(&abandon);
+        let looped = run_loop(&mut parts, &mut probe, &mut observers, stop);
+        if !matches!(looped, Ok((Status::Completed, _, _))) {
+            abandon.store(true, Ordering::Relaxed);
+        }
+        let from_thread = thread.map(|t| t.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+        (looped, from_thread)
+    });
+    let (mut status, rows, failure) = looped.map_err(|source| RunError::Incompatible {
+        model: opts.model.clone(),
+        source,
+    })?;
+    let Observers {
+        csv,
+        network_log,
+        metrics,
+        network_stats,
+        seconds_log: _seconds_log,
+        plot_data,
+        ..
+    } = observers;
+    drop(csv);
+    drop(network_log);
+    let mut outputs = log_states(config, &staged, failure.as_ref(), network_stats.is_some());
+    let network = network_stats.as_ref().map(NetworkStats::finish);
+    let (norms_at_75pct, taken) = (probe.norms, probe.taken);
+    let mut joint_metrics = metrics.finish();
+    let weights_missing = weight_norms_into(
+        &controller,
+        &norms_at_75pct,
+        taken,
+        &params,
+        config,
+        &mut joint_metrics,
+    );
+    let evidence = report::Evidence {
+        ideal_torque_missing: ideal.as_ref().err().map(|e| format!("no τ*: {e}")),
+        weights_missing,
+    };
+    let theorem: Option<Vec<TheoremCheck>> = controller.theorem_bounds().map(|b| {
+        b.iter()
+            .zip(&joint_metrics)
+            .zip(bound.alpha.iter())
+            .map(|((b, m), alpha)| TheoremCheck::new(*b, config.nn.hidden, *alpha, m))
+            .map(|c| design_check(c, config))
+            .collect()
+    });
+    let baseline = match &status {
+        Status::Completed if wants_baseline => {
+            let end = baseline_run.resolve(&plan, from_thread, stop)?;
+            match end {
+                BaselineEnd::Done(b) => b,
+                BaselineEnd::Interrupted => {
+                    status = interrupted(rows, params.dt_s, Phase::Baseline);
+                    None
+                }
+            }
+        }
+        _ => None,
+    };
+
+    if opts.plots && rows >= 2 && failure.is_none() && status_allows_figures(&status) {
+        // A run that stopped early has buckets sized for the planned steps: its full CSV, when
+        // there is one, gives the finer ones its figures always had.
+        let full_csv = (config.log.trajectory == crate::log::TrajectoryFormat::Csv
+            && config.log.every == 1)
+            .then_some(staged.csv_tmp.as_ref())
+            .flatten();
+        let data = match (rows < params.steps, full_csv) {
+            (true, Some(tmp)) => PlotData::from_csv(tmp, dof),
+            _ => plot_data
+                .map(PlotRecorder::finish)
+                .ok_or_else(|| PlotError::Read {
+                    path: staged.csv_path.clone(),
+                    reason: "no figure data was kept".into(),
+                }),
+        };
+        outputs.extend(draw_figures(
+            opts,
+            controller.name(),
+            &bound.pd,
+            data,
+            &params,
+            dof,
+            &mut out,
+            stop,
+        ));
+        if let Some(tmp) = &staged.network_tmp {
+            outputs.push(draw_network_figure(tmp, dof, &mut out, stop));
+        }
+        if outputs.iter().any(|o| o.state == "skipped") && stop.load(Ordering::Relaxed) {
+            status = interrupted(rows, params.dt_s, Phase::Figures);
+        }
+    } else {
+        let reason = if opts.plots {
+            "no complete trajectory to draw"
+        } else {
+            "--no-plots"
+        };
+        for name in [FIG4_PNG, FIG5_PNG] {
+            outputs.push(OutputState {
+                file: name.into(),
+                state: "skipped".into(),
+                reason: Some(reason.into()),
+            });
+        }
+    }
+    outputs.push(OutputState {
+        file: SUMMARY_JSON.into(),
+        state: "written".into(),
+        reason: None,
+    });
+
+    let claims = report::claims(
+        &joint_metrics,
+        theorem.as_deref(),
+        baseline.as_ref(),
+        config.metrics.transient_s,
+        &evidence,
+        &status,
+    );
+    let summary = Summary {
+        smfel_version: env!("CARGO_PKG_VERSION").to_string(),
+        mujoco_version: crate::mujoco::version(),
+        model: opts.model.clone(),
+        plant: opts.plant.name().into(),
+        joints: robot.joint_names(),
+        preset: opts.preset.clone(),
+        status,
+        rows,
+        simulated_s: rows as f64 * config.sim.dt_s,
+        config: config.clone(),
+        initial_weights,
+        final_weights: controller.weights(),
+        metrics: joint_metrics,
+        theorem,
+        baseline,
+        claims,
+        outputs,
+        scenarios: (!config.scenario.is_off()).then(|| ScenarioReport {
+            active: config
+                .scenario
+                .active()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            ..scenarios.report()
+        }),
+    };
+    save(opts, summary, network, out, failure)
+}
