@@ -49,8 +49,6 @@
 pub use nalgebra;
 
 pub mod bench;
-pub mod check;
-pub mod compare;
 pub mod config;
 pub mod control;
 pub mod dynamics;
@@ -67,4 +65,8 @@ pub mod robot;
 pub mod scenario;
 pub mod sim;
 pub mod study;
+/// `smfel check`, now [`study::check`]; kept at its old path.
+pub use study::check;
+/// `smfel compare`, now [`study::compare`]; kept at its old path.
+pub use study::compare;
 pub mod trajectory;

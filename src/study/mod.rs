@@ -42,6 +42,8 @@ use crate::output::{OutputDir, OutputError};
 use crate::plot::{self, PlotError};
 use crate::sim::WriteError;
 
+pub mod check;
+pub mod compare;
 pub mod scale;
 
 pub use self::scale::{RandomRange, RandomSearch, Shard, ShardInfo};
