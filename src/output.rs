@@ -151,6 +151,28 @@ impl OutputDir {
         });
     }
 
+    /// Stages output `name` and has `draw` write it (a figure: `draw` gets the staged path);
+    /// when either fails the staged file is discarded (as [`OutputDir::discard`]) and the
+    /// reason returned, so that a figure that cannot be drawn never costs the other outputs.
+    /// Returns where the file will be once committed.
+    pub fn draw<E: std::fmt::Display>(
+        &mut self,
+        name: &'static str,
+        draw: impl FnOnce(&Path) -> Result<(), E>,
+    ) -> Result<PathBuf, String> {
+        let drawn = self
+            .create(name)
+            .map_err(|e| e.to_string())
+            .and_then(|(_, tmp)| draw(&tmp).map_err(|e| e.to_string()));
+        match drawn {
+            Ok(()) => Ok(self.path(name)),
+            Err(reason) => {
+                self.discard(name);
+                Err(reason)
+            }
+        }
+    }
+
     /// Moves every staged file into place and removes the outputs of a previous run that this
     /// run did not write.
     pub fn commit(mut self) -> Result<(), WriteError> {
@@ -274,5 +296,27 @@ mod tests {
             OutputDir::open(&out, &["c.json"], true),
             Err(OutputError::NotAFile { .. })
         ));
+    }
+
+    #[test]
+    fn a_figure_that_fails_is_discarded_and_the_others_are_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("b.png"), "old figure").unwrap();
+        let mut o = OutputDir::open(dir.path(), &["a.png", "b.png"], true).unwrap();
+        let a = o.draw("a.png", |tmp| std::fs::write(tmp, "new figure"));
+        let b = o.draw("b.png", |tmp| {
+            std::fs::write(tmp, "half").unwrap();
+            Err("no font")
+        });
+        assert_eq!(a.unwrap(), dir.path().join("a.png"));
+        assert_eq!(b.unwrap_err(), "no font");
+        o.finish().unwrap();
+        let a = std::fs::read_to_string(dir.path().join("a.png")).unwrap();
+        assert_eq!(a, "new figure");
+        assert!(
+            !dir.path().join("b.png").exists(),
+            "no stale or half figure"
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }

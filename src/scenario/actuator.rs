@@ -7,6 +7,27 @@
 use super::Scenario;
 use crate::plant::{Plant, PlantError};
 
+/// The actuators of the default study (`smfel compare`, scenario `actuator`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorMagnitude {
+    /// The torque limit per joint as a multiple of the largest |τ*_j| the reference needs
+    /// (τ* = M(q_d) q̈_d + C q̇_d + G on the analytic model; no limit when that model refuses
+    /// the arm).
+    pub limit_factor: f64,
+    /// The lag's time constant T (s).
+    pub lag_s: f64,
+    /// The delay (control steps).
+    pub delay_steps: usize,
+}
+
+/// The default study's actuators: a limit of 1.2 × the largest |τ*_j|, a lag of 5 ms and a
+/// delay of 2 control steps.
+pub const DEFAULT_MAGNITUDE: ActuatorMagnitude = ActuatorMagnitude {
+    limit_factor: 1.2,
+    lag_s: 0.005,
+    delay_steps: 2,
+};
+
 /// `[scenario.actuator]` bound to an arm.
 #[derive(Debug, Clone)]
 pub struct ActuatorModel {

@@ -8,6 +8,27 @@ use serde::{Deserialize, Serialize};
 use super::{gaussian, Scenario};
 use crate::plant::{Plant, PlantError};
 
+/// The disturbance of the default study (`smfel compare`, scenario `disturbance`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisturbanceMagnitude {
+    /// Its shape.
+    pub kind: DisturbanceKind,
+    /// Its amplitude A on every joint (N m).
+    pub torque_nm: f64,
+    /// When it starts, as a fraction of the run's duration.
+    pub start_fraction: f64,
+    /// Its frequency (Hz; used by a sinusoid).
+    pub frequency_hz: f64,
+}
+
+/// The default study's disturbance: a step of 20 N m on every joint from half the run on.
+pub const DEFAULT_MAGNITUDE: DisturbanceMagnitude = DisturbanceMagnitude {
+    kind: DisturbanceKind::Step,
+    torque_nm: 20.0,
+    start_fraction: 0.5,
+    frequency_hz: 1.0,
+};
+
 /// The shape of a disturbance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -4,6 +4,21 @@
 use super::Scenario;
 use crate::plant::{Plant, PlantError};
 
+/// How much friction the default study adds (`smfel compare`, scenario `friction`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrictionMagnitude {
+    /// Added viscous damping on every joint (N m s/rad).
+    pub damping: f64,
+    /// Added friction loss on every joint (N m).
+    pub frictionloss_nm: f64,
+}
+
+/// The default study's friction: damping 5 N m s/rad and friction loss 5 N m on every joint.
+pub const DEFAULT_MAGNITUDE: FrictionMagnitude = FrictionMagnitude {
+    damping: 5.0,
+    frictionloss_nm: 5.0,
+};
+
 /// `[scenario.friction]` bound to an arm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Friction {

@@ -14,6 +14,10 @@
 //! * [`actuator`]: delay, lag and torque limit between controller and motors.
 //!
 //! [`ScenarioSet`] runs any of them together; none allocates per step.
+//!
+//! Each kind's magnitude in the default study of `smfel compare` is next to it
+//! (`DEFAULT_MAGNITUDE` in its file; the payload's and the model error's here), and [`NAMES`]
+//! is the one list of the kinds' names.
 
 pub mod actuator;
 pub mod disturbance;
@@ -30,6 +34,37 @@ pub use self::payload::Payload;
 use rand::Rng;
 
 use crate::plant::{Plant, PlantError};
+
+/// The scenario kinds by name, as the `[scenario.*]` tables and the studies call them, in the
+/// order of the tables. `model_error` is what the model-based controllers believe (not a hook
+/// on the plant); it is a kind of the default study all the same.
+pub const NAMES: [&str; 6] = [
+    "payload",
+    "friction",
+    "disturbance",
+    "sensor_noise",
+    "actuator",
+    "model_error",
+];
+
+/// The payload of the default study (`smfel compare`, scenario `payload`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PayloadMagnitude {
+    /// Its mass as a fraction of the distal link's (its inertia grows with it).
+    pub mass_fraction: f64,
+    /// When it arrives, as a fraction of the run's duration.
+    pub at_fraction: f64,
+}
+
+/// The default study's payload: half the distal link's mass, arriving at half the run.
+pub const PAYLOAD_DEFAULT_MAGNITUDE: PayloadMagnitude = PayloadMagnitude {
+    mass_fraction: 0.5,
+    at_fraction: 0.5,
+};
+
+/// The default study's model error: the model-based controllers believe this fraction of
+/// every link's mass and inertia (`[scenario.model_error] mass_scale`).
+pub const MODEL_ERROR_DEFAULT_MASS_SCALE: f64 = 0.7;
 
 /// Hooks into one control step. Every method defaults to doing nothing; none may allocate.
 pub trait Scenario {

@@ -7,6 +7,21 @@ use rand_chacha::ChaCha8Rng;
 
 use super::{gaussian, Scenario};
 
+/// The sensor noise of the default study (`smfel compare`, scenario `sensor_noise`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseMagnitude {
+    /// σ of the noise on every measured angle (rad).
+    pub q_std_rad: f64,
+    /// σ of the noise on every measured velocity (rad/s).
+    pub dq_std_rad_s: f64,
+}
+
+/// The default study's sensor noise: σ = 1 mrad on q and 10 mrad/s on q̇, no filter.
+pub const DEFAULT_MAGNITUDE: NoiseMagnitude = NoiseMagnitude {
+    q_std_rad: 0.001,
+    dq_std_rad_s: 0.01,
+};
+
 /// `[scenario.sensor_noise]` bound to an arm.
 #[derive(Debug, Clone)]
 pub struct SensorNoise {

@@ -24,27 +24,28 @@
 //! * A signal stops the study: the cells already finished (and the one in progress, marked
 //!   interrupted) are kept and the tables are written with them; the others are `skipped`.
 
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 
-use rayon::prelude::*;
-use serde::Deserialize;
-
-use crate::config::scenario::{
-    ActuatorConfig, DisturbanceConfig, FrictionConfig, ModelErrorConfig, PayloadConfig,
-    SensorNoiseConfig,
-};
-use crate::config::{Config, ConfigError, ControllerKind, PerJoint, ScenarioConfig};
-use crate::dynamics::Dynamics;
+use super::engine::{self, CellStatus, OnStop, Outcome};
+use crate::config::{Config, ConfigError, ControllerKind, ScenarioConfig};
 use crate::experiment::{self, PlantKind, RunError, RunOptions};
 use crate::log::robustness::{RobustJoint, RobustMetrics, RobustParams};
 use crate::mujoco::Model;
 use crate::output::{OutputDir, OutputError};
-use crate::plot::{self, CompareCurve, CompareErrors, HeatCell, HeatMap, PlotError};
+use crate::plot::{self, PlotError};
 use crate::robot::Robot;
-use crate::scenario::DisturbanceKind;
+use crate::scenario::NAMES;
 use crate::sim::WriteError;
+
+mod default_study;
+mod tables;
+
+pub use self::default_study::{
+    default_scenarios, default_study, read_study, scenarios_by_name, tau_star_max,
+};
+use self::tables::{draw_errors, draw_heatmap, write_long, write_summary};
+pub use self::tables::{markdown, summarise, LONG_COLUMNS, SUMMARY_COLUMNS};
 
 /// The long table.
 pub const COMPARE_CSV: &str = "compare.csv";
@@ -70,15 +71,10 @@ pub const CONTROLLERS: [ControllerKind; 7] = [
     ControllerKind::Smfel,
 ];
 
-/// The scenario kinds of the default study, "nominal" first.
+/// The scenario kinds of the default study, "nominal" (no scenario) first, then
+/// [`crate::scenario::NAMES`].
 pub const KINDS: [&str; 7] = [
-    "nominal",
-    "payload",
-    "friction",
-    "disturbance",
-    "sensor_noise",
-    "actuator",
-    "model_error",
+    "nominal", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4], NAMES[5],
 ];
 
 /// A controller's name as the config writes it.
@@ -106,18 +102,6 @@ pub struct Study {
     pub seeds: Vec<u64>,
     /// `--set` overrides of every cell, before the command line's.
     pub sets: Vec<String>,
-}
-
-/// A study file (TOML): every key optional; a `[[scenario]]` with only a `name` that is one of
-/// [`KINDS`] takes that kind's default magnitudes.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StudyFile {
-    controllers: Option<Vec<ControllerKind>>,
-    seeds: Option<Vec<u64>>,
-    #[serde(default)]
-    set: Vec<String>,
-    scenario: Option<Vec<toml::Table>>,
 }
 
 /// A study that cannot run.
@@ -192,7 +176,7 @@ pub struct Cell {
     pub folder: PathBuf,
     /// completed, diverged, interrupted, output_failed, failed (could not run), skipped (a
     /// signal came first).
-    pub status: String,
+    pub status: CellStatus,
     /// Why it failed or diverged.
     pub reason: Option<String>,
     /// The figures per joint (empty when it did not run).
@@ -209,7 +193,7 @@ pub struct Cell {
 impl Cell {
     /// Whether the run diverged.
     pub fn diverged(&self) -> bool {
-        self.status == "diverged"
+        self.status == CellStatus::Diverged
     }
     /// The largest RMS e over the joints (rad).
     pub fn max_rms_e(&self) -> Option<f64> {
@@ -270,227 +254,6 @@ pub struct CompareReport {
     pub out_dir: PathBuf,
     /// Figures that could not be drawn, with why.
     pub figure_errors: Vec<String>,
-}
-
-/// The default scenario of `kind` for the arm `robot` under `config`: magnitudes relative to
-/// the arm and the run (documented in the README):
-///
-/// * payload: half the distal link's mass, arriving at half the run (inertia grows with it);
-/// * friction: damping 5 N m s/rad and friction loss 5 N m on every joint;
-/// * disturbance: a step of 20 N m on every joint from half the run on;
-/// * sensor_noise: σ = 1 mrad on q and 10 mrad/s on q̇, no filter;
-/// * actuator: a limit of 1.2 × the largest |τ*| the reference needs per joint (when the
-///   analytic model accepts the arm), a lag of 5 ms and a delay of 2 control steps;
-/// * model_error: the model-based controllers believe 70 % of every link's mass and inertia.
-pub fn default_scenarios(
-    kind: &str,
-    config: &Config,
-    robot: &Robot,
-    tau_star_max_nm: Option<&[f64]>,
-) -> Option<ScenarioConfig> {
-    let half = config.sim.duration_s / 2.0;
-    let mut s = ScenarioConfig::default();
-    match kind {
-        "nominal" => {}
-        "payload" => {
-            let distal = robot.joints.last()?.body;
-            s.payload = Some(PayloadConfig {
-                mass_kg: 0.5 * robot.bodies[distal].mass,
-                at_s: half,
-                inertia_kgm2: None,
-            })
-        }
-        "friction" => {
-            s.friction = Some(FrictionConfig {
-                damping: PerJoint::All(5.0),
-                frictionloss_nm: PerJoint::All(5.0),
-            })
-        }
-        "disturbance" => {
-            s.disturbance = Some(DisturbanceConfig {
-                kind: DisturbanceKind::Step,
-                torque_nm: PerJoint::All(20.0),
-                start_s: half,
-                duration_s: None,
-                frequency_hz: 1.0,
-                seed: 1,
-            })
-        }
-        "sensor_noise" => {
-            s.sensor_noise = Some(SensorNoiseConfig {
-                q_std_rad: PerJoint::All(0.001),
-                dq_std_rad_s: PerJoint::All(0.01),
-                cutoff_hz: None,
-                seed: 1,
-            })
-        }
-        "actuator" => {
-            s.actuator = Some(ActuatorConfig {
-                torque_limit_nm: tau_star_max_nm
-                    .map(|t| PerJoint::Each(t.iter().map(|v| 1.2 * v).collect())),
-                lag_s: 0.005,
-                delay_steps: 2,
-            })
-        }
-        "model_error" => {
-            s.model_error = Some(ModelErrorConfig {
-                mass_scale: PerJoint::All(0.7),
-                informed: false,
-            })
-        }
-        _ => return None,
-    }
-    Some(s)
-}
-
-/// The largest |τ*_j| of the reference over the run (N m), τ* = M(q_des) q̈_des + C q̇_des +
-/// G − τ_passive on the analytic model; `None` when the model refuses the arm.
-pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
-    let mut chain = experiment::analytic_model(model).ok()?;
-    let robot = chain.robot().clone();
-    let bound = config.bind(model.path(), &robot.joint_names()).ok()?;
-    let n = robot.dof();
-    let (mut q, mut dq, mut ddq, mut tau) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut max = vec![0.0f64; n];
-    use crate::trajectory::Reference;
-    for k in 0..config.steps() {
-        let t = k as f64 * config.sim.dt_s;
-        bound.reference.sample(t, &mut q, &mut dq, &mut ddq);
-        chain.inverse(&q, &dq, &ddq, &mut tau);
-        for j in 0..n {
-            max[j] = max[j].max(tau[j].abs());
-        }
-    }
-    Some(max)
-}
-
-/// The default study on `model` under its layered config: every controller, every kind,
-/// seeds 1, 2, 3.
-pub fn default_study(model: &Path, config: &Config) -> Result<Study, CompareError> {
-    scenarios_by_name(model, config, &KINDS.map(String::from)).map(|scenarios| Study {
-        controllers: CONTROLLERS.to_vec(),
-        scenarios,
-        seeds: vec![1, 2, 3],
-        sets: Vec::new(),
-    })
-}
-
-/// The default scenarios of these kinds on `model`.
-pub fn scenarios_by_name(
-    model: &Path,
-    config: &Config,
-    names: &[String],
-) -> Result<Vec<NamedScenario>, CompareError> {
-    let m = Model::from_xml(model).map_err(|e| RunError::Model(e.into()))?;
-    let robot = Robot::from_model(&m).map_err(RunError::Model)?;
-    let tau = tau_star_max(&m, config);
-    names
-        .iter()
-        .map(|name| {
-            default_scenarios(name, config, &robot, tau.as_deref())
-                .map(|scenario| NamedScenario {
-                    name: name.clone(),
-                    scenario,
-                })
-                .ok_or_else(|| {
-                    CompareError::Study(format!(
-                        "unknown scenario kind `{}`; the kinds are {}",
-                        crate::config::clip(name),
-                        KINDS.join(", ")
-                    ))
-                })
-        })
-        .collect()
-}
-
-/// Reads a study file; what it leaves out comes from `fallback`.
-pub fn read_study(
-    path: &Path,
-    model: &Path,
-    config: &Config,
-    fallback: Study,
-) -> Result<Study, CompareError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CompareError::Study(format!("{origin}: cannot read the study: {e}")))?;
-    let value: toml::Value = toml::from_str(&text).map_err(|e| {
-        CompareError::Study(format!(
-            "{origin}: {}",
-            crate::config::clip_message(e.message())
-        ))
-    })?;
-    let file: StudyFile = serde_path_to_error::deserialize(value).map_err(|e| {
-        CompareError::Study(format!(
-            "{origin}: key `{}`: {}",
-            crate::config::clip(&e.path().to_string()),
-            crate::config::clip_message(e.inner().message())
-        ))
-    })?;
-    let mut study = fallback;
-    if let Some(c) = file.controllers {
-        if c.is_empty() {
-            return Err(CompareError::Study(format!(
-                "{origin}: key `controllers`: give at least one"
-            )));
-        }
-        study.controllers = c;
-    }
-    if let Some(s) = file.seeds {
-        if s.is_empty() {
-            return Err(CompareError::Study(format!(
-                "{origin}: key `seeds`: give at least one"
-            )));
-        }
-        study.seeds = s;
-    }
-    study.sets = file.set;
-    if let Some(entries) = file.scenario {
-        let mut scenarios = Vec::new();
-        for (i, mut table) in entries.into_iter().enumerate() {
-            let name = match table.remove("name") {
-                Some(toml::Value::String(n)) if !n.is_empty() => n,
-                _ => {
-                    return Err(CompareError::Study(format!(
-                        "{origin}: key `scenario[{i}].name`: every scenario needs a name (a string)"
-                    )))
-                }
-            };
-            let scenario = if table.is_empty() && KINDS.contains(&name.as_str()) {
-                scenarios_by_name(model, config, std::slice::from_ref(&name))?
-                    .remove(0)
-                    .scenario
-            } else {
-                let de = toml::Value::Table(table);
-                serde_path_to_error::deserialize::<_, ScenarioConfig>(de).map_err(|e| {
-                    CompareError::Study(format!(
-                        "{origin}: key `scenario[{i}].{}`: {}",
-                        e.path(),
-                        crate::config::clip_message(e.inner().message())
-                    ))
-                })?
-            };
-            scenario
-                .validate(&format!("{origin}, scenario `{name}`"))
-                .map_err(|source| CompareError::Config {
-                    cell: format!("scenario `{name}`"),
-                    source,
-                })?;
-            if scenarios.iter().any(|s: &NamedScenario| s.name == name) {
-                return Err(CompareError::Study(format!(
-                    "{origin}: scenario `{name}` is given twice"
-                )));
-            }
-            scenarios.push(NamedScenario { name, scenario });
-        }
-        if scenarios.is_empty() {
-            return Err(CompareError::Study(format!(
-                "{origin}: key `scenario`: give at least one"
-            )));
-        }
-        study.scenarios = scenarios;
-    }
-    Ok(study)
 }
 
 /// `scenario` with its noise seeds set to `seed`.
@@ -629,35 +392,31 @@ pub fn compare_with(
     let m = Model::from_xml(&opts.model).map_err(|e| RunError::Model(e.into()))?;
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
-    if !opts.force {
-        for (.., folder) in &cells {
-            for file in experiment::OUTPUTS {
-                let path = folder.join(file);
-                if std::fs::symlink_metadata(&path).is_ok() {
-                    return Err(OutputError::Exists { path }.into());
-                }
-            }
-        }
-    }
-    let results: Vec<Cell> = cells
-        .into_par_iter()
-        .map(|(scenario, controller, seed, config, preset, folder)| {
-            let mut cell = Cell {
-                controller,
-                scenario,
-                seed,
-                folder: folder.clone(),
-                status: "skipped".into(),
-                reason: None,
-                joints: Vec::new(),
-                saturation_share: None,
-                trace: Vec::new(),
-                input_error: false,
-            };
-            if stop.load(Ordering::Relaxed) {
-                cell.reason = Some("interrupted before it started".into());
-                return cell;
-            }
+    engine::refuse_existing_results(
+        cells.iter().map(|(.., folder)| folder.as_path()),
+        opts.force,
+    )?;
+    let labels: Vec<Cell> = cells
+        .iter()
+        .map(|(scenario, controller, seed, .., folder)| Cell {
+            controller: *controller,
+            scenario: scenario.clone(),
+            seed: *seed,
+            folder: folder.clone(),
+            status: CellStatus::Skipped,
+            reason: None,
+            joints: Vec::new(),
+            saturation_share: None,
+            trace: Vec::new(),
+            input_error: false,
+        })
+        .collect();
+    let outcomes = engine::run_cells(
+        cells,
+        stop,
+        OnStop::Skip,
+        &|_, _| tick(),
+        |(.., config, preset, folder)| {
             let run = RunOptions {
                 model: opts.model.clone(),
                 config,
@@ -668,10 +427,16 @@ pub fn compare_with(
                 plots: opts.cell_plots,
             };
             let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
-            let result = catch_unwind(AssertUnwindSafe(|| run_cell(&run, stop, &mut metrics)));
-            match result {
-                Ok(Ok(summary)) => {
-                    cell.status = summary.status.name().into();
+            run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
+        },
+    );
+    let results: Vec<Cell> = labels
+        .into_iter()
+        .zip(outcomes)
+        .map(|(mut cell, outcome)| {
+            match outcome {
+                Outcome::Ran((summary, metrics)) => {
+                    cell.status = CellStatus::from(&summary.status);
                     if let crate::sim::Status::Diverged { reason, t_s, .. } = &summary.status {
                         cell.reason = Some(format!("at t = {t_s} s: {reason}"));
                     }
@@ -679,65 +444,43 @@ pub fn compare_with(
                     cell.joints = metrics.finish();
                     cell.trace = metrics.trace().to_vec();
                 }
-                Ok(Err(e)) => {
+                Outcome::Failed(e) => {
                     cell.input_error = matches!(
                         e,
                         RunError::Config(_) | RunError::Model(_) | RunError::Incompatible { .. }
                     );
-                    cell.status = "failed".into();
+                    cell.status = CellStatus::Failed;
                     cell.reason = Some(e.to_string());
                 }
-                Err(_) => {
-                    cell.status = "failed".into();
+                Outcome::Panicked(_) => {
+                    cell.status = CellStatus::Failed;
                     cell.reason = Some("internal error (a bug in smfel): the run panicked".into());
                 }
+                Outcome::Skipped => {
+                    cell.reason = Some("interrupted before it started".into());
+                }
             }
-            tick();
             cell
         })
         .collect();
 
     let summary = summarise(&opts.study, &results, opts.threshold_rad);
     let table = markdown(&opts.study, &summary, opts.threshold_rad);
-    let csv_path = out.path(COMPARE_CSV);
-    let (file, _) = out.create(COMPARE_CSV)?;
-    write_long(file, &csv_path, &results)?;
-    let sum_path = out.path(SUMMARY_CSV);
-    let (file, _) = out.create(SUMMARY_CSV)?;
-    write_summary(file, &sum_path, &summary)?;
-    let md_path = out.path(TABLE_MD);
-    let (mut file, _) = out.create(TABLE_MD)?;
-    {
-        use std::io::Write;
-        let err = |source| WriteError {
-            path: md_path.clone(),
-            source,
-        };
-        file.write_all(table.as_bytes()).map_err(err)?;
-        file.sync_all().map_err(err)?;
-    }
+    write_long(&mut out, &results)?;
+    write_summary(&mut out, &summary)?;
+    engine::write_text(&mut out, TABLE_MD, table.as_bytes())?;
     let mut figure_errors = Vec::new();
-    for (name, draw) in [(ERRORS_PNG, 0), (HEATMAP_PNG, 1)] {
-        let drawn = out
-            .create(name)
-            .map_err(|e| e.to_string())
-            .and_then(|(_, tmp)| {
-                if draw == 0 {
-                    draw_errors(&tmp, &opts.study, &results)
-                } else {
-                    draw_heatmap(&tmp, &opts.study, &summary)
-                }
-                .map_err(|e| e.to_string())
-            });
+    let errors = out.draw(ERRORS_PNG, |png| draw_errors(png, &opts.study, &results));
+    let heatmap = out.draw(HEATMAP_PNG, |png| draw_heatmap(png, &opts.study, &summary));
+    for (name, drawn) in [(ERRORS_PNG, errors), (HEATMAP_PNG, heatmap)] {
         if let Err(reason) = drawn {
-            out.discard(name);
             figure_errors.push(format!("{name}: {reason}"));
         }
     }
     out.finish()?;
     let interrupted = results
         .iter()
-        .any(|c| c.status == "interrupted" || c.status == "skipped");
+        .any(|c| matches!(c.status, CellStatus::Interrupted | CellStatus::Skipped));
     Ok(CompareReport {
         cells: results,
         summary,
@@ -757,331 +500,4 @@ fn metrics_params(run: &RunOptions, opts: &CompareOptions) -> RobustParams {
         trace_every: (c.steps() / 500).max(1),
         steps: c.steps(),
     }
-}
-
-fn mean(v: &[f64]) -> Option<f64> {
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-}
-
-fn worst(v: &[f64]) -> Option<f64> {
-    v.iter().copied().reduce(f64::max)
-}
-
-/// The summary rows, scenario-major, then controllers in study order.
-pub fn summarise(study: &Study, cells: &[Cell], threshold_rad: f64) -> Vec<SummaryRow> {
-    let mut rows = Vec::new();
-    for named in &study.scenarios {
-        let start = rows.len();
-        for &controller in &study.controllers {
-            let mine: Vec<&Cell> = cells
-                .iter()
-                .filter(|c| c.scenario == named.name && c.controller == controller)
-                .collect();
-            let done: Vec<&Cell> = mine
-                .iter()
-                .copied()
-                .filter(|c| c.status == "completed")
-                .collect();
-            let rms: Vec<f64> = done.iter().filter_map(|c| c.max_rms_e()).collect();
-            let maxe: Vec<f64> = done.iter().filter_map(|c| c.max_abs_e()).collect();
-            let ok = done
-                .iter()
-                .filter(|c| c.max_rms_e().is_some_and(|e| e <= threshold_rad))
-                .count();
-            rows.push(SummaryRow {
-                scenario: named.name.clone(),
-                controller,
-                seeds: mine.len(),
-                completed: done.len(),
-                diverged: mine.iter().filter(|c| c.diverged()).count(),
-                success_rate: if mine.is_empty() {
-                    0.0
-                } else {
-                    ok as f64 / mine.len() as f64
-                },
-                mean_rms_e_rad: mean(&rms),
-                worst_rms_e_rad: worst(&rms),
-                mean_max_abs_e_rad: mean(&maxe),
-                worst_max_abs_e_rad: worst(&maxe),
-                relative_rms: None,
-            });
-        }
-        let best = rows[start..]
-            .iter()
-            .filter(|r| r.completed == r.seeds && r.seeds > 0)
-            .filter_map(|r| r.mean_rms_e_rad)
-            .filter(|v| *v > 0.0)
-            .reduce(f64::min);
-        for r in &mut rows[start..] {
-            r.relative_rms = match (r.mean_rms_e_rad, best) {
-                (Some(v), Some(b)) => Some(v / b),
-                _ => None,
-            };
-        }
-    }
-    rows
-}
-
-fn num(v: Option<f64>) -> String {
-    v.map_or(String::new(), |v| {
-        let mut b = ryu::Buffer::new();
-        b.format(v).to_string()
-    })
-}
-
-/// The columns of `compare.csv`.
-pub const LONG_COLUMNS: [&str; 20] = [
-    "controller",
-    "scenario",
-    "seed",
-    "joint",
-    "status",
-    "diverged",
-    "rms_e_rad",
-    "max_abs_e_rad",
-    "iae_rad_s",
-    "ise_rad2_s",
-    "itae_rad_s2",
-    "max_abs_tau_nm",
-    "effort_nm2_s",
-    "energy_j",
-    "smoothness_nm",
-    "tau_c_share",
-    "settling_time_s",
-    "saturation_share",
-    "folder",
-    "reason",
-];
-
-fn csv_io(path: &Path) -> impl Fn(csv::Error) -> WriteError + '_ {
-    move |e| WriteError {
-        path: path.to_path_buf(),
-        source: match e.into_kind() {
-            csv::ErrorKind::Io(io) => io,
-            other => std::io::Error::other(format!("{other:?}")),
-        },
-    }
-}
-
-fn finish_csv(w: csv::Writer<std::fs::File>, path: &Path) -> Result<(), WriteError> {
-    let err = |source| WriteError {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = w
-        .into_inner()
-        .map_err(|e| err(std::io::Error::other(e.to_string())))?;
-    file.sync_all().map_err(err)
-}
-
-fn write_long(file: std::fs::File, path: &Path, cells: &[Cell]) -> Result<(), WriteError> {
-    let mut w = csv::Writer::from_writer(file);
-    let io = csv_io(path);
-    w.write_record(LONG_COLUMNS).map_err(&io)?;
-    for c in cells {
-        let joints: Vec<Option<&RobustJoint>> = if c.joints.is_empty() {
-            vec![None]
-        } else {
-            c.joints.iter().map(Some).collect()
-        };
-        for (j, m) in joints.iter().enumerate() {
-            let f = |g: fn(&RobustJoint) -> Option<f64>| num(m.and_then(g));
-            let sat = c.saturation_share.as_ref().and_then(|s| s.get(j).copied());
-            let record = [
-                controller_name(c.controller).to_string(),
-                c.scenario.clone(),
-                c.seed.to_string(),
-                if m.is_some() {
-                    (j + 1).to_string()
-                } else {
-                    String::new()
-                },
-                c.status.clone(),
-                c.diverged().to_string(),
-                f(|m| m.rms_e_rad),
-                f(|m| m.max_abs_e_rad),
-                f(|m| m.iae_rad_s),
-                f(|m| m.ise_rad2_s),
-                f(|m| m.itae_rad_s2),
-                f(|m| m.max_abs_tau_nm),
-                f(|m| m.effort_nm2_s),
-                f(|m| m.energy_j),
-                f(|m| m.smoothness_nm),
-                f(|m| m.tau_c_share),
-                f(|m| m.settling_time_s),
-                num(sat),
-                c.folder.display().to_string(),
-                c.reason.clone().unwrap_or_default(),
-            ];
-            w.write_record(&record).map_err(&io)?;
-        }
-    }
-    finish_csv(w, path)
-}
-
-/// The columns of `compare_summary.csv`.
-pub const SUMMARY_COLUMNS: [&str; 11] = [
-    "scenario",
-    "controller",
-    "seeds",
-    "completed",
-    "diverged",
-    "success_rate",
-    "mean_rms_e_rad",
-    "worst_rms_e_rad",
-    "mean_max_abs_e_rad",
-    "worst_max_abs_e_rad",
-    "relative_rms",
-];
-
-fn write_summary(file: std::fs::File, path: &Path, rows: &[SummaryRow]) -> Result<(), WriteError> {
-    let mut w = csv::Writer::from_writer(file);
-    let io = csv_io(path);
-    w.write_record(SUMMARY_COLUMNS).map_err(&io)?;
-    for r in rows {
-        w.write_record([
-            r.scenario.clone(),
-            controller_name(r.controller).into(),
-            r.seeds.to_string(),
-            r.completed.to_string(),
-            r.diverged.to_string(),
-            num(Some(r.success_rate)),
-            num(r.mean_rms_e_rad),
-            num(r.worst_rms_e_rad),
-            num(r.mean_max_abs_e_rad),
-            num(r.worst_max_abs_e_rad),
-            num(r.relative_rms),
-        ])
-        .map_err(&io)?;
-    }
-    finish_csv(w, path)
-}
-
-/// The summary as a Markdown table: one row per controller, one column per scenario; a cell
-/// reads "mean RMS e (mrad) · worst · success", `DIVERGED k/n` when cells diverged.
-pub fn markdown(study: &Study, rows: &[SummaryRow], threshold_rad: f64) -> String {
-    let mut s = format!(
-        "max-joint RMS e after the transient, mrad: mean over {} seed{} / worst; success = \
-         completed with RMS e <= {} mrad\n\n",
-        study.seeds.len(),
-        if study.seeds.len() == 1 { "" } else { "s" },
-        threshold_rad * 1e3
-    );
-    s += "| controller |";
-    for n in &study.scenarios {
-        s += &format!(" {} |", n.name);
-    }
-    s += "\n|---|";
-    for _ in &study.scenarios {
-        s += "---|";
-    }
-    s += "\n";
-    for &c in &study.controllers {
-        s += &format!("| {} |", controller_name(c));
-        for n in &study.scenarios {
-            let r = rows
-                .iter()
-                .find(|r| r.scenario == n.name && r.controller == c);
-            let text = match r {
-                None => "".into(),
-                Some(r) => {
-                    let mut t = match (r.mean_rms_e_rad, r.worst_rms_e_rad) {
-                        (Some(m), Some(w)) => format!("{:.3} / {:.3}", m * 1e3, w * 1e3),
-                        _ => "n/a".into(),
-                    };
-                    if r.diverged > 0 {
-                        t += &format!(" DIVERGED {}/{}", r.diverged, r.seeds);
-                    } else if r.completed < r.seeds {
-                        t += &format!(" ({}/{} ran)", r.completed, r.seeds);
-                    }
-                    t += &format!(" · {:.0} %", r.success_rate * 100.0);
-                    t
-                }
-            };
-            s += &format!(" {text} |");
-        }
-        s += "\n";
-    }
-    s
-}
-
-fn draw_errors(png: &Path, study: &Study, cells: &[Cell]) -> Result<(), PlotError> {
-    let seed = study.seeds[0];
-    let panels = study
-        .scenarios
-        .iter()
-        .map(|n| {
-            let curves = study
-                .controllers
-                .iter()
-                .filter_map(|&c| {
-                    cells
-                        .iter()
-                        .find(|x| x.scenario == n.name && x.controller == c && x.seed == seed)
-                        .map(|x| CompareCurve {
-                            label: if x.diverged() {
-                                format!("{} (diverged)", controller_name(c))
-                            } else {
-                                controller_name(c).to_string()
-                            },
-                            points: &x.trace,
-                        })
-                })
-                .collect();
-            (n.name.clone(), curves)
-        })
-        .collect();
-    plot::compare_errors(
-        png,
-        &CompareErrors {
-            title: &format!("tracking error ‖e(t)‖ per scenario, seed {seed}"),
-            y_label: "‖e‖ (rad)",
-            panels,
-        },
-    )
-}
-
-fn draw_heatmap(png: &Path, study: &Study, rows: &[SummaryRow]) -> Result<(), PlotError> {
-    let cells: Vec<Vec<HeatCell>> = study
-        .controllers
-        .iter()
-        .map(|&c| {
-            study
-                .scenarios
-                .iter()
-                .map(|n| {
-                    let r = rows
-                        .iter()
-                        .find(|r| r.scenario == n.name && r.controller == c);
-                    HeatCell {
-                        value: r.and_then(|r| r.relative_rms),
-                        note: r.and_then(|r| {
-                            (r.diverged > 0)
-                                .then(|| format!("{}/{} diverged", r.diverged, r.seeds))
-                                .or_else(|| {
-                                    r.mean_rms_e_rad.map(|v| format!("{:.2} mrad", v * 1e3))
-                                })
-                        }),
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    let y: Vec<String> = study
-        .controllers
-        .iter()
-        .map(|&c| controller_name(c).to_string())
-        .collect();
-    let x: Vec<String> = study.scenarios.iter().map(|n| n.name.clone()).collect();
-    plot::heatmap(
-        png,
-        &HeatMap {
-            title: "mean RMS e relative to the scenario's best controller (1 = best)",
-            x_label: "scenario",
-            x_ticks: &x,
-            y_label: "controller",
-            y_ticks: &y,
-            cells: &cells,
-        },
-    )
 }

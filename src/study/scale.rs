@@ -23,8 +23,15 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::{SweepAxis, SweepError};
+use super::engine::{self, CellStatus};
+use super::sweep::{
+    draw_heatmap, heatmap_axes, SweepAxis, SweepError, SweepReport, SweepRow, SWEEP_CSV,
+    SWEEP_HEATMAP_PNG,
+};
+use super::Point;
 use crate::config::clip;
+use crate::output::OutputDir;
+use crate::plot;
 
 /// The most points `--random` may ask for.
 pub const MAX_RANDOM_POINTS: usize = 100_000;
@@ -247,7 +254,7 @@ pub fn read_shards(dirs: &[PathBuf]) -> Result<Shards, SweepError> {
         let info: ShardInfo = serde_json::from_str(&text).map_err(|e| {
             SweepError::Usage(format!("{}: not a shard description: {e}", json.display()))
         })?;
-        let csv = dir.join(super::SWEEP_CSV);
+        let csv = dir.join(SWEEP_CSV);
         let table = std::fs::read_to_string(&csv)
             .map_err(|e| SweepError::Usage(format!("{}: {e}", csv.display())))?;
         let mut lines = split_records(&table).into_iter();
@@ -395,6 +402,111 @@ pub fn check_out_dir(info: &ShardInfo, out: &Path) -> Result<(), SweepError> {
     Ok(())
 }
 
+/// Joins the tables of the shards in `dirs` (`OUT/shard-K-of-N`) into `out/sweep.csv`, rows in
+/// point order, and draws the heat map when the sweep has one: the files one machine running
+/// the whole sweep into `out` would have written. `out` must be the shards' sweep folder.
+pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, SweepError> {
+    let shards = read_shards(dirs)?;
+    let info = &shards.parts[0].0;
+    check_out_dir(info, out)?;
+    let text = shards.merged()?;
+    let axes = axes_of(info);
+    let heatmap = if info.random {
+        None
+    } else {
+        heatmap_axes(&axes)
+    };
+    if heatmap.is_some() {
+        plot::ensure_font()?;
+    }
+    let mut dir = OutputDir::open(out, &[SWEEP_CSV, SWEEP_HEATMAP_PNG], force)?;
+    let csv_path = engine::write_text(&mut dir, SWEEP_CSV, text.as_bytes())?;
+    let rows =
+        read_rows(&text).map_err(|e| SweepError::Usage(format!("{}: {e}", csv_path.display())))?;
+    let heatmap = heatmap.map(|axes_ab| {
+        dir.draw(SWEEP_HEATMAP_PNG, |png| {
+            draw_heatmap(png, &axes, axes_ab, &rows)
+        })
+    });
+    dir.finish()?;
+    let interrupted = rows.iter().any(|r| r.status == CellStatus::Interrupted);
+    Ok(SweepReport {
+        rows,
+        csv: csv_path,
+        interrupted,
+        failures: Vec::new(),
+        heatmap,
+    })
+}
+
+/// The rows of a `sweep.csv` text, as far as the heat map and the printed table need them.
+fn read_rows(text: &str) -> Result<Vec<SweepRow>, String> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| e.to_string())?.clone();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let joints = |prefix: &str, suffix: &str| -> Vec<usize> {
+        (1..)
+            .map_while(|j| col(&format!("{prefix}{j}{suffix}")))
+            .collect()
+    };
+    let (rms, share, pd, elim) = (
+        joints("rms_e", "_rad"),
+        joints("tau_c_share", ""),
+        joints("pd_rms_e", "_rad"),
+        joints("tau_c_eliminated_from", "_s"),
+    );
+    let (param, value, status, rows_col, folder, error) = (
+        col("param"),
+        col("value"),
+        col("status"),
+        col("rows"),
+        col("folder"),
+        col("error"),
+    );
+    // A grid's keys have a column each, between `value` and `status`: the point is read from
+    // them, each value whole (the `;`-joined `value` cell is only their rendering).
+    let keys: Vec<usize> = match (value, status) {
+        (Some(v), Some(s)) if s > v + 1 => (v + 1..s).collect(),
+        _ => Vec::new(),
+    };
+    let mut out = Vec::new();
+    for record in reader.records() {
+        let r = record.map_err(|e| e.to_string())?;
+        let get = |c: Option<usize>| c.and_then(|c| r.get(c)).unwrap_or("").to_string();
+        let nums = |cols: &[usize]| -> Vec<Option<f64>> {
+            cols.iter()
+                .map(|&c| r.get(c).and_then(|v| v.parse().ok()))
+                .collect()
+        };
+        let (p, v) = (get(param), get(value));
+        let point: Point = if keys.is_empty() {
+            vec![(p.clone(), v.clone())]
+        } else {
+            keys.iter()
+                .map(|&c| (header[c].to_string(), get(Some(c))))
+                .collect()
+        };
+        let state = get(status);
+        out.push(SweepRow {
+            point,
+            param: p,
+            value: v,
+            status: CellStatus::parse(&state)
+                .ok_or_else(|| format!("unknown status `{}`", clip(&state)))?,
+            rows: get(rows_col).parse().unwrap_or(0),
+            rms_e_rad: nums(&rms),
+            tau_c_share: nums(&share),
+            tau_c_eliminated_from_s: nums(&elim),
+            hitting_time_s: Vec::new(),
+            condition_11_holds: Vec::new(),
+            pd_rms_e_rad: nums(&pd),
+            folder: get(folder),
+            error: get(error),
+        });
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -477,5 +589,42 @@ mod tests {
     fn records_keep_quoted_newlines() {
         let text = "a,b\n1,\"x\ny\"\n2,z\n";
         assert_eq!(split_records(text), ["a,b\n", "1,\"x\ny\"\n", "2,z\n"]);
+    }
+
+    /// The table of `rows` as `sweep.csv` writes it (`keys`: a grid's key columns).
+    fn table(keys: &[String], rows: &[SweepRow]) -> String {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(super::super::sweep_columns(keys, 0))
+            .unwrap();
+        for r in rows {
+            w.write_record(r.cells(!keys.is_empty(), 0)).unwrap();
+        }
+        String::from_utf8(w.into_inner().unwrap()).unwrap()
+    }
+
+    #[test]
+    fn a_value_with_a_semicolon_reads_back_whole() {
+        let pair = |k: &str, v: &str| (k.to_string(), v.to_string());
+        let grid = vec![pair("a.b", "1;2"), pair("c", "x;y;z")];
+        let single = vec![pair("a.b", "p;q")];
+        let folder = Path::new("f");
+        let keys = vec!["a.b".to_string(), "c".to_string()];
+        let rows = read_rows(&table(
+            &keys,
+            &[SweepRow::failed(&grid, folder, "e".into())],
+        ))
+        .unwrap();
+        assert_eq!(rows[0].point, grid);
+        assert_eq!(
+            rows[0].value, "1;2;x;y;z",
+            "the value cell only renders the point"
+        );
+        assert_eq!(rows[0].status, CellStatus::Failed);
+        let rows = read_rows(&table(
+            &[],
+            &[SweepRow::failed(&single, folder, "e".into())],
+        ))
+        .unwrap();
+        assert_eq!(rows[0].point, single);
     }
 }

@@ -1,0 +1,257 @@
+//! The default study and study files: every controller under every scenario kind (the
+//! magnitudes from [`crate::scenario`]), seeds 1, 2, 3; a study file overrides any part.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{CompareError, NamedScenario, Study, CONTROLLERS, KINDS};
+use crate::config::scenario::{
+    ActuatorConfig, DisturbanceConfig, FrictionConfig, ModelErrorConfig, PayloadConfig,
+    SensorNoiseConfig,
+};
+use crate::config::{Config, ControllerKind, PerJoint, ScenarioConfig};
+use crate::dynamics::Dynamics;
+use crate::experiment::{self, RunError};
+use crate::mujoco::Model;
+use crate::robot::Robot;
+use crate::scenario;
+
+/// A study file (TOML): every key optional; a `[[scenario]]` with only a `name` that is one of
+/// [`KINDS`] takes that kind's default magnitudes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    controllers: Option<Vec<ControllerKind>>,
+    seeds: Option<Vec<u64>>,
+    #[serde(default)]
+    set: Vec<String>,
+    scenario: Option<Vec<toml::Table>>,
+}
+
+/// The default scenario of `kind` for the arm `robot` under `config`: magnitudes relative to
+/// the arm and the run, each kept next to its scenario kind in [`crate::scenario`] (and
+/// documented in the README):
+///
+/// * payload: half the distal link's mass, arriving at half the run (inertia grows with it);
+/// * friction: damping 5 N m s/rad and friction loss 5 N m on every joint;
+/// * disturbance: a step of 20 N m on every joint from half the run on;
+/// * sensor_noise: σ = 1 mrad on q and 10 mrad/s on q̇, no filter;
+/// * actuator: a limit of 1.2 × the largest |τ*| the reference needs per joint (when the
+///   analytic model accepts the arm), a lag of 5 ms and a delay of 2 control steps;
+/// * model_error: the model-based controllers believe 70 % of every link's mass and inertia.
+pub fn default_scenarios(
+    kind: &str,
+    config: &Config,
+    robot: &Robot,
+    tau_star_max_nm: Option<&[f64]>,
+) -> Option<ScenarioConfig> {
+    let run_s = config.sim.duration_s;
+    let mut s = ScenarioConfig::default();
+    match kind {
+        "nominal" => {}
+        "payload" => {
+            let m = scenario::PAYLOAD_DEFAULT_MAGNITUDE;
+            let distal = robot.joints.last()?.body;
+            s.payload = Some(PayloadConfig {
+                mass_kg: m.mass_fraction * robot.bodies[distal].mass,
+                at_s: m.at_fraction * run_s,
+                inertia_kgm2: None,
+            })
+        }
+        "friction" => {
+            let m = scenario::friction::DEFAULT_MAGNITUDE;
+            s.friction = Some(FrictionConfig {
+                damping: PerJoint::All(m.damping),
+                frictionloss_nm: PerJoint::All(m.frictionloss_nm),
+            })
+        }
+        "disturbance" => {
+            let m = scenario::disturbance::DEFAULT_MAGNITUDE;
+            s.disturbance = Some(DisturbanceConfig {
+                kind: m.kind,
+                torque_nm: PerJoint::All(m.torque_nm),
+                start_s: m.start_fraction * run_s,
+                duration_s: None,
+                frequency_hz: m.frequency_hz,
+                seed: 1,
+            })
+        }
+        "sensor_noise" => {
+            let m = scenario::noise::DEFAULT_MAGNITUDE;
+            s.sensor_noise = Some(SensorNoiseConfig {
+                q_std_rad: PerJoint::All(m.q_std_rad),
+                dq_std_rad_s: PerJoint::All(m.dq_std_rad_s),
+                cutoff_hz: None,
+                seed: 1,
+            })
+        }
+        "actuator" => {
+            let m = scenario::actuator::DEFAULT_MAGNITUDE;
+            s.actuator = Some(ActuatorConfig {
+                torque_limit_nm: tau_star_max_nm
+                    .map(|t| PerJoint::Each(t.iter().map(|v| m.limit_factor * v).collect())),
+                lag_s: m.lag_s,
+                delay_steps: m.delay_steps,
+            })
+        }
+        "model_error" => {
+            s.model_error = Some(ModelErrorConfig {
+                mass_scale: PerJoint::All(scenario::MODEL_ERROR_DEFAULT_MASS_SCALE),
+                informed: false,
+            })
+        }
+        _ => return None,
+    }
+    Some(s)
+}
+
+/// The largest |τ*_j| of the reference over the run (N m), τ* = M(q_des) q̈_des + C q̇_des +
+/// G − τ_passive on the analytic model; `None` when the model refuses the arm.
+pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
+    let mut chain = experiment::analytic_model(model).ok()?;
+    let robot = chain.robot().clone();
+    let bound = config.bind(model.path(), &robot.joint_names()).ok()?;
+    let n = robot.dof();
+    let (mut q, mut dq, mut ddq, mut tau) =
+        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut max = vec![0.0f64; n];
+    use crate::trajectory::Reference;
+    for k in 0..config.steps() {
+        let t = k as f64 * config.sim.dt_s;
+        bound.reference.sample(t, &mut q, &mut dq, &mut ddq);
+        chain.inverse(&q, &dq, &ddq, &mut tau);
+        for j in 0..n {
+            max[j] = max[j].max(tau[j].abs());
+        }
+    }
+    Some(max)
+}
+
+/// The default study on `model` under its layered config: every controller, every kind,
+/// seeds 1, 2, 3.
+pub fn default_study(model: &Path, config: &Config) -> Result<Study, CompareError> {
+    scenarios_by_name(model, config, &KINDS.map(String::from)).map(|scenarios| Study {
+        controllers: CONTROLLERS.to_vec(),
+        scenarios,
+        seeds: vec![1, 2, 3],
+        sets: Vec::new(),
+    })
+}
+
+/// The default scenarios of these kinds on `model`.
+pub fn scenarios_by_name(
+    model: &Path,
+    config: &Config,
+    names: &[String],
+) -> Result<Vec<NamedScenario>, CompareError> {
+    let m = Model::from_xml(model).map_err(|e| RunError::Model(e.into()))?;
+    let robot = Robot::from_model(&m).map_err(RunError::Model)?;
+    let tau = tau_star_max(&m, config);
+    names
+        .iter()
+        .map(|name| {
+            default_scenarios(name, config, &robot, tau.as_deref())
+                .map(|scenario| NamedScenario {
+                    name: name.clone(),
+                    scenario,
+                })
+                .ok_or_else(|| {
+                    CompareError::Study(format!(
+                        "unknown scenario kind `{}`; the kinds are {}",
+                        crate::config::clip(name),
+                        KINDS.join(", ")
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// Reads a study file; what it leaves out comes from `fallback`.
+pub fn read_study(
+    path: &Path,
+    model: &Path,
+    config: &Config,
+    fallback: Study,
+) -> Result<Study, CompareError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CompareError::Study(format!("{origin}: cannot read the study: {e}")))?;
+    let value: toml::Value = toml::from_str(&text).map_err(|e| {
+        CompareError::Study(format!(
+            "{origin}: {}",
+            crate::config::clip_message(e.message())
+        ))
+    })?;
+    let file: StudyFile = serde_path_to_error::deserialize(value).map_err(|e| {
+        CompareError::Study(format!(
+            "{origin}: key `{}`: {}",
+            crate::config::clip(&e.path().to_string()),
+            crate::config::clip_message(e.inner().message())
+        ))
+    })?;
+    let mut study = fallback;
+    if let Some(c) = file.controllers {
+        if c.is_empty() {
+            return Err(CompareError::Study(format!(
+                "{origin}: key `controllers`: give at least one"
+            )));
+        }
+        study.controllers = c;
+    }
+    if let Some(s) = file.seeds {
+        if s.is_empty() {
+            return Err(CompareError::Study(format!(
+                "{origin}: key `seeds`: give at least one"
+            )));
+        }
+        study.seeds = s;
+    }
+    study.sets = file.set;
+    if let Some(entries) = file.scenario {
+        let mut scenarios = Vec::new();
+        for (i, mut table) in entries.into_iter().enumerate() {
+            let name = match table.remove("name") {
+                Some(toml::Value::String(n)) if !n.is_empty() => n,
+                _ => {
+                    return Err(CompareError::Study(format!(
+                        "{origin}: key `scenario[{i}].name`: every scenario needs a name (a string)"
+                    )))
+                }
+            };
+            let scenario = if table.is_empty() && KINDS.contains(&name.as_str()) {
+                scenarios_by_name(model, config, std::slice::from_ref(&name))?
+                    .remove(0)
+                    .scenario
+            } else {
+                let de = toml::Value::Table(table);
+                serde_path_to_error::deserialize::<_, ScenarioConfig>(de).map_err(|e| {
+                    CompareError::Study(format!(
+                        "{origin}: key `scenario[{i}].{}`: {}",
+                        e.path(),
+                        crate::config::clip_message(e.inner().message())
+                    ))
+                })?
+            };
+            scenario
+                .validate(&format!("{origin}, scenario `{name}`"))
+                .map_err(|source| CompareError::Config {
+                    cell: format!("scenario `{name}`"),
+                    source,
+                })?;
+            if scenarios.iter().any(|s: &NamedScenario| s.name == name) {
+                return Err(CompareError::Study(format!(
+                    "{origin}: scenario `{name}` is given twice"
+                )));
+            }
+            scenarios.push(NamedScenario { name, scenario });
+        }
+        if scenarios.is_empty() {
+            return Err(CompareError::Study(format!(
+                "{origin}: key `scenario`: give at least one"
+            )));
+        }
+        study.scenarios = scenarios;
+    }
+    Ok(study)
+}

@@ -1,0 +1,377 @@
+//! The study engine shared by [`sweep`](super::sweep) and [`compare`](super::compare): a list
+//! of cells (each one full run in its own folder) in, one [`Outcome`] per cell out, in cell
+//! order.
+//!
+//! * **Parallel**: the cells run on rayon's pool; the outcomes keep the cells' order.
+//! * **Panics are outcomes**: a cell that panics (a bug) is [`Outcome::Panicked`] with the
+//!   panic's message; the other cells run and keep their results.
+//! * **Signals**: with [`OnStop::Skip`] a cell that has not started when the stop flag is set
+//!   is [`Outcome::Skipped`] without running; with [`OnStop::Run`] it runs and sees the flag
+//!   itself (it stops at once and reports itself interrupted, leaving its folder).
+//! * **Folders**: [`refuse_existing_results`] refuses, before anything runs, a cell folder that
+//!   holds a run's results (without `force`): a cell would refuse it only once others ran.
+//! * **Tables**: [`write_csv`] and [`write_text`] write a study table into the locked, staged
+//!   study folder.
+//! * **Statuses**: [`CellStatus`], serialized as the strings of the tables (`completed`,
+//!   `diverged`, `interrupted`, `output_failed`, `failed`, `skipped`).
+
+use std::fmt;
+use std::io::Write;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::output::{OutputDir, OutputError};
+use crate::sim::{Status, WriteError};
+
+/// How a cell of a study ended: a run's own [`Status`], or why it did not run to one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CellStatus {
+    /// The run completed.
+    Completed,
+    /// The run diverged (its figures cover the steps it ran).
+    Diverged,
+    /// A signal stopped the run.
+    Interrupted,
+    /// The run finished, but an output could not be written.
+    OutputFailed,
+    /// The run could not start or save, or it panicked.
+    Failed,
+    /// A signal came before the cell started; it did not run.
+    Skipped,
+}
+
+impl CellStatus {
+    /// Every status, in the order above.
+    pub const ALL: [CellStatus; 6] = [
+        CellStatus::Completed,
+        CellStatus::Diverged,
+        CellStatus::Interrupted,
+        CellStatus::OutputFailed,
+        CellStatus::Failed,
+        CellStatus::Skipped,
+    ];
+
+    /// The status as the tables write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            CellStatus::Completed => "completed",
+            CellStatus::Diverged => "diverged",
+            CellStatus::Interrupted => "interrupted",
+            CellStatus::OutputFailed => "output_failed",
+            CellStatus::Failed => "failed",
+            CellStatus::Skipped => "skipped",
+        }
+    }
+
+    /// The status a table wrote as `name`, if it is one.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
+
+impl From<&Status> for CellStatus {
+    fn from(status: &Status) -> Self {
+        match status {
+            Status::Completed => CellStatus::Completed,
+            Status::Diverged { .. } => CellStatus::Diverged,
+            Status::OutputFailed { .. } => CellStatus::OutputFailed,
+            Status::Interrupted { .. } => CellStatus::Interrupted,
+        }
+    }
+}
+
+impl fmt::Display for CellStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.name())
+    }
+}
+
+impl PartialEq<str> for CellStatus {
+    fn eq(&self, other: &str) -> bool {
+        self.name() == other
+    }
+}
+
+impl PartialEq<&str> for CellStatus {
+    fn eq(&self, other: &&str) -> bool {
+        self.name() == *other
+    }
+}
+
+/// What a cell that has not started does when the stop flag is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnStop {
+    /// It is skipped ([`Outcome::Skipped`]): `compare`.
+    Skip,
+    /// It runs, sees the flag and stops at once: `sweep` (every point leaves its folder and an
+    /// `interrupted` row).
+    Run,
+}
+
+/// What became of one cell.
+#[derive(Debug)]
+pub enum Outcome<T, E> {
+    /// It ran to an end of its own (completed, diverged, interrupted, output failed).
+    Ran(T),
+    /// It could not run or save.
+    Failed(E),
+    /// It panicked (a bug in smfel): the panic's message.
+    Panicked(String),
+    /// A signal came before it started.
+    Skipped,
+}
+
+/// Runs `run` on every cell in parallel and returns the outcomes in cell order. `progress` is
+/// told `(finished, total)` after each cell that ran (not after a skipped one).
+pub fn run_cells<C, T, E>(
+    cells: Vec<C>,
+    stop: &AtomicBool,
+    on_stop: OnStop,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    run: impl Fn(C) -> Result<T, E> + Sync,
+) -> Vec<Outcome<T, E>>
+where
+    C: Send,
+    T: Send,
+    E: Send,
+{
+    let total = cells.len();
+    let done = AtomicUsize::new(0);
+    cells
+        .into_par_iter()
+        .map(|cell| {
+            if on_stop == OnStop::Skip && stop.load(Ordering::Relaxed) {
+                return Outcome::Skipped;
+            }
+            // One cell's panic must not lose the others' results.
+            let result = catch_unwind(AssertUnwindSafe(|| run(cell)));
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(n, total);
+            match result {
+                Ok(Ok(t)) => Outcome::Ran(t),
+                Ok(Err(e)) => Outcome::Failed(e),
+                Err(payload) => Outcome::Panicked(panic_message(payload.as_ref())),
+            }
+        })
+        .collect()
+}
+
+/// The message of a panic's payload (a `&str` or a `String`), or a placeholder.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
+
+/// Refuses, unless `force`, the first cell folder among `folders` that holds one of the
+/// files a run writes (`experiment::OUTPUTS`): without this a cell would refuse its folder
+/// only once the others had run.
+pub fn refuse_existing_results<'a>(
+    folders: impl IntoIterator<Item = &'a Path>,
+    force: bool,
+) -> Result<(), OutputError> {
+    if force {
+        return Ok(());
+    }
+    for folder in folders {
+        for file in crate::experiment::OUTPUTS {
+            let path = folder.join(file);
+            if std::fs::symlink_metadata(&path).is_ok() {
+                return Err(OutputError::Exists { path });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A CSV error as a [`WriteError`] on `path` (the I/O error when there is one).
+fn csv_error(path: &Path, e: csv::Error) -> WriteError {
+    let source = match e.into_kind() {
+        csv::ErrorKind::Io(io) => io,
+        other => std::io::Error::other(format!("{other:?}")),
+    };
+    WriteError {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes the study table `name` into `out` (staged until `out` finishes): the `header`,
+/// then every record of `rows`, flushed and synced; returns where the table will be.
+pub fn write_csv<H, R>(
+    out: &mut OutputDir,
+    name: &'static str,
+    header: H,
+    rows: impl IntoIterator<Item = R>,
+) -> Result<PathBuf, WriteError>
+where
+    H: IntoIterator,
+    H::Item: AsRef<[u8]>,
+    R: IntoIterator,
+    R::Item: AsRef<[u8]>,
+{
+    let path = out.path(name);
+    let (file, _) = out.create(name)?;
+    let mut writer = csv::Writer::from_writer(file);
+    writer
+        .write_record(header)
+        .map_err(|e| csv_error(&path, e))?;
+    for row in rows {
+        writer.write_record(row).map_err(|e| csv_error(&path, e))?;
+    }
+    crate::log::csv::close(writer, &path)?;
+    Ok(path)
+}
+
+/// Writes `text` as the study file `name` into `out` (staged until `out` finishes), synced;
+/// returns where the file will be.
+pub fn write_text(
+    out: &mut OutputDir,
+    name: &'static str,
+    text: &[u8],
+) -> Result<PathBuf, WriteError> {
+    let path = out.path(name);
+    let (mut file, _) = out.create(name)?;
+    file.write_all(text)
+        .and_then(|()| file.sync_all())
+        .map_err(|source| WriteError {
+            path: path.clone(),
+            source,
+        })?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn statuses_round_trip_through_their_names_and_serde() {
+        for s in CellStatus::ALL {
+            assert_eq!(CellStatus::parse(s.name()), Some(s));
+            assert_eq!(s.to_string(), s.name());
+            assert!(s == s.name());
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(json, format!("\"{}\"", s.name()));
+            assert_eq!(serde_json::from_str::<CellStatus>(&json).unwrap(), s);
+        }
+        assert_eq!(CellStatus::parse("done"), None);
+        // The run's own statuses keep the names the run writes.
+        let run = [
+            Status::Completed,
+            Status::Interrupted {
+                step: 0,
+                t_s: 0.0,
+                phase: crate::sim::Phase::Loop,
+            },
+            Status::OutputFailed {
+                rows: 0,
+                error: String::new(),
+            },
+        ];
+        for s in run {
+            assert_eq!(CellStatus::from(&s).name(), s.name());
+        }
+        assert_eq!(format!("{:>11}|", CellStatus::Failed), "     failed|");
+    }
+
+    #[test]
+    fn a_panicking_cell_is_an_outcome_and_the_others_keep_theirs() {
+        let stop = AtomicBool::new(false);
+        let finished = AtomicUsize::new(0);
+        let outcomes = run_cells(
+            (0..5).collect(),
+            &stop,
+            OnStop::Skip,
+            &|_, total| {
+                assert_eq!(total, 5);
+                finished.fetch_add(1, Ordering::Relaxed);
+            },
+            |i: u32| match i {
+                2 => panic!("cell {i} broke"),
+                3 => Err(format!("cell {i} refused")),
+                _ => Ok(i * 10),
+            },
+        );
+        assert_eq!(finished.load(Ordering::Relaxed), 5);
+        let ran: Vec<Option<u32>> = outcomes
+            .iter()
+            .map(|o| match o {
+                Outcome::Ran(v) => Some(*v),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(ran, [Some(0), Some(10), None, None, Some(40)]);
+        assert!(matches!(&outcomes[2], Outcome::Panicked(m) if m == "cell 2 broke"));
+        assert!(matches!(&outcomes[3], Outcome::Failed(m) if m == "cell 3 refused"));
+    }
+
+    #[test]
+    fn a_signal_skips_the_cells_that_have_not_started() {
+        let stop = AtomicBool::new(false);
+        // One thread: the cells start in order, and the signal comes during the second.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let run = |on_stop| {
+            stop.store(false, Ordering::Relaxed);
+            pool.install(|| {
+                run_cells(
+                    (0..4).collect(),
+                    &stop,
+                    on_stop,
+                    &|_, _| {},
+                    |i: u32| -> Result<u32, ()> {
+                        if i == 1 {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                        Ok(i)
+                    },
+                )
+            })
+        };
+        let skipped = |outcomes: &[Outcome<u32, ()>]| {
+            outcomes
+                .iter()
+                .map(|o| matches!(o, Outcome::Skipped))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(skipped(&run(OnStop::Skip)), [false, false, true, true]);
+        assert_eq!(skipped(&run(OnStop::Run)), [false; 4]);
+    }
+
+    #[test]
+    fn a_cell_folder_with_results_is_refused_unless_forced() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        std::fs::create_dir_all(&b).unwrap();
+        refuse_existing_results([a.as_path(), b.as_path()], false).unwrap();
+        std::fs::write(b.join(crate::experiment::OUTPUTS[0]), "old").unwrap();
+        let err = refuse_existing_results([a.as_path(), b.as_path()], false).unwrap_err();
+        assert!(matches!(err, OutputError::Exists { path } if path.starts_with(&b)));
+        refuse_existing_results([a.as_path(), b.as_path()], true).unwrap();
+    }
+
+    #[test]
+    fn tables_are_staged_until_the_folder_finishes() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = OutputDir::open(dir.path(), &["t.csv", "t.md"], false).unwrap();
+        let csv = write_csv(&mut out, "t.csv", ["a", "b"], [["1", "x,y"], ["2", ""]]).unwrap();
+        let md = write_text(&mut out, "t.md", b"| a |\n").unwrap();
+        assert!(!csv.exists() && !md.exists());
+        out.finish().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(csv).unwrap(),
+            "a,b\n1,\"x,y\"\n2,\n"
+        );
+        assert_eq!(std::fs::read_to_string(md).unwrap(), "| a |\n");
+    }
+}

@@ -1,0 +1,347 @@
+//! The points of a sweep: the grid of its keys (the first key outermost), `--seeds`, the
+//! random points crossed with the grid, the checks that no point runs twice, and each point's
+//! folder name.
+//!
+//! A point is structured: a list of (key, value) pairs, the value as given (as `--set` takes
+//! it, parsed by [`set_value`]). The `;`-joined `param` and `value` cells of `sweep.csv` are
+//! only its rendering; the per-key columns hold each value whole, so a value with a `;` reads
+//! back as it was given.
+
+use std::collections::{HashMap, HashSet};
+
+use super::sweep::{SweepError, SweepOptions, SEED_KEY};
+use crate::config::clip;
+use crate::config::layers::set_value;
+
+/// A point of a sweep: each key with its value as given, in axis order.
+pub type Point = Vec<(String, String)>;
+
+/// One key of a sweep and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAxis {
+    /// The dotted key, e.g. `nn.alpha`.
+    pub param: String,
+    /// Its values, as `--set` would take them.
+    pub values: Vec<String>,
+}
+
+/// The `param` and `value` cells of a point: the keys and the values joined by `;`.
+pub(super) fn param_and_value(point: &[(String, String)]) -> (String, String) {
+    let join = |f: fn(&(String, String)) -> &str| point.iter().map(f).collect::<Vec<_>>().join(";");
+    (join(|p| p.0.as_str()), join(|p| p.1.as_str()))
+}
+
+/// The longest folder name taken from a point (bytes; file systems allow 255).
+pub(super) const MAX_FOLDER_NAME: usize = 200;
+
+fn folder_name(param: &str, value: &str) -> String {
+    point_folder_name(&[(param.to_string(), value.to_string())])
+}
+
+/// The sanitized `KEY=VALUE` parts of a point, joined by `,`.
+fn point_folder_name(point: &[(String, String)]) -> String {
+    let sanitize = |part: String| -> String {
+        part.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "=.-_".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    };
+    point
+        .iter()
+        .map(|(k, v)| sanitize(format!("{k}={v}")))
+        .collect::<Vec<_>>()
+        .join(",")
+        .chars()
+        .take(MAX_FOLDER_NAME)
+        .collect()
+}
+
+/// One folder name per value, no two alike (also on a case-insensitive file system): the
+/// sanitized `PARAM=VALUE` when no other value gives the same name, else, for the second and
+/// later values in value order, that name with `-2`, `-3`, … (skipping any other value's name).
+pub fn folder_names(param: &str, values: &[String]) -> Vec<String> {
+    unique_names(values.iter().map(|v| folder_name(param, v)).collect())
+}
+
+/// One folder name per point of a grid, as [`folder_names`] does for one key: the sanitized
+/// `KEY=VALUE` parts joined by `,`, with `-2`, `-3`, … on later points that give the same name.
+pub fn point_folder_names(points: &[Point]) -> Vec<String> {
+    unique_names(points.iter().map(|p| point_folder_name(p)).collect())
+}
+
+fn unique_names(bases: Vec<String>) -> Vec<String> {
+    let key = |name: &str| name.to_lowercase();
+    let all: HashSet<String> = bases.iter().map(|b| key(b)).collect();
+    let mut taken = HashSet::new();
+    bases
+        .iter()
+        .map(|base| {
+            if taken.insert(key(base)) {
+                return base.clone();
+            }
+            (2u64..)
+                .map(|k| format!("{base}-{k}"))
+                .find(|name| !all.contains(&key(name)) && taken.insert(key(name)))
+                .expect("an unused suffix exists")
+        })
+        .collect()
+}
+
+/// Refuses two values that are the same TOML value, naming both.
+pub(super) fn refuse_duplicates(param: &str, values: &[String]) -> Result<(), SweepError> {
+    let mut seen: HashMap<String, &str> = HashMap::new();
+    for value in values {
+        let parsed = set_value(value).to_string();
+        if let Some(first) = seen.get(&parsed) {
+            return Err(SweepError::Duplicate {
+                param: param.to_string(),
+                first: clip(first),
+                second: clip(value),
+                parsed: clip(&parsed),
+            });
+        }
+        seen.insert(parsed, value);
+    }
+    Ok(())
+}
+
+/// Every point of the grid, the first axis outermost: each key with its value, in axis order.
+pub fn grid_points(axes: &[SweepAxis]) -> Vec<Point> {
+    let mut points = vec![Vec::new()];
+    for axis in axes {
+        points = points
+            .into_iter()
+            .flat_map(|point: Point| {
+                axis.values.iter().map(move |v| {
+                    let mut next = point.clone();
+                    next.push((axis.param.clone(), v.clone()));
+                    next
+                })
+            })
+            .collect();
+    }
+    points
+}
+
+/// The values of `--seeds`: an inclusive range `A..B` (`1..5`) or a comma-separated list of
+/// non-negative integers.
+pub fn seed_values(spec: &str) -> Result<Vec<String>, SweepError> {
+    let bad = || {
+        SweepError::Usage(format!(
+            "--seeds `{}` must be a range such as 1..5 or a list such as 1,2,3",
+            clip(spec)
+        ))
+    };
+    let int = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
+    let seeds: Vec<u64> = match spec.split_once("..") {
+        Some((a, b)) => {
+            let (a, b) = (int(a)?, int(b.strip_prefix('=').unwrap_or(b))?);
+            if a > b || b - a >= MAX_SEEDS {
+                return Err(bad());
+            }
+            (a..=b).collect()
+        }
+        None => spec.split(',').map(int).collect::<Result<_, _>>()?,
+    };
+    Ok(seeds.iter().map(u64::to_string).collect())
+}
+
+/// The most seeds a `--seeds` range may give (a typo such as `1..50000` is refused).
+const MAX_SEEDS: u64 = 10_000;
+
+/// Refuses an empty or malformed axis, a key given twice, and a key inside another (`nn` and
+/// `nn.alpha`): the same point would run twice.
+pub(super) fn check_axes(axes: &[SweepAxis]) -> Result<(), SweepError> {
+    if axes.is_empty() {
+        return Err(SweepError::Usage("--param needs at least one key".into()));
+    }
+    for (i, axis) in axes.iter().enumerate() {
+        if axis.values.is_empty() {
+            return Err(SweepError::Usage(format!(
+                "--values of {} needs at least one value",
+                clip(&axis.param)
+            )));
+        }
+        if axis.param.is_empty() || axis.param.contains('=') {
+            return Err(SweepError::Usage(format!(
+                "--param `{}` must be a dotted key such as nn.alpha",
+                clip(&axis.param)
+            )));
+        }
+        for other in &axes[..i] {
+            let (a, b) = (&other.param, &axis.param);
+            let inside = |x: &str, y: &str| x.starts_with(&format!("{y}."));
+            if a == b || inside(a, b) || inside(b, a) {
+                return Err(SweepError::Usage(format!(
+                    "--param {} and --param {} set the same key; give each key once (--seeds \
+                     is the key {SEED_KEY})",
+                    clip(a),
+                    clip(b)
+                )));
+            }
+        }
+        refuse_duplicates(&axis.param, &axis.values)?;
+    }
+    Ok(())
+}
+
+/// The point as `KEY=VALUE` parts, for messages (one key: its value alone, as before grids).
+pub(super) fn point_label(point: &[(String, String)]) -> String {
+    match point {
+        [(_, v)] => v.clone(),
+        _ => point
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect::<Vec<_>>()
+            .join(","),
+    }
+}
+
+/// Every point of the sweep in order: the random points (if any) crossed with the grid.
+pub fn sweep_points(opts: &SweepOptions) -> Result<Vec<Point>, SweepError> {
+    let Some(random) = &opts.random else {
+        check_axes(&opts.axes)?;
+        return Ok(grid_points(&opts.axes));
+    };
+    random.check()?;
+    if !opts.axes.is_empty() {
+        check_axes(&opts.axes)?;
+    }
+    let keys: Vec<&str> = random
+        .ranges
+        .iter()
+        .map(|r| r.param.as_str())
+        .chain(opts.axes.iter().map(|a| a.param.as_str()))
+        .collect();
+    for (i, a) in keys.iter().enumerate() {
+        for b in &keys[..i] {
+            let inside = |x: &str, y: &str| x.starts_with(&format!("{y}."));
+            if a == b || inside(a, b) || inside(b, a) {
+                return Err(SweepError::Usage(format!(
+                    "--range/--param {} and {} set the same key; give each key once (--seeds \
+                     is the key {SEED_KEY})",
+                    clip(b),
+                    clip(a)
+                )));
+            }
+        }
+    }
+    let grid = grid_points(&opts.axes);
+    Ok(random
+        .points()
+        .into_iter()
+        .flat_map(|r| {
+            grid.iter().map(move |g| {
+                let mut p = r.clone();
+                p.extend(g.iter().cloned());
+                p
+            })
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn folder_names_are_unique_and_keep_the_plain_name_when_they_can() {
+        let names = folder_names("nn.alpha", &values(&["3_00", "3#00", "25", "3 00"]));
+        assert_eq!(
+            names,
+            [
+                "nn.alpha=3_00",
+                "nn.alpha=3_00-2",
+                "nn.alpha=25",
+                "nn.alpha=3_00-3"
+            ]
+        );
+        // A suffixed name never takes another value's own name, nor differs only in case.
+        let names = folder_names("p", &values(&["a b", "a_b", "a_b-2", "A_B"]));
+        assert_eq!(names, ["p=a_b", "p=a_b-3", "p=a_b-2", "p=A_B-4"]);
+        let long = "x".repeat(1000);
+        let names = folder_names("p", &values(&[&long, &format!("{long}y")]));
+        assert!(names.iter().all(|n| n.len() <= MAX_FOLDER_NAME + 3));
+        assert_ne!(names[0], names[1]);
+    }
+
+    #[test]
+    fn grid_points_are_the_product_first_key_outermost_and_seeds_parse() {
+        let axes = [
+            SweepAxis {
+                param: "a".into(),
+                values: values(&["1", "2"]),
+            },
+            SweepAxis {
+                param: "b".into(),
+                values: values(&["x", "y", "z"]),
+            },
+        ];
+        let points = grid_points(&axes);
+        assert_eq!(points.len(), 6);
+        assert_eq!(
+            points[1],
+            [("a".into(), "1".into()), ("b".into(), "y".into())]
+        );
+        assert_eq!(
+            points[3],
+            [("a".into(), "2".into()), ("b".into(), "x".into())]
+        );
+        assert_eq!(
+            point_folder_names(&points[..1]),
+            ["a=1,b=x"],
+            "parts joined by a comma"
+        );
+        assert_eq!(
+            seed_values("1..5").unwrap(),
+            values(&["1", "2", "3", "4", "5"])
+        );
+        assert_eq!(seed_values("3,1").unwrap(), values(&["3", "1"]));
+        for bad in ["5..1", "a..b", "1..", "-1", "", "0..100000"] {
+            assert!(seed_values(bad).is_err(), "{bad}");
+        }
+        let key_twice = |a: &str, b: &str| {
+            check_axes(&[
+                SweepAxis {
+                    param: a.into(),
+                    values: values(&["1"]),
+                },
+                SweepAxis {
+                    param: b.into(),
+                    values: values(&["2"]),
+                },
+            ])
+        };
+        assert!(key_twice("nn.alpha", "nn.alpha").is_err());
+        assert!(key_twice("nn", "nn.alpha").is_err());
+        key_twice("nn.alpha", "nn.alphabet").unwrap();
+    }
+
+    #[test]
+    fn duplicates_are_the_same_toml_value() {
+        for dup in [
+            &["300", "300"][..],
+            &["300", "3_00"],
+            &["'pd'", "\"pd\""],
+            &["1", " 1"],
+        ] {
+            let err = refuse_duplicates("k", &values(dup))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains(dup[0].trim()) && err.contains("same value"),
+                "{err}"
+            );
+        }
+        refuse_duplicates("k", &values(&["300", "300.0", "3#00", "'300'"])).unwrap();
+    }
+}

@@ -1,0 +1,655 @@
+//! Parameter sweeps (`smfel sweep`): one full experiment per point of a grid of config keys
+//! (the Cartesian product of each key's values, the first key outermost), run in parallel,
+//! each in its own folder, with one `sweep.csv` row per run.
+//!
+//! * Every value is parsed as `--set` parses it and every config resolved before anything
+//!   runs; two values of one key that are the same TOML value (`300` and `3_00`, `'pd'` and
+//!   `"pd"`) are refused, and so is a key given twice (or a key and a key inside it): either
+//!   would run one point twice, in one folder.
+//! * Each point has a folder of its own: `PARAM=VALUE` (for a grid, the `KEY=VALUE` parts
+//!   joined by `,`) with unsafe characters replaced by `_`, and, when two points give the same
+//!   name (`3_00` and `3#00`, which TOML reads as 300 and 3), the later ones get `-2`, `-3`, …
+//!   in point order.
+//! * `sweep.csv` has `param` and `value` columns; for a grid they hold the keys and the values
+//!   joined by `;`, and each key also has a column of its own, named by the key.
+//! * When exactly two keys other than `nn.seed` take several values, `sweep_heatmap.png` maps
+//!   them: per cell, the mean over the other points (the seeds) of the max-over-joints RMS e
+//!   after the transient, on a log colour scale.
+//! * A point that fails, or panics, is a `failed` row with its message in `error`; the other
+//!   points run and `sweep.csv` holds every row.
+//! * The sweep folder is an [`OutputDir`]: locked for the whole sweep (a second sweep into it
+//!   is refused), `sweep.csv` protected by `force` and staged, renamed into place at the end.
+//! * The PD-alone baseline is computed once per sweep (per shard) for all the points that share
+//!   it (same model, plant, gains, reference, duration and metric definitions:
+//!   [`experiment::baseline_key`]): by the first point that needs it, after its own loop.
+//! * Random search, shards and their merge: see [`scale`](super::scale); the points and their
+//!   folders: [`points`](super::points); the parallel runs: [`engine`](super::engine).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, OnceLock};
+
+use super::engine::{self, CellStatus, OnStop, Outcome};
+use super::points::{param_and_value, point_folder_names, point_label, sweep_points, Point};
+use super::scale::{self, RandomSearch, Shard, ShardInfo};
+use crate::config::{clip, Config, ConfigError};
+use crate::experiment::{
+    self, BaselineEnd, BaselinePlan, PlantKind, RunError, RunOptions, RunReport,
+};
+use crate::output::{OutputDir, OutputError};
+use crate::plot::{self, PlotError};
+use crate::sim::WriteError;
+
+pub use super::points::SweepAxis;
+
+/// The sweep's table, in the sweep folder.
+pub const SWEEP_CSV: &str = "sweep.csv";
+
+/// The heat map of a two-key grid, in the sweep folder.
+pub const SWEEP_HEATMAP_PNG: &str = "sweep_heatmap.png";
+
+/// The key that `--seeds` sweeps; it is not a heat-map axis (the map averages over it).
+pub const SEED_KEY: &str = "nn.seed";
+
+/// A sweep to run.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// The MJCF model.
+    pub model: PathBuf,
+    /// Config file laid over the defaults.
+    pub config: Option<PathBuf>,
+    /// `--set key=value` overrides applied before the swept key.
+    pub sets: Vec<String>,
+    /// The keys to sweep, applied after `sets`; the sweep runs every combination of their
+    /// values.
+    pub axes: Vec<SweepAxis>,
+    /// Output folder: `sweep.csv` and one sub-folder per point.
+    pub out_dir: PathBuf,
+    /// Overwrite existing results.
+    pub force: bool,
+    /// Plant to drive.
+    pub plant: PlantKind,
+    /// Draw each run's figures.
+    pub plots: bool,
+    /// Random keys drawn within ranges, crossed with `axes` (outermost); `None`: a grid only.
+    pub random: Option<RandomSearch>,
+    /// Run only this shard of the points (its table in `out_dir/shard-K-of-N/`).
+    pub shard: Option<Shard>,
+}
+
+/// One row of `sweep.csv` (empty cells where a metric does not exist). Per-joint metrics
+/// have one entry per joint; the CSV numbers them `rms_e1_rad, rms_e2_rad, …`.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(missing_docs)]
+pub struct SweepRow {
+    /// The point: each key with its value as given, in axis order.
+    pub point: Point,
+    /// The `param` cell: the keys joined by `;` (a rendering of `point`).
+    pub param: String,
+    /// The `value` cell: the values joined by `;` (a rendering of `point`).
+    pub value: String,
+    pub status: CellStatus,
+    pub rows: u64,
+    pub rms_e_rad: Vec<Option<f64>>,
+    pub tau_c_share: Vec<Option<f64>>,
+    pub tau_c_eliminated_from_s: Vec<Option<f64>>,
+    pub hitting_time_s: Vec<Option<f64>>,
+    pub condition_11_holds: Vec<Option<bool>>,
+    pub pd_rms_e_rad: Vec<Option<f64>>,
+    pub folder: String,
+    /// Why the point failed (status `failed`); empty otherwise.
+    pub error: String,
+}
+
+/// The per-joint columns of `sweep.csv`: (prefix, suffix) around the joint number.
+const JOINT_COLUMNS: [(&str, &str); 6] = [
+    ("rms_e", "_rad"),
+    ("tau_c_share", ""),
+    ("tau_c_eliminated_from", "_s"),
+    ("hitting_time", "_s"),
+    ("condition_11_holds", ""),
+    ("pd_rms_e", "_rad"),
+];
+
+/// The header of `sweep.csv` for an arm of `dof` joints; `grid_keys` are the keys of a grid
+/// of several keys (each gets a column after `value`), empty for one key.
+pub fn sweep_columns(grid_keys: &[String], dof: usize) -> Vec<String> {
+    let mut names: Vec<String> = vec!["param".into(), "value".into()];
+    names.extend(grid_keys.iter().cloned());
+    names.extend(["status".to_string(), "rows".to_string()]);
+    for (prefix, suffix) in JOINT_COLUMNS {
+        for j in 1..=dof {
+            names.push(format!("{prefix}{j}{suffix}"));
+        }
+    }
+    names.push("folder".into());
+    names.push("error".into());
+    names
+}
+
+impl SweepRow {
+    /// The row's cells, in the order of [`sweep_columns`] for `dof` joints (a failed point has
+    /// no per-joint values: its cells are empty); `grid` adds one cell per key.
+    pub fn cells(&self, grid: bool, dof: usize) -> Vec<String> {
+        let num = |v: &Option<f64>| v.map(|v| ryu::Buffer::new().format(v).to_string());
+        let mut cells = vec![self.param.clone(), self.value.clone()];
+        if grid {
+            cells.extend(self.point.iter().map(|(_, v)| v.clone()));
+        }
+        cells.extend([self.status.name().to_string(), self.rows.to_string()]);
+        let padded = |mut group: Vec<String>| {
+            group.resize(dof, String::new());
+            group
+        };
+        for group in [
+            &self.rms_e_rad,
+            &self.tau_c_share,
+            &self.tau_c_eliminated_from_s,
+            &self.hitting_time_s,
+        ] {
+            cells.extend(padded(
+                group.iter().map(|v| num(v).unwrap_or_default()).collect(),
+            ));
+        }
+        cells.extend(padded(
+            self.condition_11_holds
+                .iter()
+                .map(|v| v.map(|b| b.to_string()).unwrap_or_default())
+                .collect(),
+        ));
+        cells.extend(padded(
+            self.pd_rms_e_rad
+                .iter()
+                .map(|v| num(v).unwrap_or_default())
+                .collect(),
+        ));
+        cells.push(self.folder.clone());
+        cells.push(self.error.clone());
+        cells
+    }
+
+    /// The largest RMS e after the transient over the joints, when every joint has one.
+    pub fn max_rms_e_rad(&self) -> Option<f64> {
+        max_over_joints(&self.rms_e_rad)
+    }
+
+    /// The row of a point that failed.
+    pub(super) fn failed(point: &[(String, String)], folder: &Path, error: String) -> Self {
+        let (param, value) = param_and_value(point);
+        SweepRow {
+            point: point.to_vec(),
+            param,
+            value,
+            status: CellStatus::Failed,
+            rows: 0,
+            rms_e_rad: Vec::new(),
+            tau_c_share: Vec::new(),
+            tau_c_eliminated_from_s: Vec::new(),
+            hitting_time_s: Vec::new(),
+            condition_11_holds: Vec::new(),
+            pd_rms_e_rad: Vec::new(),
+            folder: folder.display().to_string(),
+            error,
+        }
+    }
+}
+
+/// Why a sweep could not run or save.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// No values, or a malformed parameter.
+    #[error("sweep: {0}")]
+    Usage(String),
+    /// Two values are the same TOML value: the same run twice, in one folder.
+    #[error("--values: `{first}` and `{second}` are the same value ({parsed}) of {param}; give each value once")]
+    Duplicate {
+        /// The key swept.
+        param: String,
+        /// The first value as given.
+        first: String,
+        /// The later value as given.
+        second: String,
+        /// The value both parse to.
+        parsed: String,
+    },
+    /// The heat map's font cannot be loaded (found before anything runs).
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// A value makes an invalid config.
+    #[error("sweep value {value}: {source}")]
+    Config {
+        /// The value (cut to a sane length).
+        value: String,
+        /// The config error, naming the key.
+        source: ConfigError,
+    },
+    /// The sweep folder cannot be used: `sweep.csv` exists (and no `force`), another sweep
+    /// holds the folder, or it cannot be created.
+    #[error(transparent)]
+    OutputDir(#[from] OutputError),
+    /// Writing sweep.csv failed.
+    #[error(transparent)]
+    Output(#[from] WriteError),
+}
+
+/// Why one point of a sweep failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PointError {
+    /// The run could not start or save.
+    #[error(transparent)]
+    Run(RunError),
+    /// The run panicked (a bug): the panic's message.
+    #[error("internal error (a bug in smfel): {0}")]
+    Panic(String),
+}
+
+/// A point that failed.
+#[derive(Debug)]
+pub struct PointFailure {
+    /// The value as given (for a grid, the point's `KEY=VALUE` parts joined by `,`).
+    pub value: String,
+    /// Its folder.
+    pub folder: PathBuf,
+    /// What went wrong.
+    pub error: PointError,
+}
+
+/// What a sweep reports.
+#[derive(Debug)]
+pub struct SweepReport {
+    /// One row per point, in [`grid_points`](super::grid_points) order; failed points included.
+    pub rows: Vec<SweepRow>,
+    /// Where `sweep.csv` is.
+    pub csv: PathBuf,
+    /// Whether a signal stopped any run.
+    pub interrupted: bool,
+    /// The points that failed, in point order (their rows are `failed`).
+    pub failures: Vec<PointFailure>,
+    /// `sweep_heatmap.png` when the grid has two heat-map axes: where it is, or why it could
+    /// not be drawn (the table is written either way).
+    pub heatmap: Option<Result<PathBuf, String>>,
+}
+
+fn max_over_joints(values: &[Option<f64>]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values
+        .iter()
+        .try_fold(f64::NEG_INFINITY, |m, v| v.map(|v| m.max(v)))
+}
+
+fn row_of(point: &[(String, String)], folder: &Path, summary: &crate::report::Summary) -> SweepRow {
+    let m = &summary.metrics;
+    let th = summary.theorem.as_ref();
+    let base = summary.baseline.as_ref().map(|b| &b.metrics);
+    let n = m.len();
+    let (param, value) = param_and_value(point);
+    SweepRow {
+        point: point.to_vec(),
+        param,
+        value,
+        status: CellStatus::from(&summary.status),
+        rows: summary.rows,
+        rms_e_rad: m.iter().map(|j| j.rms_e_after_rad).collect(),
+        tau_c_share: m.iter().map(|j| j.tau_c_share_after).collect(),
+        tau_c_eliminated_from_s: m.iter().map(|j| j.tau_c_eliminated_from_s).collect(),
+        hitting_time_s: m.iter().map(|j| j.hitting_time_s).collect(),
+        condition_11_holds: (0..n)
+            .map(|j| th.and_then(|t| t.get(j)).map(|t| t.condition_11_holds))
+            .collect(),
+        pd_rms_e_rad: (0..n)
+            .map(|j| base.and_then(|b| b.get(j)).and_then(|b| b.rms_e_after_rad))
+            .collect(),
+        folder: folder.display().to_string(),
+        error: String::new(),
+    }
+}
+
+/// Runs the sweep. Every value's config is resolved (and validated) before any run starts.
+pub fn sweep(opts: &SweepOptions, stop: &AtomicBool) -> Result<SweepReport, SweepError> {
+    sweep_observed(opts, stop, &|_, _| {})
+}
+
+/// [`sweep`], calling `progress(done, total)` after each point of this shard finishes.
+pub fn sweep_observed(
+    opts: &SweepOptions,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepReport, SweepError> {
+    sweep_with(opts, stop, progress, |run, stop, plan| {
+        experiment::run_with(run, stop, &mut (), plan)
+    })
+}
+
+/// The two axes of the heat map: the keys other than [`SEED_KEY`] with several values, when
+/// there are exactly two.
+pub(super) fn heatmap_axes(axes: &[SweepAxis]) -> Option<(usize, usize)> {
+    let varying: Vec<usize> = (0..axes.len())
+        .filter(|&i| axes[i].param != SEED_KEY && axes[i].values.len() > 1)
+        .collect();
+    match varying[..] {
+        [a, b] => Some((a, b)),
+        _ => None,
+    }
+}
+
+/// Draws the heat map of `rows` (in [`grid_points`](super::grid_points) order) over axes `a`
+/// (rows of the map) and `b` (columns).
+pub(super) fn draw_heatmap(
+    png: &Path,
+    axes: &[SweepAxis],
+    (a, b): (usize, usize),
+    rows: &[SweepRow],
+) -> Result<(), PlotError> {
+    let (na, nb) = (axes[a].values.len(), axes[b].values.len());
+    // Which cell each point falls in: its index along axis a and along axis b.
+    let strides: Vec<usize> = (0..axes.len())
+        .map(|i| axes[i + 1..].iter().map(|x| x.values.len()).product())
+        .collect();
+    let mut sums = vec![vec![(0.0, 0usize, 0usize); nb]; na];
+    for (k, row) in rows.iter().enumerate() {
+        let (i, j) = ((k / strides[a]) % na, (k / strides[b]) % nb);
+        let cell = &mut sums[i][j];
+        cell.2 += 1;
+        if let (true, Some(e)) = (row.status == CellStatus::Completed, row.max_rms_e_rad()) {
+            cell.0 += e;
+            cell.1 += 1;
+        }
+    }
+    let cells: Vec<Vec<plot::HeatCell>> = sums
+        .iter()
+        .map(|line| {
+            line.iter()
+                .map(|&(sum, ok, all)| plot::HeatCell {
+                    value: (ok > 0).then(|| sum / ok as f64 * 1e3),
+                    note: (ok < all).then(|| format!("{ok}/{all} runs")),
+                })
+                .collect()
+        })
+        .collect();
+    let seeds = axes
+        .iter()
+        .find(|x| x.param == SEED_KEY)
+        .map_or(1, |x| x.values.len());
+    // The keys held at one value, named in the title.
+    let fixed: Vec<String> = axes
+        .iter()
+        .filter(|x| x.param != SEED_KEY && x.values.len() == 1)
+        .map(|x| format!("{}={}", x.param, x.values[0]))
+        .collect();
+    let fixed = if fixed.is_empty() {
+        String::new()
+    } else {
+        format!(", {}", fixed.join(", "))
+    };
+    plot::heatmap(
+        png,
+        &plot::HeatMap {
+            title: &format!(
+                "max-joint RMS e after the transient (mrad), mean of {seeds} seed{}{fixed}",
+                if seeds == 1 { "" } else { "s" }
+            ),
+            y_label: &axes[a].param,
+            y_ticks: &axes[a].values,
+            x_label: &axes[b].param,
+            x_ticks: &axes[b].values,
+            cells: &cells,
+        },
+    )
+}
+
+/// What identifies a sweep for its shards: the same text on every machine that runs one.
+fn fingerprint(opts: &SweepOptions) -> String {
+    serde_json::json!({
+        "model": opts.model,
+        "config": opts.config,
+        "sets": opts.sets,
+        "axes": opts.axes.iter().map(|a| (&a.param, &a.values)).collect::<Vec<_>>(),
+        "random": opts.random,
+        "plant": opts.plant.name(),
+        "plots": opts.plots,
+    })
+    .to_string()
+}
+
+/// [`sweep`] with `run_point` running each point with its baseline plan (tests use it to make
+/// a point fail), and `progress` told after each point.
+pub fn sweep_with(
+    opts: &SweepOptions,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    run_point: impl Fn(&RunOptions, &AtomicBool, BaselinePlan) -> Result<RunReport, RunError> + Sync,
+) -> Result<SweepReport, SweepError> {
+    let all_points = sweep_points(opts)?;
+    let total_points = all_points.len();
+    let mine: Vec<usize> = (0..total_points)
+        .filter(|&i| opts.shard.is_none_or(|s| s.owns(i)))
+        .collect();
+    // Folder names come from the whole sweep, so a shard names its points as one machine would.
+    let all_names = point_folder_names(&all_points);
+    let points: Vec<Point> = mine.iter().map(|&i| all_points[i].clone()).collect();
+    let names: Vec<String> = mine.iter().map(|&i| all_names[i].clone()).collect();
+    let mut configs = Vec::with_capacity(points.len());
+    for point in &points {
+        let mut sets = opts.sets.clone();
+        sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
+        let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)
+            .map_err(|source| SweepError::Config {
+            value: clip(&point_label(point)),
+            source,
+        })?;
+        configs.push((point.clone(), config, preset));
+    }
+    let heatmap = if opts.random.is_some() || opts.shard.is_some() {
+        None
+    } else {
+        heatmap_axes(&opts.axes)
+    };
+    if heatmap.is_some() {
+        // A missing font is found before the runs, as a run finds it.
+        plot::ensure_font()?;
+    }
+    // Locked until the end: a second sweep into this folder is refused. A shard locks its own
+    // table's folder, so the shards of one sweep can run at once into one sweep folder.
+    let table_dir = match opts.shard {
+        Some(s) => opts.out_dir.join(s.folder_name()),
+        None => opts.out_dir.clone(),
+    };
+    let mut out = OutputDir::open(
+        &table_dir,
+        &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
+        opts.force,
+    )?;
+    let folders: Vec<PathBuf> = names.iter().map(|n| opts.out_dir.join(n)).collect();
+    engine::refuse_existing_results(folders.iter().map(PathBuf::as_path), opts.force)?;
+    let runs: Vec<(Point, RunOptions)> = configs
+        .into_iter()
+        .zip(folders)
+        .map(|((point, config, preset), out_dir)| {
+            let run = RunOptions {
+                model: opts.model.clone(),
+                config,
+                preset,
+                out_dir,
+                force: opts.force,
+                plant: opts.plant,
+                plots: opts.plots,
+            };
+            (point, run)
+        })
+        .collect();
+    let baselines = shared_baselines(&runs);
+    let labels: Vec<(Point, PathBuf)> = runs
+        .iter()
+        .map(|(point, run)| (point.clone(), run.out_dir.clone()))
+        .collect();
+    let outcomes = engine::run_cells(runs, stop, OnStop::Run, progress, |(_, run)| {
+        let plan = experiment::baseline_key(&run)
+            .and_then(|key| baselines.get(&key).cloned())
+            .map_or(BaselinePlan::Run, BaselinePlan::Once);
+        run_point(&run, stop, plan)
+    });
+    let mut rows = Vec::with_capacity(outcomes.len());
+    let mut failures = Vec::new();
+    for ((point, folder), outcome) in labels.into_iter().zip(outcomes) {
+        let error = match outcome {
+            Outcome::Ran(report) => {
+                rows.push(row_of(&point, &folder, &report.summary));
+                continue;
+            }
+            Outcome::Failed(e) => PointError::Run(e),
+            Outcome::Panicked(message) => PointError::Panic(message),
+            Outcome::Skipped => unreachable!("a sweep runs every point (OnStop::Run)"),
+        };
+        rows.push(SweepRow::failed(&point, &folder, error.to_string()));
+        failures.push(PointFailure {
+            value: point_label(&point),
+            folder,
+            error,
+        });
+    }
+    let key_columns = opts.axes.len() > 1 || opts.random.is_some();
+    let grid_keys: Vec<String> = if key_columns {
+        all_points
+            .first()
+            .map(|p| p.iter().map(|(k, _)| k.clone()).collect())
+            .unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    // The table has every joint's columns even when no point ran (an empty shard, every point
+    // failed), so that shards merge into what one machine writes.
+    let model_dof = crate::mujoco::Model::from_xml(&opts.model)
+        .ok()
+        .and_then(|m| crate::robot::Robot::from_model(&m).ok())
+        .map(|r| r.dof());
+    let csv_path = write_rows(&mut out, &grid_keys, &rows, model_dof)?;
+    if let Some(shard) = opts.shard {
+        let info = ShardInfo {
+            shard,
+            total_points,
+            points: mine,
+            fingerprint: fingerprint(opts),
+            axes: opts
+                .axes
+                .iter()
+                .map(|a| (a.param.clone(), a.values.clone()))
+                .collect(),
+            random: opts.random.is_some(),
+            key_columns,
+            out_dir: opts.out_dir.clone(),
+        };
+        let text = serde_json::to_string_pretty(&info).map_err(|e| WriteError {
+            path: out.path(scale::SHARD_JSON),
+            source: std::io::Error::other(e),
+        })?;
+        engine::write_text(&mut out, scale::SHARD_JSON, (text + "\n").as_bytes())?;
+    }
+    let heatmap = heatmap.map(|axes| {
+        out.draw(SWEEP_HEATMAP_PNG, |png| {
+            draw_heatmap(png, &opts.axes, axes, &rows)
+        })
+    });
+    out.finish()?;
+    let interrupted = rows.iter().any(|r| r.status == CellStatus::Interrupted);
+    Ok(SweepReport {
+        rows,
+        csv: csv_path,
+        interrupted,
+        failures,
+        heatmap,
+    })
+}
+
+/// One shared baseline per [`experiment::baseline_key`] among `runs`, computed by the first
+/// point that needs it (after its own loop) and used by the others.
+fn shared_baselines(runs: &[(Point, RunOptions)]) -> HashMap<String, Arc<OnceLock<BaselineEnd>>> {
+    runs.iter()
+        .filter_map(|(_, run)| experiment::baseline_key(run))
+        .map(|key| (key, Arc::new(OnceLock::new())))
+        .collect()
+}
+
+/// Writes `sweep.csv` into `out`: every joint's columns for the model's `dof` (from the rows
+/// when the model cannot be read).
+fn write_rows(
+    out: &mut OutputDir,
+    grid_keys: &[String],
+    rows: &[SweepRow],
+    model_dof: Option<usize>,
+) -> Result<PathBuf, WriteError> {
+    let dof =
+        model_dof.unwrap_or_else(|| rows.iter().map(|r| r.rms_e_rad.len()).max().unwrap_or(0));
+    let grid = !grid_keys.is_empty();
+    engine::write_csv(
+        out,
+        SWEEP_CSV,
+        sweep_columns(grid_keys, dof),
+        rows.iter().map(|row| row.cells(grid, dof)),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A short sweep of `nn.alpha` over `alpha` on the paper's arm, into `dir/sweep`.
+    fn alpha_sweep(dir: &Path, alpha: &[&str]) -> SweepOptions {
+        SweepOptions {
+            model: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml")),
+            config: None,
+            sets: vec!["sim.duration_s=0.2".into(), "sim.baseline=false".into()],
+            axes: vec![SweepAxis {
+                param: "nn.alpha".into(),
+                values: alpha.iter().map(|s| s.to_string()).collect(),
+            }],
+            out_dir: dir.join("sweep"),
+            force: false,
+            plant: PlantKind::Mujoco,
+            plots: false,
+            random: None,
+            shard: None,
+        }
+    }
+
+    #[test]
+    fn a_point_that_panics_is_a_failed_row_and_the_others_are_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let opts = alpha_sweep(dir.path(), &["100", "200", "300"]);
+        let report = sweep_with(
+            &opts,
+            &AtomicBool::new(false),
+            &|_, _| {},
+            |run, stop, plan| {
+                if run.out_dir.ends_with("nn.alpha=200") {
+                    panic!("injected failure");
+                }
+                experiment::run_with(run, stop, &mut (), plan)
+            },
+        )
+        .unwrap();
+        let status: Vec<&str> = report.rows.iter().map(|r| r.status.name()).collect();
+        assert_eq!(status, ["completed", "failed", "completed"]);
+        assert!(report.rows[1].error.contains("injected failure"));
+        assert_eq!(report.failures.len(), 1);
+        assert!(matches!(report.failures[0].error, PointError::Panic(_)));
+        let text = std::fs::read_to_string(&report.csv).unwrap();
+        assert_eq!(text.lines().count(), 4, "{text}");
+        assert!(text.lines().nth(2).unwrap().contains(",failed,"), "{text}");
+    }
+
+    #[test]
+    fn a_value_with_a_semicolon_is_one_value_and_a_bad_one_is_refused_before_anything_runs() {
+        let dir = tempfile::tempdir().unwrap();
+        let opts = alpha_sweep(dir.path(), &["100", "1;2"]);
+        let err = sweep(&opts, &AtomicBool::new(false)).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, SweepError::Config { .. }), "{text}");
+        assert!(text.contains("1;2") && text.contains("nn.alpha"), "{text}");
+        assert!(!opts.out_dir.exists(), "nothing ran: {text}");
+    }
+}
