@@ -1,6 +1,6 @@
-//! The study engine shared by [`sweep`](super::sweep) and [`compare`](super::compare): a list
-//! of cells (each one full run in its own folder) in, one [`Outcome`] per cell out, in cell
-//! order.
+//! The study engine shared by [`sweep`](mod@super::sweep) and [`compare`](super::compare):
+//! a list of cells (each one full run in its own folder) in, one [`Outcome`] per cell out, in
+//! cell order.
 //!
 //! * **Parallel**: the cells run on rayon's pool; the outcomes keep the cells' order.
 //! * **Panics are outcomes**: a cell that panics (a bug) is [`Outcome::Panicked`] with the

@@ -11,7 +11,8 @@
 //!   name (`3_00` and `3#00`, which TOML reads as 300 and 3), the later ones get `-2`, `-3`, …
 //!   in point order.
 //! * `sweep.csv` has `param` and `value` columns; for a grid they hold the keys and the values
-//!   joined by `;`, and each key also has a column of its own, named by the key.
+//!   joined by `;`, and each key also has a column of its own, named by the key: the point is
+//!   read back from those (a value may hold a `;`), the joined cells only render it.
 //! * When exactly two keys other than `nn.seed` take several values, `sweep_heatmap.png` maps
 //!   them: per cell, the mean over the other points (the seeds) of the max-over-joints RMS e
 //!   after the transient, on a log colour scale.
@@ -22,8 +23,8 @@
 //! * The PD-alone baseline is computed once per sweep (per shard) for all the points that share
 //!   it (same model, plant, gains, reference, duration and metric definitions:
 //!   [`experiment::baseline_key`]): by the first point that needs it, after its own loop.
-//! * Random search, shards and their merge: see [`scale`](super::scale); the points and their
-//!   folders: [`points`](super::points); the parallel runs: [`engine`](super::engine).
+//! * Random search, shards and their merge: see [`scale`]; the points and their
+//!   folders: [`points`](super::points); the parallel runs: [`engine`].
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
