@@ -52,10 +52,8 @@
 pub use nalgebra;
 
 pub mod bench;
-pub mod check;
 #[cfg(feature = "cli")]
 pub mod cli;
-pub mod compare;
 pub mod config;
 pub mod control;
 pub mod dynamics;
@@ -72,4 +70,8 @@ pub mod robot;
 pub mod scenario;
 pub mod sim;
 pub mod study;
+/// `smfel check`, now [`study::check`]; kept at its old path.
+pub use study::check;
+/// `smfel compare`, now [`study::compare`]; kept at its old path.
+pub use study::compare;
 pub mod trajectory;

@@ -1,0 +1,503 @@
+//! `smfel compare`: controllers × scenarios × seeds on one model, one full run per cell (in its
+//! own folder), in parallel, and the benchmark tables and figures.
+//!
+//! * The **default study** is every controller under every scenario kind (see
+//!   [`default_scenarios`] for the magnitudes), seeds 1, 2, 3. "nominal" is the model and the
+//!   config as they are: no scenario table on.
+//! * A cell's config is the model's config (defaults, preset, `--config`, the study's `set`
+//!   and `--set`), with `sim.controller`, `nn.seed` = the seed, the scenario's tables (their
+//!   own seeds replaced by the cell's seed) and `sim.baseline = false` (the PD-alone
+//!   comparison run is one of the cells already).
+//! * `compare.csv`: one row per controller × scenario × seed × joint, the figures of
+//!   [`crate::log::robustness`] after `metrics.transient_s`, the cell's status, whether it
+//!   diverged, and the actuators' saturation share when that scenario is on. A diverged cell
+//!   keeps the figures of the steps it ran, marked `diverged = true`.
+//! * `compare_summary.csv`: one row per scenario × controller over the seeds: the mean and the
+//!   worst (largest) over the seeds of the max-over-joints RMS e and max |e|, the number of
+//!   diverged cells, the success rate (a cell succeeds when it completed and its
+//!   max-over-joints RMS e ≤ [`CompareOptions::threshold_rad`]), and the mean RMS relative to
+//!   the best controller of the scenario (the smallest mean over controllers whose seeds all
+//!   completed).
+//! * `compare_table.md`: the same as a Markdown table (printed by the CLI).
+//! * `compare_errors.png`: ‖e(t)‖ per scenario, all controllers overlaid (the first seed);
+//!   `compare_heatmap.png`: controller × scenario, coloured by the relative RMS.
+//! * A signal stops the study: the cells already finished (and the one in progress, marked
+//!   interrupted) are kept and the tables are written with them; the others are `skipped`.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use super::engine::{self, CellStatus, OnStop, Outcome};
+use crate::config::{Config, ConfigError, ControllerKind, ScenarioConfig};
+use crate::experiment::{self, PlantKind, RunError, RunOptions};
+use crate::log::robustness::{RobustJoint, RobustMetrics, RobustParams};
+use crate::mujoco::Model;
+use crate::output::{OutputDir, OutputError};
+use crate::plot::{self, PlotError};
+use crate::robot::Robot;
+use crate::scenario::NAMES;
+use crate::sim::WriteError;
+
+mod default_study;
+mod tables;
+
+pub use self::default_study::{
+    default_scenarios, default_study, read_study, scenarios_by_name, tau_star_max,
+};
+use self::tables::{draw_errors, draw_heatmap, write_long, write_summary};
+pub use self::tables::{markdown, summarise, LONG_COLUMNS, SUMMARY_COLUMNS};
+
+/// The long table.
+pub const COMPARE_CSV: &str = "compare.csv";
+/// The per-scenario summary across seeds.
+pub const SUMMARY_CSV: &str = "compare_summary.csv";
+/// The summary as Markdown.
+pub const TABLE_MD: &str = "compare_table.md";
+/// Error over time per scenario.
+pub const ERRORS_PNG: &str = "compare_errors.png";
+/// Controller × scenario heat map.
+pub const HEATMAP_PNG: &str = "compare_heatmap.png";
+/// Every file of the study folder.
+pub const OUTPUTS: [&str; 5] = [COMPARE_CSV, SUMMARY_CSV, TABLE_MD, ERRORS_PNG, HEATMAP_PNG];
+
+/// Every controller, in the order of the tables.
+pub const CONTROLLERS: [ControllerKind; 7] = [
+    ControllerKind::Pd,
+    ControllerKind::Pid,
+    ControllerKind::Smc,
+    ControllerKind::ComputedTorque,
+    ControllerKind::Integrator,
+    ControllerKind::FelGradient,
+    ControllerKind::Smfel,
+];
+
+/// The scenario kinds of the default study, "nominal" (no scenario) first, then
+/// [`crate::scenario::NAMES`].
+pub const KINDS: [&str; 7] = [
+    "nominal", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4], NAMES[5],
+];
+
+/// A controller's name as the config writes it.
+pub fn controller_name(kind: ControllerKind) -> &'static str {
+    kind.name()
+}
+
+/// A named scenario of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedScenario {
+    /// Its name (a folder and a table column).
+    pub name: String,
+    /// Its tables.
+    pub scenario: ScenarioConfig,
+}
+
+/// What a study runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    /// The controllers, in table order.
+    pub controllers: Vec<ControllerKind>,
+    /// The scenarios, in table order.
+    pub scenarios: Vec<NamedScenario>,
+    /// The seeds.
+    pub seeds: Vec<u64>,
+    /// `--set` overrides of every cell, before the command line's.
+    pub sets: Vec<String>,
+}
+
+/// A study that cannot run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CompareError {
+    /// The study file or a flag is wrong.
+    #[error("{0}")]
+    Study(String),
+    /// A cell's config is invalid.
+    #[error("{cell}: {source}")]
+    Config {
+        /// The cell.
+        cell: String,
+        /// The error, naming the key.
+        source: ConfigError,
+    },
+    /// The model or the config cannot be used.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// The study folder cannot be used.
+    #[error(transparent)]
+    OutputDir(#[from] OutputError),
+    /// A table could not be written.
+    #[error(transparent)]
+    Output(#[from] WriteError),
+    /// The figures' font is missing.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+/// Everything a study needs.
+#[derive(Debug, Clone)]
+pub struct CompareOptions {
+    /// The MJCF model.
+    pub model: PathBuf,
+    /// A config file layered over the model's preset.
+    pub config: Option<PathBuf>,
+    /// `--set` overrides.
+    pub sets: Vec<String>,
+    /// What to run.
+    pub study: Study,
+    /// The study folder.
+    pub out_dir: PathBuf,
+    /// Overwrite results.
+    pub force: bool,
+    /// The plant.
+    pub plant: PlantKind,
+    /// Draw every cell's Fig. 4 and 5 too.
+    pub cell_plots: bool,
+    /// Success threshold on a cell's max-over-joints RMS e after the transient (rad).
+    pub threshold_rad: f64,
+    /// Half-width of the settling band (rad).
+    pub settle_band_rad: f64,
+}
+
+/// The default success threshold (rad): 10 mrad ≈ 0.57°.
+pub const DEFAULT_THRESHOLD_RAD: f64 = 0.01;
+/// The default settling band (rad).
+pub const DEFAULT_SETTLE_BAND_RAD: f64 = 0.01;
+
+/// One cell's result.
+#[derive(Debug, Clone)]
+pub struct Cell {
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The scenario's name.
+    pub scenario: String,
+    /// The seed.
+    pub seed: u64,
+    /// The run's folder.
+    pub folder: PathBuf,
+    /// completed, diverged, interrupted, output_failed, failed (could not run), skipped (a
+    /// signal came first).
+    pub status: CellStatus,
+    /// Why it failed or diverged.
+    pub reason: Option<String>,
+    /// The figures per joint (empty when it did not run).
+    pub joints: Vec<RobustJoint>,
+    /// The actuators' saturation share per joint, with that scenario.
+    pub saturation_share: Option<Vec<f64>>,
+    /// The decimated ‖e‖ trace.
+    pub trace: Vec<(f64, f64)>,
+    /// Whether it failed on its input (the model or the config, e.g. a scenario the plant
+    /// cannot model), not on an output.
+    pub input_error: bool,
+}
+
+impl Cell {
+    /// Whether the run diverged.
+    pub fn diverged(&self) -> bool {
+        self.status == CellStatus::Diverged
+    }
+    /// The largest RMS e over the joints (rad).
+    pub fn max_rms_e(&self) -> Option<f64> {
+        max_of(self.joints.iter().map(|j| j.rms_e_rad))
+    }
+    /// The largest max |e| over the joints (rad).
+    pub fn max_abs_e(&self) -> Option<f64> {
+        max_of(self.joints.iter().map(|j| j.max_abs_e_rad))
+    }
+}
+
+fn max_of(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    values.fold(None, |m, v| match (m, v) {
+        (Some(a), Some(b)) => Some(if b.is_nan() { b } else { a.max(b) }),
+        (None, v) | (v, None) => v,
+    })
+}
+
+/// A scenario × controller row of the summary.
+#[derive(Debug, Clone)]
+pub struct SummaryRow {
+    /// The scenario.
+    pub scenario: String,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// Cells (seeds) in the study.
+    pub seeds: usize,
+    /// Cells that completed.
+    pub completed: usize,
+    /// Cells that diverged.
+    pub diverged: usize,
+    /// Completed cells within the threshold, over all cells.
+    pub success_rate: f64,
+    /// Mean over the completed cells of the max-joint RMS e (rad).
+    pub mean_rms_e_rad: Option<f64>,
+    /// Worst (largest) of them (rad).
+    pub worst_rms_e_rad: Option<f64>,
+    /// Mean of the max-joint max |e| (rad).
+    pub mean_max_abs_e_rad: Option<f64>,
+    /// Worst of them (rad).
+    pub worst_max_abs_e_rad: Option<f64>,
+    /// Mean RMS relative to the scenario's best controller.
+    pub relative_rms: Option<f64>,
+}
+
+/// What a study reports.
+#[derive(Debug)]
+pub struct CompareReport {
+    /// Every cell, controller-major within scenario-major order.
+    pub cells: Vec<Cell>,
+    /// The summary rows.
+    pub summary: Vec<SummaryRow>,
+    /// The Markdown table.
+    pub table: String,
+    /// Whether a signal stopped it.
+    pub interrupted: bool,
+    /// The study folder.
+    pub out_dir: PathBuf,
+    /// Figures that could not be drawn, with why.
+    pub figure_errors: Vec<String>,
+}
+
+/// `scenario` with its noise seeds set to `seed`.
+fn seeded(scenario: &ScenarioConfig, seed: u64) -> ScenarioConfig {
+    let mut s = scenario.clone();
+    if let Some(d) = &mut s.disturbance {
+        d.seed = seed;
+    }
+    if let Some(n) = &mut s.sensor_noise {
+        n.seed = seed;
+    }
+    s
+}
+
+fn folder_safe(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Runs a study. `tick` is called once per finished cell (the CLI's progress bar).
+pub fn compare(
+    opts: &CompareOptions,
+    stop: &AtomicBool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<CompareReport, CompareError> {
+    compare_with(opts, stop, tick, &|run, stop, extra| {
+        experiment::run(run, stop, extra).map(|r| r.summary)
+    })
+}
+
+type RunCell<'a> = dyn Fn(&RunOptions, &AtomicBool, &mut RobustMetrics) -> Result<crate::report::Summary, RunError>
+    + Sync
+    + 'a;
+
+/// [`compare`] with `run_cell` running each cell (tests use it to make a cell fail).
+pub fn compare_with(
+    opts: &CompareOptions,
+    stop: &AtomicBool,
+    tick: &(dyn Fn() + Sync),
+    run_cell: &RunCell<'_>,
+) -> Result<CompareReport, CompareError> {
+    let study = &opts.study;
+    if study.controllers.is_empty() || study.scenarios.is_empty() || study.seeds.is_empty() {
+        return Err(CompareError::Study(
+            "a study needs at least one controller, one scenario and one seed".into(),
+        ));
+    }
+    // Every cell has its own folder: a controller, seed or scenario given twice (or two
+    // scenario names that make the same folder name) would run one cell twice or collide.
+    let mut seen = std::collections::BTreeSet::new();
+    for c in &study.controllers {
+        if !seen.insert(controller_name(*c).to_string()) {
+            return Err(CompareError::Study(format!(
+                "controllers: `{}` is given twice",
+                controller_name(*c)
+            )));
+        }
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in &study.seeds {
+        if !seen.insert(*seed) {
+            return Err(CompareError::Study(format!("seeds: {seed} is given twice")));
+        }
+    }
+    let mut seen = std::collections::BTreeMap::new();
+    for named in &study.scenarios {
+        if let Some(other) = seen.insert(folder_safe(&named.name), &named.name) {
+            return Err(CompareError::Study(format!(
+                "scenario names `{}` and `{}` make the same folder name `{}`; rename one",
+                crate::config::clip(other),
+                crate::config::clip(&named.name),
+                folder_safe(&named.name)
+            )));
+        }
+    }
+    let mut sets = study.sets.clone();
+    sets.extend(opts.sets.iter().cloned());
+    // Every cell's config, resolved and validated before anything runs.
+    let mut cells = Vec::new();
+    for named in &study.scenarios {
+        for &controller in &study.controllers {
+            for &seed in &study.seeds {
+                let label = format!(
+                    "cell {} / {} / seed {seed}",
+                    named.name,
+                    controller_name(controller)
+                );
+                // The cell's controller is set after loading (below), so that a config with
+                // `[nn.robust]` for the smfel cells loads for the others too.
+                let mut cell_sets = sets.clone();
+                cell_sets.push(format!("nn.seed={seed}"));
+                cell_sets.push("sim.baseline=false".into());
+                let cfg_err = |source| CompareError::Config {
+                    cell: label.clone(),
+                    source,
+                };
+                let (mut config, preset) =
+                    Config::load_for_model(&opts.model, opts.config.as_deref(), &cell_sets)
+                        .map_err(cfg_err)?;
+                let given = config.scenario.active();
+                if !given.is_empty() {
+                    // Each cell's scenario is the study's: one from the config or --set would
+                    // be replaced without a word.
+                    return Err(CompareError::Study(format!(
+                        "{}: [scenario.{}] is set, but compare gives every cell the study's \
+                         scenario; put it into a study file (--study) as a named scenario",
+                        config.origin,
+                        given.join("], [scenario.")
+                    )));
+                }
+                config.scenario = seeded(&named.scenario, seed);
+                config.sim.controller = controller;
+                if controller != ControllerKind::Smfel {
+                    // The robust variants belong to law (10); the other cells run without
+                    // them, and record that.
+                    config.nn.robust = None;
+                }
+                config.validate(&config.origin.clone()).map_err(cfg_err)?;
+                let folder = opts.out_dir.join("cells").join(format!(
+                    "{}__{}__seed{seed}",
+                    folder_safe(&named.name),
+                    controller_name(controller)
+                ));
+                cells.push((named.name.clone(), controller, seed, config, preset, folder));
+            }
+        }
+    }
+    plot::ensure_font()?;
+    let m = Model::from_xml(&opts.model).map_err(|e| RunError::Model(e.into()))?;
+    let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
+    let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
+    engine::refuse_existing_results(
+        cells.iter().map(|(.., folder)| folder.as_path()),
+        opts.force,
+    )?;
+    let labels: Vec<Cell> = cells
+        .iter()
+        .map(|(scenario, controller, seed, .., folder)| Cell {
+            controller: *controller,
+            scenario: scenario.clone(),
+            seed: *seed,
+            folder: folder.clone(),
+            status: CellStatus::Skipped,
+            reason: None,
+            joints: Vec::new(),
+            saturation_share: None,
+            trace: Vec::new(),
+            input_error: false,
+        })
+        .collect();
+    let outcomes = engine::run_cells(
+        cells,
+        stop,
+        OnStop::Skip,
+        &|_, _| tick(),
+        |(.., config, preset, folder)| {
+            let run = RunOptions {
+                model: opts.model.clone(),
+                config,
+                preset,
+                out_dir: folder,
+                force: opts.force,
+                plant: opts.plant,
+                plots: opts.cell_plots,
+            };
+            let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
+            run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
+        },
+    );
+    let results: Vec<Cell> = labels
+        .into_iter()
+        .zip(outcomes)
+        .map(|(mut cell, outcome)| {
+            match outcome {
+                Outcome::Ran((summary, metrics)) => {
+                    cell.status = CellStatus::from(&summary.status);
+                    if let crate::sim::Status::Diverged { reason, t_s, .. } = &summary.status {
+                        cell.reason = Some(format!("at t = {t_s} s: {reason}"));
+                    }
+                    cell.saturation_share = summary.scenarios.and_then(|s| s.saturation_share);
+                    cell.joints = metrics.finish();
+                    cell.trace = metrics.trace().to_vec();
+                }
+                Outcome::Failed(e) => {
+                    cell.input_error = matches!(
+                        e,
+                        RunError::Config(_) | RunError::Model(_) | RunError::Incompatible { .. }
+                    );
+                    cell.status = CellStatus::Failed;
+                    cell.reason = Some(e.to_string());
+                }
+                Outcome::Panicked(_) => {
+                    cell.status = CellStatus::Failed;
+                    cell.reason = Some("internal error (a bug in smfel): the run panicked".into());
+                }
+                Outcome::Skipped => {
+                    cell.reason = Some("interrupted before it started".into());
+                }
+            }
+            cell
+        })
+        .collect();
+
+    let summary = summarise(&opts.study, &results, opts.threshold_rad);
+    let table = markdown(&opts.study, &summary, opts.threshold_rad);
+    write_long(&mut out, &results)?;
+    write_summary(&mut out, &summary)?;
+    engine::write_text(&mut out, TABLE_MD, table.as_bytes())?;
+    let mut figure_errors = Vec::new();
+    let errors = out.draw(ERRORS_PNG, |png| draw_errors(png, &opts.study, &results));
+    let heatmap = out.draw(HEATMAP_PNG, |png| draw_heatmap(png, &opts.study, &summary));
+    for (name, drawn) in [(ERRORS_PNG, errors), (HEATMAP_PNG, heatmap)] {
+        if let Err(reason) = drawn {
+            figure_errors.push(format!("{name}: {reason}"));
+        }
+    }
+    out.finish()?;
+    let interrupted = results
+        .iter()
+        .any(|c| matches!(c.status, CellStatus::Interrupted | CellStatus::Skipped));
+    Ok(CompareReport {
+        cells: results,
+        summary,
+        table,
+        interrupted,
+        out_dir: opts.out_dir.clone(),
+        figure_errors,
+    })
+}
+
+fn metrics_params(run: &RunOptions, opts: &CompareOptions) -> RobustParams {
+    let c = &run.config;
+    RobustParams {
+        transient_s: c.metrics.transient_s,
+        dt_s: c.sim.dt_s,
+        settle_band_rad: opts.settle_band_rad,
+        trace_every: (c.steps() / 500).max(1),
+        steps: c.steps(),
+    }
+}

@@ -1,0 +1,28 @@
+//! Studies: many full runs, each in its own folder, in parallel, and their tables.
+//!
+//! * [`engine`]: cells → outcomes, shared by every study: the parallel runs, panics caught,
+//!   signals, the folders refused up front, a [`CellStatus`] per cell, the table writers.
+//! * [`sweep`](mod@sweep) (`smfel sweep`): one run per point of a grid of config keys, its
+//!   [`points`], and at [`scale`]: random search, shards and their merge.
+//! * [`compare`] (`smfel compare`): controllers × scenarios × seeds, the benchmark tables.
+//! * [`check`] (`smfel check`): the analytic model against the engine.
+//!
+//! Everything of the sweep is also here, at the paths it had before the split
+//! (`smfel::study::sweep`, `smfel::study::SweepOptions`, …).
+
+pub mod check;
+pub mod compare;
+pub mod engine;
+pub mod points;
+pub mod scale;
+pub mod sweep;
+
+pub use self::engine::CellStatus;
+pub use self::points::{
+    folder_names, grid_points, point_folder_names, seed_values, sweep_points, Point, SweepAxis,
+};
+pub use self::scale::{merge, RandomRange, RandomSearch, Shard, ShardInfo};
+pub use self::sweep::{
+    sweep, sweep_columns, sweep_observed, sweep_with, PointError, PointFailure, SweepError,
+    SweepOptions, SweepReport, SweepRow, SEED_KEY, SWEEP_CSV, SWEEP_HEATMAP_PNG,
+};
