@@ -14,8 +14,8 @@
 
 use std::sync::atomic::AtomicBool;
 
+use smfel::config::registry::{self, Entry};
 use smfel::control::any::AnyController;
-use smfel::control::registry::{self, Entry};
 use smfel::control::{ControlInput, ControlOutput, Controller};
 use smfel::dynamics::Dynamics;
 use smfel::experiment::{self, analytic_model, RunOptions};

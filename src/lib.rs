@@ -63,6 +63,7 @@ pub mod log;
 pub mod mujoco;
 pub mod nonfinite;
 pub mod output;
+pub mod param;
 pub mod plant;
 pub mod plot;
 pub mod report;

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Once;
 
+use smfel::config::registry::{self, Entry};
 use smfel::control::any::AnyController;
-use smfel::control::registry::{self, Entry};
 use smfel::control::{ControlInput, ControlOutput, Controller};
 use smfel::experiment::{self, PlantKind, RunOptions, RunReport};
 use smfel::nalgebra::DVector;

@@ -91,8 +91,10 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
                     return bad_input(format!(
                         "--controllers: unknown controller `{}`; the controllers are {}",
                         crate::config::clip(&name),
-                        compare::CONTROLLERS
-                            .map(compare::controller_name)
+                        compare::controllers()
+                            .iter()
+                            .map(|k| k.name())
+                            .collect::<Vec<_>>()
                             .join(", ")
                     ));
                 }

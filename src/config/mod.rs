@@ -21,9 +21,10 @@ use crate::control::fel::network::{Activation, Input};
 pub mod ablations;
 pub mod bind;
 pub mod layers;
+pub mod registry;
 pub mod robust;
 pub mod scenario;
-pub mod value;
+pub use crate::param as value;
 
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
 pub use crate::control::computed_torque::ComputedTorqueConfig;
@@ -44,7 +45,7 @@ pub const TWO_LINK_TOML: &str = include_str!("../../configs/two_link.toml");
 /// The `paper` preset: the paper's own values on its arm.
 pub const PAPER_TOML: &str = include_str!("../../configs/paper.toml");
 
-/// Which controller a run uses: a name registered in [`crate::control::registry`] (the
+/// Which controller a run uses: a name registered in [`crate::config::registry`] (the
 /// built-in ones have constants here). `sim.controller` accepts any registered name; an
 /// unknown one is refused with the list of the known ones. It reads and writes as the name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -75,7 +76,7 @@ impl ControllerKind {
 
     /// The registered controller called `name`, if any.
     pub fn from_name(name: &str) -> Option<Self> {
-        crate::control::registry::get(name).map(|e| ControllerKind(e.name))
+        crate::config::registry::get(name).map(|e| ControllerKind(e.name))
     }
 
     /// A controller kind that is only a name, registered or not: what the summary of
@@ -101,7 +102,7 @@ impl<'de> Deserialize<'de> for ControllerKind {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let name = String::deserialize(d)?;
         ControllerKind::from_name(&name).ok_or_else(|| {
-            let known = crate::control::registry::names()
+            let known = crate::config::registry::names()
                 .iter()
                 .map(|n| format!("`{n}`"))
                 .collect::<Vec<_>>()

@@ -12,9 +12,6 @@ use super::pd::Pd;
 use super::pid::Pid;
 use super::smc::Smc;
 use super::{ControlInput, ControlOutput, Controller};
-use crate::config::{Bound, Config};
-use crate::mujoco::Model;
-use crate::plant::ModelError;
 
 /// A controller of a run: a built-in one or a user's, under the name `sim.controller` gives.
 #[derive(Debug)]
@@ -94,20 +91,6 @@ impl AnyController {
     pub fn named(mut self, name: &'static str) -> Self {
         self.name = name;
         self
-    }
-
-    /// Builds the controller `config.sim.controller` names, from its registry entry (see
-    /// [`super::registry`]), for the arm in `model`.
-    pub fn from_config(config: &Config, bound: &Bound, model: &Model) -> Result<Self, ModelError> {
-        let name = config.sim.controller.name();
-        let entry = super::registry::get(name).ok_or_else(|| ModelError::Unsupported {
-            path: model.path().to_path_buf(),
-            reason: format!(
-                "sim.controller = \"{name}\" is not registered; the controllers are {}",
-                super::registry::names().join(", ")
-            ),
-        })?;
-        entry.build(config, bound, model)
     }
 
     /// The networks' weights, for the feedback-error-learning controllers.

@@ -23,7 +23,6 @@ pub mod fel;
 pub mod integrator;
 pub mod pd;
 pub mod pid;
-pub mod registry;
 pub mod smc;
 
 use nalgebra::DVector;

@@ -4,7 +4,7 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
-use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
+use crate::param::{check_each, ConfigError, Joints, PerJoint, Range};
 
 /// PD law τc = kD ė + kP e, equation (2) of the paper, with per-joint gains.
 ///

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
-use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
+use crate::param::{check_each, ConfigError, Joints, PerJoint, Range};
 
 /// PID per joint, without anti-windup:
 ///

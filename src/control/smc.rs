@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
-use crate::config::value::{check_each, ConfigError, Joints, PerJoint, Range};
+use crate::param::{check_each, ConfigError, Joints, PerJoint, Range};
 
 /// Sliding-mode control per joint on s_p = ė + λ e (3), λ = kP/kD (20), with a boundary layer
 /// (Slotine and Li, *Applied Nonlinear Control*, §7.2):

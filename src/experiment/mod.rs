@@ -248,7 +248,7 @@ pub fn run_with(
 /// (as many joints).
 ///
 /// To take part in a sweep over `sim.controller` or in a compare study, or to be named in a
-/// config, a controller is registered instead ([`crate::control::registry::register`]); then
+/// config, a controller is registered instead ([`crate::config::registry::register`]); then
 /// [`run`] builds it.
 pub fn run_controller(
     opts: &RunOptions,

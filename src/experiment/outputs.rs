@@ -99,7 +99,7 @@ pub(super) fn draw_figures(
 ) -> Vec<OutputState> {
     let config = &opts.config;
     // The controllers whose gain `nn.alpha` is say so in their registry entry.
-    let alpha_in_titles = crate::control::registry::get(config.sim.controller.name())
+    let alpha_in_titles = crate::config::registry::get(config.sim.controller.name())
         .is_some_and(|e| e.alpha_in_titles);
     let alpha = match (&config.nn.alpha, alpha_in_titles) {
         (PerJoint::All(a), true) => format!(", α = {a}"),
@@ -132,14 +132,14 @@ pub(super) fn draw_figures(
             });
             continue;
         }
-        let drawn = data.as_ref().map_err(|e| e.to_string()).and_then(|data| {
-            let (_, tmp) = out.create(name).map_err(|e| e.to_string())?;
+        let drawn = out.draw(name, |tmp| {
+            let data = data.as_ref().map_err(|e| e.to_string())?;
             let result = if name == FIG4_PNG {
-                plot::fig4(data, &tmp, &format!("Tracking (Fig. 4): {tag}"))
+                plot::fig4(data, tmp, &format!("Tracking (Fig. 4): {tag}"))
             } else {
                 plot::fig5(
                     data,
-                    &tmp,
+                    tmp,
                     params.lambda.as_slice(),
                     config.metrics.transient_s,
                     &format!("Phase plane (Fig. 5): {tag}"),
@@ -148,19 +148,16 @@ pub(super) fn draw_figures(
             result.map_err(|e| e.to_string())
         });
         states.push(match drawn {
-            Ok(()) => OutputState {
+            Ok(_) => OutputState {
                 file: name.into(),
                 state: "written".into(),
                 reason: None,
             },
-            Err(reason) => {
-                out.discard(name);
-                OutputState {
-                    file: name.into(),
-                    state: "failed".into(),
-                    reason: Some(reason),
-                }
-            }
+            Err(reason) => OutputState {
+                file: name.into(),
+                state: "failed".into(),
+                reason: Some(reason),
+            },
         });
     }
     states
@@ -182,25 +179,19 @@ pub(super) fn draw_network_figure(
     if stop.load(Ordering::Relaxed) {
         return state("skipped", Some("interrupted".into()));
     }
-    let drawn = plot::ColumnCurves::from_csv(network_csv, &plot::network_figure_columns(dof))
-        .map_err(|e| e.to_string())
-        .and_then(|data| {
-            let (_, tmp) = out.create(NETWORK_PNG).map_err(|e| e.to_string())?;
-            plot::network_figure(
-                &data,
-                dof,
-                SATURATION_THRESHOLD,
-                &tmp,
-                "What the networks do (network.csv)",
-            )
-            .map_err(|e| e.to_string())
-        });
+    let drawn = out.draw(NETWORK_PNG, |tmp| {
+        let data = plot::ColumnCurves::from_csv(network_csv, &plot::network_figure_columns(dof))?;
+        plot::network_figure(
+            &data,
+            dof,
+            SATURATION_THRESHOLD,
+            tmp,
+            "What the networks do (network.csv)",
+        )
+    });
     match drawn {
-        Ok(()) => state("written", None),
-        Err(reason) => {
-            out.discard(NETWORK_PNG);
-            state("failed", Some(reason))
-        }
+        Ok(_) => state("written", None),
+        Err(reason) => state("failed", Some(reason)),
     }
 }
 

@@ -38,7 +38,7 @@ pub struct Setup {
 
 impl Setup {
     /// Loads the model, reads the arm, binds the config to it, builds plant and controller
-    /// (the one `sim.controller` names, from [`crate::control::registry`]).
+    /// (the one `sim.controller` names, from [`crate::config::registry`]).
     pub fn new(model_path: &Path, config: &Config, kind: PlantKind) -> Result<Self, RunError> {
         Self::with_controller(model_path, config, kind, AnyController::from_config)
     }

@@ -60,16 +60,31 @@ pub const HEATMAP_PNG: &str = "compare_heatmap.png";
 /// Every file of the study folder.
 pub const OUTPUTS: [&str; 5] = [COMPARE_CSV, SUMMARY_CSV, TABLE_MD, ERRORS_PNG, HEATMAP_PNG];
 
-/// Every controller, in the order of the tables.
-pub const CONTROLLERS: [ControllerKind; 7] = [
-    ControllerKind::Pd,
-    ControllerKind::Pid,
-    ControllerKind::Smc,
-    ControllerKind::ComputedTorque,
-    ControllerKind::Integrator,
-    ControllerKind::FelGradient,
-    ControllerKind::Smfel,
+/// The built-in controllers in the order of the tables: the classical ones first, the
+/// learning ones after them, the paper's scheme last.
+const TABLE_ORDER: [&str; 7] = [
+    "pd",
+    "pid",
+    "smc",
+    "computed_torque",
+    "integrator",
+    "fel_gradient",
+    "smfel",
 ];
+
+/// Every registered controller ([`crate::config::registry`]), in the order of the tables: the
+/// built-in ones in their table order, then any other (a user's, or a built-in added later)
+/// in the order of registration. The default study runs them all.
+pub fn controllers() -> Vec<ControllerKind> {
+    let names = crate::config::registry::names();
+    TABLE_ORDER
+        .iter()
+        .copied()
+        .filter(|n| names.contains(n))
+        .chain(names.iter().copied().filter(|n| !TABLE_ORDER.contains(n)))
+        .filter_map(ControllerKind::from_name)
+        .collect()
+}
 
 /// The scenario kinds of the default study, "nominal" (no scenario) first, then
 /// [`crate::scenario::NAMES`].

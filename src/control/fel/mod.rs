@@ -204,7 +204,7 @@ impl<L: LearningLaw> Fel<L> {
 
 impl<L: LearningLaw> Controller for Fel<L> {
     /// "fel": the law does not name the controller; a run names it after its registry entry
-    /// (`smfel`, `fel_gradient`, see [`crate::control::registry`]).
+    /// (`smfel`, `fel_gradient`, see [`crate::config::registry`]).
     fn name(&self) -> &'static str {
         "fel"
     }

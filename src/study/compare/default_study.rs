@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{CompareError, NamedScenario, Study, CONTROLLERS, KINDS};
+use super::{CompareError, NamedScenario, Study, KINDS};
 use crate::config::scenario::{
     ActuatorConfig, DisturbanceConfig, FrictionConfig, ModelErrorConfig, PayloadConfig,
     SensorNoiseConfig,
@@ -132,7 +132,7 @@ pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
 /// seeds 1, 2, 3.
 pub fn default_study(model: &Path, config: &Config) -> Result<Study, CompareError> {
     scenarios_by_name(model, config, &KINDS.map(String::from)).map(|scenarios| Study {
-        controllers: CONTROLLERS.to_vec(),
+        controllers: super::controllers(),
         scenarios,
         seeds: vec![1, 2, 3],
         sets: Vec::new(),

@@ -9,7 +9,7 @@
 //!
 //! ```
 //! use smfel::control::any::AnyController;
-//! use smfel::control::registry::{self, Entry};
+//! use smfel::config::registry::{self, Entry};
 //!
 //! // PD alone under another name: the factory gets the config, its per-joint values for the
 //! // arm and the model.
@@ -29,18 +29,20 @@ use std::sync::{Arc, LazyLock, RwLock};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::any::AnyController;
-use super::computed_torque::ComputedTorque;
-use super::fel::any_law::AnyLaw;
-use super::fel::law::{Gradient, SlidingMode};
-use super::fel::network::Network;
-use super::fel::robust::Robust;
-use super::fel::Fel;
-use super::integrator::Integrator;
-use super::pd::Pd;
-use super::pid::Pid;
-use super::smc::Smc;
 use crate::config::{Bound, Config};
+use crate::control::any::AnyController;
+use crate::control::computed_torque::{ComputedTorque, ToldPayload};
+use crate::control::fel::any_law::AnyLaw;
+use crate::control::fel::law::{Gradient, SlidingMode};
+use crate::control::fel::network::Network;
+use crate::control::fel::robust::Robust;
+use crate::control::fel::Fel;
+use crate::control::integrator::Integrator;
+use crate::control::pd::Pd;
+use crate::control::pid::Pid;
+use crate::control::smc::Smc;
+use crate::dynamics::chain::Chain;
+use crate::dynamics::Dynamics;
 use crate::mujoco::Model;
 use crate::plant::ModelError;
 
@@ -264,6 +266,97 @@ fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
         Some(t) => fel.frozen_after(t),
         None => fel,
     }
+}
+
+impl AnyController {
+    /// Builds the controller `config.sim.controller` names, from its registry entry (see
+    /// [this registry](self)), for the arm in `model`.
+    pub fn from_config(config: &Config, bound: &Bound, model: &Model) -> Result<Self, ModelError> {
+        let name = config.sim.controller.name();
+        let entry = get(name).ok_or_else(|| ModelError::Unsupported {
+            path: model.path().to_path_buf(),
+            reason: format!(
+                "sim.controller = \"{name}\" is not registered; the controllers are {}",
+                names().join(", ")
+            ),
+        })?;
+        entry.build(config, bound, model)
+    }
+}
+
+impl ComputedTorque {
+    /// The controller of `[computed_torque]` for the arm in `model`: its belief is the analytic
+    /// model read from the MJCF with each link scaled by `computed_torque.mass_scale` (times
+    /// the alias `scenario.model_error.mass_scale`, see [`Bound::mass_scale`]), told of the
+    /// other scenarios when `computed_torque.informed` (or the alias
+    /// `scenario.model_error.informed`).
+    pub fn from_config(config: &Config, bound: &Bound, model: &Model) -> Result<Self, ModelError> {
+        let mut belief = Chain::from_model(model)?;
+        for (j, &factor) in bound.mass_scale.iter().enumerate() {
+            if factor != 1.0 {
+                belief.scale_link(j, factor);
+            }
+        }
+        let later = inform(&mut belief, config, model);
+        let ct = ComputedTorque::new(Box::new(belief), bound.pd.clone());
+        Ok(match later {
+            Some(p) => ct.told_of(p),
+            None => ct,
+        })
+    }
+}
+
+/// Whether computed torque is told the truth about the other scenarios:
+/// `computed_torque.informed`, or its alias `scenario.model_error.informed`.
+pub fn informed(config: &Config) -> bool {
+    config.computed_torque.informed
+        || config
+            .scenario
+            .model_error
+            .as_ref()
+            .is_some_and(|m| m.informed)
+}
+
+/// When [`informed`], tells the believed model what it can model of the other scenarios: a
+/// payload present from the start and the added viscous damping. A payload that arrives later
+/// is returned, for the controller to take on at its time.
+fn inform(belief: &mut Chain, config: &Config, model: &Model) -> Option<ToldPayload> {
+    let set = config.scenario.bind(
+        &config.origin,
+        model.path(),
+        &belief.robot().clone(),
+        config.sim.dt_s,
+    );
+    let (true, Ok(set)) = (informed(config), set) else {
+        return None;
+    };
+    let mut later = None;
+    if let Some(p) = set.payload {
+        if p.at_s <= 0.0 {
+            Dynamics::add_payload(
+                belief,
+                p.joint,
+                p.mass_kg,
+                p.inertia_factor,
+                p.inertia_iso_kgm2,
+            );
+        } else {
+            later = Some(ToldPayload {
+                at_s: p.at_s,
+                joint: p.joint,
+                mass_kg: p.mass_kg,
+                inertia_factor: p.inertia_factor,
+                inertia_iso_kgm2: p.inertia_iso_kgm2,
+            });
+        }
+    }
+    if let Some(f) = set.friction {
+        for (j, d) in f.damping.iter().enumerate() {
+            let now = belief.damping_nominal(j);
+            Dynamics::set_damping(belief, j, now + d);
+        }
+    }
+    later
 }
 
 #[cfg(test)]
