@@ -8,29 +8,40 @@
 //!
 //! Data flows one way, down this list; no module imports one listed after it:
 //!
-//! * [`mujoco`]: the only module with `unsafe`; owning wrappers over `mjModel`/`mjData`.
+//! * [`mujoco`]: the only module with `unsafe`: error, hooks, model, data; owning wrappers
+//!   over `mjModel`/`mjData` with typed index errors.
 //! * [`robot`]: the serial chain read from a model: joints, frames, axes, inertias, motors.
+//! * [`param`] and [`nonfinite`], two leaves: the values a config is made of (per-joint
+//!   values, one range check, [`param::ConfigError`]); NaN and ±∞ in `summary.json` as
+//!   `"NaN"`, `"inf"`, never `null`.
 //! * [`dynamics`]: the [`dynamics::Dynamics`] trait; the paper arm's closed form and a general
 //!   chain model (Newton–Euler, composite rigid body), and RK4.
-//! * [`plant`]: the [`plant::Plant`] trait, MuJoCo and analytic plants.
-//! * [`scenario`]: hooks that act on the plant or on the signals, never inside a controller.
-//! * [`control`]: the [`control::Controller`] trait; PD, feedback-error learning with the
-//!   paper's sliding-mode law (10), computed torque.
+//! * [`plant`]: the [`plant::Plant`] trait, MuJoCo and analytic plants, [`plant::any`] over them.
+//! * [`scenario`]: hooks that act on the plant or on the signals, never inside a controller;
+//!   one file per kind, with its default magnitudes.
+//! * [`control`]: the [`control::Controller`] trait; one file per controller, owning its
+//!   config table (PD, PID, SMC, computed torque, the integrator ablation); feedback-error
+//!   learning [`control::fel::Fel`] over any [`control::fel::law::LearningLaw`] (the paper's
+//!   sliding-mode law (10), its robust variants, the gradient law); [`control::any`].
 //! * [`trajectory`]: references, the paper's (24) first.
 //! * [`sim`]: the control loop and its [`sim::Observer`]s.
-//! * [`log`]: the CSV log and the streaming metrics.
+//! * [`log`]: the CSV and Arrow logs, the streaming metrics, the figures' recorder.
 //! * [`config`]: TOML configuration in layers, validated with errors that name the key, bound
-//!   to the arm's joints.
-//! * [`report`]: the Theorem 2.2 check, the paper's claims, `summary.json`.
-//! * [`nonfinite`]: NaN and ±∞ in `summary.json` as `"NaN"`, `"inf"`, never `null`.
+//!   to the arm's joints; [`config::registry`]: the controllers by name, what `sim.controller`
+//!   accepts (a user's crate registers its own there).
+//! * [`report`]: the Theorem 2.2 check, the paper's claims (by [`report::ClaimId`]),
+//!   `summary.json`; each renders itself.
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
 //! * [`plot`]: the figures, one file per family: Fig. 4 and Fig. 5, the network, the sweep's
 //!   heat map, the comparison, the long horizon.
-//! * [`experiment`]: one run end to end; [`study`]: parameter sweeps; [`compare`]: controllers
-//!   × scenarios × seeds; [`check`]: the analytic model against the engine; [`bench`](mod@bench): what
-//!   each part of a run costs next to `mj_step`.
-//! * `cli` (feature `cli`): the command line, one file per command; `smfel::cli::main()` is
-//!   the whole `smfel` binary, for a crate that wants the same front end.
+//! * [`experiment`]: one run end to end (setup, observers, baseline, outputs), also for a
+//!   user's controller instance ([`experiment::run_controller`]).
+//! * [`study`]: one engine (cells → outcomes) under parameter sweeps, shards and merges,
+//!   [`compare`] (controllers × scenarios × seeds) and [`check`] (the analytic model against
+//!   the engine); [`bench`](mod@bench): what each part of a run costs next to `mj_step`.
+//! * `cli` (feature `cli`): the command line, one file per command, exit codes mapped once;
+//!   `smfel::cli::main()` is the whole `smfel` binary, for a crate that wants the same front
+//!   end with its own controllers registered.
 //!
 //! Features: `cli` (default) builds the `smfel` binary, the `cli` module and its command-line
 //! crates (clap, indicatif, ctrlc); a library user can turn it off with `default-features = false`.

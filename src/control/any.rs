@@ -1,7 +1,7 @@
 //! The controller a run drives, chosen at run time: the built-in controllers as an enum that
 //! forwards [`Controller`] with a static match (no dynamic dispatch on the per-step path), and
 //! a user's controller behind a box. Its name is the one it was registered under
-//! ([`super::registry`]), not its own.
+//! ([`crate::config::registry`]), not its own.
 
 use super::computed_torque::ComputedTorque;
 use super::fel::any_law::AnyLaw;
