@@ -137,6 +137,29 @@ pub struct Step<'a> {
     pub dq_true: &'a [f64],
 }
 
+impl Step<'_> {
+    /// The true tracking error e_j = q_des,j − q_j of joint `j` (rad), from the plant's true
+    /// angle: the error the controller saw (`input.e`) unless a scenario changed what is
+    /// measured (sensor noise). The one definition every log, metric and figure reads.
+    ///
+    /// # Panics
+    /// If `j` is not a joint index.
+    #[inline]
+    pub fn e_true(&self, j: usize) -> f64 {
+        self.input.q_des[j] - self.q_true[j]
+    }
+
+    /// The true velocity error ė_j = q̇_des,j − q̇_j of joint `j` (rad/s), from the plant's
+    /// true velocity (see [`Step::e_true`]).
+    ///
+    /// # Panics
+    /// If `j` is not a joint index.
+    #[inline]
+    pub fn de_true(&self, j: usize) -> f64 {
+        self.input.dq_des[j] - self.dq_true[j]
+    }
+}
+
 /// Per-step bookkeeping: logs, metrics, progress bars. Must not allocate per step.
 pub trait Observer {
     /// Sees one step.
@@ -240,6 +263,55 @@ fn diverged(step: u64, dt_s: f64, reason: String) -> Status {
 
 /// Runs the loop from the plant's current state until `params.steps` steps have run, the
 /// state diverges, or `stop` is raised.
+///
+/// # Example
+///
+/// The paper's arm on MuJoCo under PD alone (its preset's gains and reference) for 0.5 s,
+/// each step shown to the observer, here one that keeps the largest true error:
+///
+/// ```
+/// use std::sync::{atomic::AtomicBool, Arc};
+///
+/// use smfel::config::Config;
+/// use smfel::control::pd::Pd;
+/// use smfel::mujoco::Model;
+/// use smfel::plant::{MujocoPlant, Plant};
+/// use smfel::robot::Robot;
+/// use smfel::sim::{self, Observer, SimParams, Status, Step, WriteError};
+///
+/// let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml"));
+/// let model = Arc::new(Model::from_xml(path)?);
+/// let robot = Arc::new(Robot::from_model(&model)?);
+/// let (config, _) = Config::load_for_model(path, None, &[])?;
+/// let bound = config.bind(path, &robot.joint_names())?;
+/// let mut plant = MujocoPlant::new(model, robot)?;
+/// plant.reset(bound.reference.start().as_slice(), &[0.0; 2]);
+/// let mut pd = Pd { kp: bound.pd.kp.clone(), kd: bound.pd.kd.clone() };
+/// let params = SimParams {
+///     dt_s: config.sim.dt_s,
+///     steps: 500,
+///     max_abs_dq_rad_s: config.sim.max_abs_dq_rad_s,
+///     lambda: bound.pd.lambda(),
+/// };
+///
+/// struct MaxError(f64);
+/// impl Observer for MaxError {
+///     fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
+///         for j in 0..step.q_true.len() {
+///             self.0 = self.0.max(step.e_true(j).abs());
+///         }
+///         Ok(())
+///     }
+/// }
+/// let mut worst = MaxError(0.0);
+/// let stop = AtomicBool::new(false);
+/// let outcome = sim::run(&mut plant, &mut pd, &bound.reference, &mut (), &params, &mut worst, &stop)?;
+/// assert_eq!(outcome.status, Status::Completed);
+/// assert_eq!(outcome.rows, 500);
+/// // Started on the reference at rest, PD alone stays within a few degrees of it.
+/// assert!(worst.0 > 0.0 && worst.0 < 0.1, "{}", worst.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn run<P: Plant>(
     plant: &mut P,
     controller: &mut (impl Controller + ?Sized),

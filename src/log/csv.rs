@@ -53,6 +53,42 @@ pub fn columns_with_measured(dof: usize, channels: &[&str]) -> Vec<String> {
 
 /// Streams steps to a CSV file (buffered). The header is written on creation, so even a run
 /// that stops before its first step leaves a file pandas can read.
+///
+/// # Example
+///
+/// One step of a one-joint run, written and read back:
+///
+/// ```
+/// use smfel::control::{ControlInput, ControlOutput};
+/// use smfel::log::CsvLog;
+/// use smfel::nalgebra::DVector;
+/// use smfel::sim::{Observer, Step};
+///
+/// let path = std::env::temp_dir().join(format!("smfel-doc-{}.csv", std::process::id()));
+/// let mut log = CsvLog::create(&path, 1, &["tau_c"])?;
+/// let mut input = ControlInput::new(1, 1e-3);
+/// input.q_des[0] = 0.25;
+/// input.update_errors();
+/// let mut output = ControlOutput::new(1, &["tau_c"]);
+/// output.tau[0] = 2.5;
+/// output.channel_mut(0)[0] = 2.5;
+/// let s_p = DVector::from_element(1, 0.5);
+/// let step = Step {
+///     k: 0,
+///     input: &input,
+///     output: &output,
+///     applied: output.tau.as_slice(),
+///     s_p: &s_p,
+///     q_true: input.q.as_slice(),
+///     dq_true: input.dq.as_slice(),
+/// };
+/// log.observe(&step)?;
+/// log.finish()?;
+/// let text = std::fs::read_to_string(&path).unwrap();
+/// assert_eq!(text, "t,q1,dq1,q_des1,dq_des1,e1,de1,tau_c1,tau1,s_p1\n0.0,0.0,0.0,0.25,0.0,0.25,0.0,2.5,2.5,0.5\n");
+/// # std::fs::remove_file(&path).unwrap();
+/// # Ok::<(), smfel::sim::WriteError>(())
+/// ```
 #[derive(Debug)]
 pub struct CsvLog {
     path: PathBuf,
@@ -152,10 +188,12 @@ impl CsvLog {
             for &v in input.q_des.iter().chain(input.dq_des.iter()) {
                 field(w, v)?;
             }
-            for (d, x) in [(&input.q_des, step.q_true), (&input.dq_des, step.dq_true)] {
-                for (&d, &x) in d.iter().zip(x) {
-                    field(w, d - x)?;
-                }
+            let n = step.q_true.len();
+            for j in 0..n {
+                field(w, step.e_true(j))?;
+            }
+            for j in 0..n {
+                field(w, step.de_true(j))?;
             }
         } else {
             for group in [

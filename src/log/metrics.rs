@@ -6,6 +6,7 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
+use super::ideal::IdealTorque;
 use crate::dynamics::{Chain, Dynamics};
 use crate::sim::{Observer, Step, WriteError};
 
@@ -189,13 +190,6 @@ struct JointAcc {
     sum_e2_end: f64,
 }
 
-/// The ideal torque τ* of the reference: the analytic model and its output, sized once.
-#[derive(Debug, Clone)]
-struct Ideal {
-    model: Chain,
-    tau: Vec<f64>,
-}
-
 /// What the metrics need to know: their definitions (the config's `[metrics]`) and the run's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MetricsParams {
@@ -219,6 +213,51 @@ pub struct MetricsParams {
 ///
 /// Metrics that need τc (its share, its elimination, the hitting time, identity (20)) are
 /// computed from the controller's `tau_c` channel, and are `None` for a controller without one.
+///
+/// # Example
+///
+/// Two seconds of one joint whose true error is 0.5 rad before the 1 s transient and 2 mrad
+/// after it, fed by hand (in a run, [`crate::sim::run`] shows each step):
+///
+/// ```
+/// use smfel::control::{ControlInput, ControlOutput};
+/// use smfel::log::{Metrics, MetricsParams};
+/// use smfel::nalgebra::DVector;
+/// use smfel::sim::{Observer, Step};
+///
+/// let params = MetricsParams {
+///     transient_s: 1.0,
+///     elim_fraction: 0.1,
+///     window_s: 0.1,
+///     delta: DVector::from_element(1, 0.05),
+///     kd: DVector::from_element(1, 100.0),
+///     dt_s: 1e-3,
+/// };
+/// let mut metrics = Metrics::new(params, 1, 2000, None);
+/// let mut input = ControlInput::new(1, 1e-3);
+/// let output = ControlOutput::new(1, &[]);
+/// let s_p = DVector::zeros(1);
+/// for k in 0..2000 {
+///     input.t_s = k as f64 * 1e-3;
+///     input.q_des[0] = if input.t_s < 1.0 { 0.5 } else { 2e-3 };
+///     input.update_errors(); // the arm stays at q = 0: e = q_des
+///     let step = Step {
+///         k,
+///         input: &input,
+///         output: &output,
+///         applied: output.tau.as_slice(),
+///         s_p: &s_p,
+///         q_true: input.q.as_slice(),
+///         dq_true: input.dq.as_slice(),
+///     };
+///     metrics.observe(&step)?;
+/// }
+/// let m = &metrics.finish()[0];
+/// assert!((m.rms_e_after_rad.unwrap() - 2e-3).abs() < 1e-15);
+/// assert_eq!(m.max_abs_e_after_rad, Some(2e-3));
+/// assert_eq!(m.tau_c_share_after, None, "no τc channel");
+/// # Ok::<(), smfel::sim::WriteError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Metrics {
     joints: Vec<JointAcc>,
@@ -228,7 +267,7 @@ pub struct Metrics {
     rows: u64,
     /// First step of the end window.
     end_from: u64,
-    ideal: Option<Ideal>,
+    ideal: Option<IdealTorque>,
 }
 
 impl Metrics {
@@ -265,10 +304,7 @@ impl Metrics {
     pub fn with_ideal_torque(mut self, model: Chain) -> Self {
         let dof = self.joints.len();
         assert_eq!(model.dof(), dof, "Metrics::with_ideal_torque: joint count");
-        self.ideal = Some(Ideal {
-            model,
-            tau: vec![0.0; dof],
-        });
+        self.ideal = Some(IdealTorque::new(model));
         self
     }
 
@@ -341,18 +377,16 @@ impl Observer for Metrics {
         let end = step.k >= self.end_from;
         if let (Some(ideal), true) = (self.ideal.as_mut(), after) {
             let i = step.input;
-            ideal.model.inverse(
+            ideal.of(
                 i.q_des.as_slice(),
                 i.dq_des.as_slice(),
                 i.ddq_des.as_slice(),
-                &mut ideal.tau,
             );
         }
         for j in 0..self.joints.len() {
             let s = JointSample {
-                // The true tracking error q_des − q: the measured one plus what the sensor
-                // got wrong (exactly the measured one, + 0, without sensor noise).
-                e: step.input.e[j] + (step.input.q[j] - step.q_true[j]),
+                // The true tracking error q_des − q (the measured one without sensor noise).
+                e: step.e_true(j),
                 tau_c: tau_c.map_or(0.0, |c| c[j]),
                 tau: step.applied[j],
                 s_p: step.s_p[j],
@@ -371,7 +405,7 @@ impl Observer for Metrics {
                 a.sum_sp2_after += sp2;
                 a.tau_after.push(s.tau);
                 if let Some(ideal) = &self.ideal {
-                    a.ideal_after.push(ideal.tau[j]);
+                    a.ideal_after.push(ideal.last()[j]);
                 }
             } else {
                 a.n_before += 1;
@@ -437,6 +471,8 @@ mod tests {
         let mut out = ControlOutput::new(2, FEL_CHANNELS);
         for (k, (t, e, tc, tau)) in rows.enumerate() {
             input.t_s = t;
+            // q = 0: the true error q_des − q is e, as the controller saw it.
+            input.q_des[0] = e;
             input.e[0] = e;
             out.channel_mut(0)[0] = tc;
             out.channel_mut(1)[0] = tc - tau;

@@ -6,6 +6,7 @@
 pub mod binary;
 pub mod csv;
 pub mod decimate;
+pub mod ideal;
 pub mod metrics;
 pub mod network;
 pub mod robustness;
@@ -14,6 +15,7 @@ pub mod seconds;
 pub use self::binary::{TrajectoryFormat, TrajectoryLog};
 pub use self::csv::{columns, CsvLog};
 pub use self::decimate::Every;
+pub use self::ideal::IdealTorque;
 pub use self::metrics::{JointMetrics, Metrics, MetricsParams};
 pub use self::network::{NetworkLog, NetworkStats, NetworkSummary};
 pub use self::seconds::SecondsLog;

@@ -229,7 +229,7 @@ impl Observer for RobustMetrics {
         let t_rel = t - self.params.transient_s;
         let mut norm2 = 0.0;
         for (j, a) in self.joints.iter_mut().enumerate() {
-            let e = step.input.q_des[j] - step.q_true[j];
+            let e = step.e_true(j);
             norm2 += e * e;
             a.settle.push(t, e, self.params.settle_band_rad);
             if !after {

@@ -214,9 +214,8 @@ impl Observer for SecondsLog {
         }
         self.n += 1;
         for (j, a) in self.joints.iter_mut().enumerate() {
-            // The true tracking error, as in the metrics (the measured one under sensor noise
-            // plus what the sensor got wrong).
-            let e = step.input.e[j] + (step.input.q[j] - step.q_true[j]);
+            // The true tracking error, as in the metrics.
+            let e = step.e_true(j);
             let tau = step.applied[j];
             let tc = self.tau_c.map_or(f64::NAN, |k| step.output.channel(k)[j]);
             a.max_abs_tau = a.max_abs_tau.max(tau.abs());
@@ -320,6 +319,7 @@ mod tests {
         ];
         for (k, &(e, tc, tau, n1)) in steps.iter().enumerate() {
             input.t_s = k as f64 * 0.5;
+            input.q_des[0] = e;
             input.e[0] = e;
             out.channel_mut(0)[0] = tc;
             out.tau[0] = tau;
