@@ -47,12 +47,34 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 }
 
 #[test]
-fn each_ablation_controller_runs_on_mujoco_and_logs_what_it_is() {
+fn each_ablation_controller_runs_on_mujoco_in_a_sweep_and_logs_what_it_is() {
+    // One sweep over the controllers (its points run in parallel): one point per value, in
+    // order, each completed with its controller in its config, then each judged from its files.
+    const CONTROLLERS: [&str; 6] = ["pd", "integrator", "pid", "smc", "fel_gradient", "smfel"];
     let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep");
+    let result = common::run(&[
+        "sweep",
+        "models/two_link.xml",
+        "--param",
+        "sim.controller",
+        "--values",
+        &CONTROLLERS.join(","),
+        "--no-baseline",
+        "--out",
+        sweep.to_str().unwrap(),
+    ]);
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+    let (header, table) = common::sweep_table(&sweep);
+    let at = |k: &str| header.iter().position(|h| h == k).unwrap();
+    let values: Vec<&str> = table.iter().map(|r| &r[at("value")]).collect();
+    assert_eq!(values, CONTROLLERS);
     let mut summaries = std::collections::BTreeMap::new();
-    for c in ["pd", "integrator", "pid", "smc", "fel_gradient"] {
-        let out = run(dir.path(), c, &[&format!("sim.controller={c}")]);
+    for (c, r) in CONTROLLERS.into_iter().zip(&table) {
+        assert_eq!(&r[at("status")], "completed", "{c}");
+        let out = PathBuf::from(&r[at("folder")]);
         let s = common::summary(&out);
+        assert_eq!(s["config"]["sim"]["controller"].as_str(), Some(c));
         assert_eq!(s["status"]["state"], "completed", "{c}");
         let (header, rows) = common::read_csv(&out.join("trajectory.csv"));
         // The feedback-error-learning columns for all of them, and τ = τc − τn.
@@ -283,39 +305,6 @@ fn frozen_weights_after_learning_are_reported_next_to_the_learning_part() {
     }
     for line in lines {
         eprintln!("{line}");
-    }
-}
-
-#[test]
-fn a_sweep_over_the_controllers_runs_each() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("sweep");
-    let result = common::run(&[
-        "sweep",
-        "--param",
-        "sim.controller",
-        "--values",
-        "smfel,integrator,pid,smc,fel_gradient",
-        "--duration",
-        "1.5",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
-    let (header, rows) = common::sweep_table(&out);
-    let at = |k: &str| header.iter().position(|h| h == k).unwrap();
-    let values: Vec<&str> = rows.iter().map(|r| &r[at("value")]).collect();
-    assert_eq!(
-        values,
-        ["smfel", "integrator", "pid", "smc", "fel_gradient"]
-    );
-    for r in &rows {
-        assert_eq!(&r[at("status")], "completed", "{}", &r[at("value")]);
-        let s = common::summary(Path::new(&r[at("folder")]));
-        assert_eq!(
-            s["config"]["sim"]["controller"].as_str(),
-            Some(&r[at("value")])
-        );
     }
 }
 

@@ -1,8 +1,8 @@
 //! The claims a control engineer checks before trusting the table (bounded torque, no
 //! chattering, weights that settle, tracking at the end no worse than PD alone), judged
 //! through the binary from the runs' own files: they pass on the short default run and on the
-//! bounded runs, and read FAIL on the 30 s default run, whose torque chatters at kN·m while
-//! the paper's claims still pass.
+//! bounded runs. (That they read FAIL on the 30 s default run, whose torque chatters at kN·m
+//! while the paper's claims still pass, is tested on the same run in `tests/robust.rs`.)
 
 mod common;
 
@@ -104,30 +104,6 @@ fn the_short_default_run_has_a_bounded_smooth_torque_as_its_csv_shows() {
         let (w1, w2) = (frob(&w["w1"]), frob(&w["w2"]));
         assert!((metric(&summary, j, "w1_norm_at_end") - w1).abs() < 1e-9 * w1);
         assert!((metric(&summary, j, "w2_norm_at_end") - w2).abs() < 1e-9 * w2);
-    }
-}
-
-#[test]
-fn the_30_s_default_run_fails_torque_and_weights_while_the_tau_c_share_passes() {
-    // The reason these claims exist: over 30 s the weights drift and the torque chatters at
-    // kN·m, and yet the τc share stays under 10 % (τn chatters as much as τ) and the last 10 %
-    // of the run still tracks no worse than PD alone.
-    let dir = tempfile::tempdir().unwrap();
-    let (_, summary) = run(dir.path(), "long", &["--duration", "30"]);
-    for joint in [1u64, 2] {
-        let j = joint as usize - 1;
-        for prefix in ["RMS(τc)/RMS(τ)", END] {
-            assert_eq!(claim(&summary, prefix, joint)["pass"], true, "{prefix}");
-        }
-        for prefix in [TORQUE[0], TORQUE[1], WEIGHTS] {
-            assert_eq!(claim(&summary, prefix, joint)["pass"], false, "{prefix}");
-        }
-        let max = metric(&summary, j, "max_abs_tau_after_nm");
-        assert!(max > 1000.0, "joint {joint}: max |τ| = {max} N m");
-        let ratio =
-            metric(&summary, j, "std_dtau_after_nm") / metric(&summary, j, "std_dtau_ideal_nm");
-        assert!(ratio > 1e3, "joint {joint}: std(Δτ) / std(Δτ*) = {ratio}");
-        assert!(metric(&summary, j, "w1_norm_growth_last_quarter") > 0.05);
     }
 }
 

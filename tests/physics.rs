@@ -92,12 +92,38 @@ fn engine_reset_of_a_diverged_state_is_surfaced() {
 }
 
 #[test]
-fn model_and_data_are_freed_in_any_order_of_drops() {
-    for _ in 0..50 {
+fn the_plant_keeps_its_model_alive_and_frees_it_when_the_last_owner_goes() {
+    // Either order of drops: while the plant lives it owns a share of the model (its Data
+    // points into it), it steps after the caller dropped its own; once both are gone the
+    // model is freed, not leaked.
+    for plant_first in [false, true] {
         let (model, robot) = load(&common::model());
-        let plant = MujocoPlant::new(Arc::clone(&model), robot).unwrap();
-        drop(model); // the plant's Data keeps the model alive
-        assert_eq!(plant.model().nq(), 2);
+        let weak = Arc::downgrade(&model);
+        let mut plant = MujocoPlant::new(Arc::clone(&model), robot).unwrap();
+        assert!(Arc::strong_count(&model) >= 2, "the plant holds the model");
+        if plant_first {
+            drop(plant);
+            assert_eq!(
+                weak.strong_count(),
+                1,
+                "the dropped plant let go of the model"
+            );
+            assert_eq!(model.nq(), 2);
+            drop(model);
+        } else {
+            drop(model);
+            assert!(weak.strong_count() >= 1, "the plant keeps the model alive");
+            plant.set_torque(&[1.0, -1.0]);
+            plant.step().unwrap();
+            assert!(plant.q().iter().all(|q| q.is_finite()));
+            assert_eq!(plant.model().nq(), 2);
+            drop(plant);
+        }
+        assert_eq!(
+            weak.strong_count(),
+            0,
+            "the model was freed (plant first: {plant_first})"
+        );
     }
 }
 

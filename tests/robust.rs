@@ -16,19 +16,30 @@ use serde_json::Value;
 
 /// `smfel run models/two_link.xml` for `seconds` s with seconds.csv and `args`, into `dir/name`.
 fn run(dir: &Path, name: &str, seconds: &str, args: &[&str]) -> (PathBuf, Value) {
+    run_with(dir, name, seconds, args, false)
+}
+
+/// [`run`], with the PD-alone baseline if `baseline`.
+fn run_with(
+    dir: &Path,
+    name: &str,
+    seconds: &str,
+    args: &[&str],
+    baseline: bool,
+) -> (PathBuf, Value) {
     let out = dir.join(name);
-    let mut all = vec![
-        "run",
-        "models/two_link.xml",
-        "--no-plots",
-        "--no-baseline",
+    let mut all = vec!["run", "models/two_link.xml", "--no-plots"];
+    if !baseline {
+        all.push("--no-baseline");
+    }
+    all.extend_from_slice(&[
         "--duration",
         seconds,
         "--set",
         "log.seconds=true",
         "--out",
         out.to_str().unwrap(),
-    ];
+    ]);
     all.extend_from_slice(args);
     let result = common::run(&all);
     assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
@@ -100,10 +111,21 @@ fn metric(summary: &Value, j: usize, key: &str) -> f64 {
     summary["metrics"][j][key].as_f64().unwrap()
 }
 
+/// The claim starting with `prefix` for `joint` (1-based).
+fn claim<'a>(summary: &'a Value, prefix: &str, joint: u64) -> &'a Value {
+    summary["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["claim"].as_str().unwrap().starts_with(prefix) && c["joint"] == joint)
+        .unwrap_or_else(|| panic!("no claim {prefix} for joint {joint}"))
+}
+
 #[test]
 fn over_30_s_the_paper_law_drifts_and_the_robust_preset_keeps_what_it_claims() {
     let dir = tempfile::tempdir().unwrap();
-    let (paper_out, paper) = run(dir.path(), "paper", "30", &[]);
+    // The paper's run with its PD-alone baseline: the claims' 30 s run too.
+    let (paper_out, paper) = run_with(dir.path(), "paper", "30", &[], true);
     let (robust_out, robust) = run(
         dir.path(),
         "robust",
@@ -139,6 +161,31 @@ fn over_30_s_the_paper_law_drifts_and_the_robust_preset_keeps_what_it_claims() {
             p.end_rms_e_rad,
             p.max_share
         );
+        // The claims a control engineer checks read FAIL for torque and weights: over 30 s the
+        // weights drift and the torque chatters at kN·m, and yet the τc share stays under 10 %
+        // (τn chatters as much as τ) and the last 10 % of the run still tracks no worse than
+        // PD alone.
+        let j = joint - 1;
+        for prefix in ["RMS(τc)/RMS(τ)", "end of run"] {
+            assert_eq!(
+                claim(&paper, prefix, joint as u64)["pass"],
+                true,
+                "{prefix}"
+            );
+        }
+        for prefix in ["bounded torque", "no chattering", "weights settle"] {
+            assert_eq!(
+                claim(&paper, prefix, joint as u64)["pass"],
+                false,
+                "{prefix}"
+            );
+        }
+        let max = metric(&paper, j, "max_abs_tau_after_nm");
+        assert!(max > 1000.0, "joint {joint}: max |τ| = {max} N m");
+        let ratio = metric(&paper, j, "std_dtau_after_nm") / metric(&paper, j, "std_dtau_ideal_nm");
+        assert!(ratio > 1e3, "joint {joint}: std(Δτ) / std(Δτ*) = {ratio}");
+        assert!(metric(&paper, j, "w1_norm_growth_last_quarter") > 0.05);
+
         // The per-second record is not aliased: its max over seconds is the run's max (up
         // to serde_json's parsing, which is not exactly round-trip).
         let same = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b.abs();

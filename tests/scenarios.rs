@@ -109,11 +109,12 @@ fn friction_changes_qfrc_passive_and_the_constraint_force() {
     }
 }
 
-/// Records the true state of every step.
+/// Records the true state, the controller's command and the applied torque of every step.
 #[derive(Default)]
 struct Record {
     q_true: Vec<Vec<f64>>,
     q_seen: Vec<Vec<f64>>,
+    commanded: Vec<Vec<f64>>,
     applied: Vec<Vec<f64>>,
 }
 
@@ -121,6 +122,7 @@ impl Observer for Record {
     fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
         self.q_true.push(step.q_true.to_vec());
         self.q_seen.push(step.input.q.as_slice().to_vec());
+        self.commanded.push(step.output.tau.as_slice().to_vec());
         self.applied.push(step.applied.to_vec());
         Ok(())
     }
@@ -262,9 +264,9 @@ fn sensor_noise_changes_only_what_the_controller_sees() {
 }
 
 #[test]
-fn a_torque_limit_is_never_exceeded_by_the_applied_torque() {
-    let limit = [60.0, 10.0];
-    let mut act = ActuatorModel::new(2, Some(limit.to_vec()), 0.003, 1, 0.001);
+fn a_torque_limit_is_never_exceeded_and_cuts_the_delayed_lagged_command() {
+    let (limit, lag_s, dt) = ([60.0, 10.0], 0.003, 0.001);
+    let mut act = ActuatorModel::new(2, Some(limit.to_vec()), lag_s, 1, dt);
     let rec = run_with(&mut act, &mut pd(), 1500);
     let mut hit = [false; 2];
     for tau in &rec.applied {
@@ -276,8 +278,146 @@ fn a_torque_limit_is_never_exceeded_by_the_applied_torque() {
     assert_eq!(hit, [true, true], "the limits were reached");
     let share = act.saturation_share();
     assert!(share.iter().all(|s| *s > 0.0 && *s < 1.0), "{share:?}");
-    // The delay: the first command is zero.
-    assert_eq!(rec.applied[0], vec![0.0, 0.0]);
+    // Delay, then lag, then limit: the applied torque is the controller's command of the step
+    // before, through T ẏ = u − y held over each step (y_k = p y_(k−1) + (1 − p) u_k with
+    // p = e^(−dt/T)), clamped; the lag's state is the unclamped y.
+    let p = (-dt / lag_s).exp();
+    let mut y = [0.0; 2];
+    for k in 0..rec.applied.len() {
+        for j in 0..2 {
+            let u = if k == 0 { 0.0 } else { rec.commanded[k - 1][j] };
+            y[j] = p * y[j] + (1.0 - p) * u;
+            let want = y[j].clamp(-limit[j], limit[j]);
+            let got = rec.applied[k][j];
+            assert!(
+                (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                "step {k} joint {j}: applied {got}, delayed-lagged-clamped command {want}"
+            );
+        }
+    }
+    assert_eq!(
+        rec.applied[0],
+        vec![0.0, 0.0],
+        "the delay: the first is zero"
+    );
+}
+
+#[test]
+fn the_actuator_lag_is_the_exact_first_order_step_response() {
+    // A constant command c through a delay of d steps and a lag T: the motors apply
+    // c (1 − e^(−t/T)) at t = (k − d + 1) dt, the exact response of T ẏ = u − y to a step
+    // held from step d on (forward Euler would give c (1 − (1 − dt/T)^(k−d+1))).
+    let (lag_s, delay, dt) = (0.02, 3usize, 0.001);
+    let mut act = ActuatorModel::new(2, None, lag_s, delay, dt);
+    let rec = run_with(&mut act, &mut Constant, 200);
+    let c = [40.0, -10.0];
+    for (k, tau) in rec.applied.iter().enumerate() {
+        for j in 0..2 {
+            let want = if k < delay {
+                0.0
+            } else {
+                let t = (k - delay + 1) as f64 * dt;
+                c[j] * (1.0 - (-t / lag_s).exp())
+            };
+            assert!(
+                (tau[j] - want).abs() <= 1e-12 * c[j].abs(),
+                "step {k} joint {j}: {} vs {want}",
+                tau[j]
+            );
+        }
+    }
+    // After one time constant the step response has reached 1 − 1/e of the command.
+    let at_t = rec.applied[delay - 1 + 20][0];
+    assert!(
+        (at_t - 40.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-9,
+        "{at_t}"
+    );
+}
+
+#[test]
+fn the_sensor_filter_passes_its_cut_off_at_one_over_root_two_and_45_degrees_late() {
+    // A noiseless sensor (σ = 0) filtered at f_c sees a sinusoid of frequency f_c at the gain
+    // 1/√2 and the phase lag 45° of a first-order low-pass (closed form of the continuous
+    // filter; the discretisation at 2π f_c dt ≈ 0.013 is within 0.1 % of it), a slower sinusoid
+    // almost unchanged.
+    let (fc, dt) = (2.0, 0.001);
+    let measured = |f: f64| {
+        let mut noise = SensorNoise::new(vec![0.0; 2], vec![0.0; 2], Some(fc), dt, 3);
+        let mut out = Vec::new();
+        for k in 0..8000 {
+            let t = k as f64 * dt;
+            let x = (std::f64::consts::TAU * f * t).sin();
+            let (mut q, mut dq) = ([x, 2.0 * x], [-x, 0.0]);
+            noise.measure(t, &mut q, &mut dq);
+            out.push((t, q[0], q[1], dq[0]));
+        }
+        out
+    };
+    // Steady state: the last two seconds (the filter's time constant is 80 ms).
+    let rec = measured(fc);
+    let tail = &rec[6000..];
+    let amp = |i: usize| {
+        tail.iter()
+            .map(|r| [r.1, r.2, r.3][i].abs())
+            .fold(0.0, f64::max)
+    };
+    let gain = std::f64::consts::FRAC_1_SQRT_2;
+    for (i, scale) in [1.0, 2.0, 1.0].into_iter().enumerate() {
+        let g = amp(i) / scale;
+        assert!(
+            (g - gain).abs() < 1e-3 * gain,
+            "channel {i}: gain {g} at f_c"
+        );
+    }
+    // Phase: the filtered sine crosses zero upwards 1/8 period (62.5 ms) after the input.
+    let up = tail
+        .windows(2)
+        .find(|w| w[0].1 < 0.0 && w[1].1 >= 0.0)
+        .map(|w| w[1].0)
+        .unwrap();
+    let lag = up.rem_euclid(1.0 / fc);
+    assert!((lag - 0.125 / fc).abs() < 2e-3, "phase lag {lag} s");
+    // A tenth of the cut-off passes at 1/√(1 + 0.01).
+    let slow = measured(fc / 10.0);
+    let g = slow[6000..].iter().map(|r| r.1.abs()).fold(0.0, f64::max);
+    let want = 1.0 / 1.01f64.sqrt();
+    assert!((g - want).abs() < 1e-3 * want, "gain {g} at f_c / 10");
+}
+
+#[test]
+fn a_sinusoidal_disturbance_has_its_amplitude_and_period() {
+    // d(t) = A sin(2π f (t − t0)) from t0 = 0.25 s, in the plant's qfrc_applied: zero before
+    // t0, A a quarter period after it, zero every half period, periodic in 1/f.
+    let (model, robot) = load();
+    let mut plant = MujocoPlant::new(model, robot).unwrap();
+    let (a, f, t0, dt) = ([3.0, -1.5], 5.0, 0.25, 0.001);
+    let mut dist = Disturbance::new(DisturbanceKind::Sinusoid, a.to_vec(), t0, None, f, 1);
+    let mut d = Vec::new();
+    for k in 0..1500 {
+        let t = k as f64 * dt;
+        dist.before_step(t, &mut plant).unwrap();
+        assert_eq!(plant.data().qfrc_applied(), dist.torque(), "in the engine");
+        d.push(dist.torque().to_vec());
+    }
+    let at = |t: f64| &d[(t / dt).round() as usize];
+    assert_eq!(at(t0 - dt), &vec![0.0, 0.0], "nothing before its start");
+    let period = 1.0 / f;
+    for (j, &a) in a.iter().enumerate() {
+        let peak = at(t0 + period / 4.0)[j];
+        assert!((peak - a).abs() < 1e-12, "peak {peak} vs {a}");
+        assert!((at(t0 + 3.0 * period / 4.0)[j] + a).abs() < 1e-12);
+        for n in 0..4 {
+            let t = t0 + n as f64 * period / 2.0;
+            assert!(at(t)[j].abs() < 1e-9, "zero at {t} s: {}", at(t)[j]);
+        }
+    }
+    let steps = (period / dt).round() as usize;
+    let from = (t0 / dt).round() as usize;
+    for k in from..d.len() - steps {
+        for (x, y) in d[k].iter().zip(&d[k + steps]) {
+            assert!((x - y).abs() < 1e-9, "period 1/f at step {k}");
+        }
+    }
 }
 
 fn rms_after(model: &std::path::Path, sets: &[&str], plant: PlantKind) -> f64 {
@@ -371,14 +511,16 @@ fn the_analytic_plant_refuses_coulomb_friction_by_name() {
 }
 
 #[test]
-fn the_log_keeps_true_and_measured_state_and_the_summary_records_the_scenarios() {
+fn the_log_keeps_true_and_measured_state_and_the_metrics_read_the_true_error() {
+    // 1.5 s: half a second after the 1 s transient, so that every "after" metric exists.
     let dir = tempfile::tempdir().unwrap();
     let out = common::run_into(
         dir.path(),
-        &["--no-plots", "--duration", "0.5", "--no-baseline"],
+        &["--no-plots", "--duration", "1.5", "--no-baseline"],
         &[
             "scenario.sensor_noise.q_std_rad=0.01",
             "scenario.actuator.torque_limit_nm=30",
+            "log.seconds=true",
         ],
     );
     assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
@@ -393,6 +535,7 @@ fn the_log_keeps_true_and_measured_state_and_the_summary_records_the_scenarios()
         header[base.len()..],
         ["q_meas1", "q_meas2", "dq_meas1", "dq_meas2"]
     );
+    assert_eq!(rows.len(), 1500, "every step logged");
     let at = |name: &str| header.iter().position(|h| h == name).unwrap();
     let mut seen_noise = 0.0f64;
     for row in &rows {
@@ -402,7 +545,49 @@ fn the_log_keeps_true_and_measured_state_and_the_summary_records_the_scenarios()
         assert!(row[at("tau1")].abs() <= 30.0 && row[at("tau2")].abs() <= 30.0);
     }
     assert!(seen_noise > 0.01, "{seen_noise}");
+    // The metrics after the transient and of the end window, and seconds.csv's second 1,
+    // are those of the true error q_des − q (the e columns), not of the measured one.
     let summary = common::summary(&dir.path().join("out"));
+    let seconds = smfel::log::seconds::read_seconds(&dir.path().join("out/seconds.csv")).unwrap();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    for j in 1..=2 {
+        let m = &summary["metrics"][j - 1];
+        let metric = |key: &str| m[key].as_f64().unwrap();
+        let (e, q_des, q_meas) = (
+            at(&format!("e{j}")),
+            at(&format!("q_des{j}")),
+            at(&format!("q_meas{j}")),
+        );
+        let after = || rows.iter().filter(|r| r[0] >= 1.0 - 1e-12);
+        let rms_true = common::rms(after().map(|r| r[e]));
+        let max_true = after().map(|r| r[e].abs()).fold(0.0, f64::max);
+        let rms_seen = common::rms(after().map(|r| r[q_des] - r[q_meas]));
+        // (The arm at its 30 N m limit lags far behind; the noise still moves the RMS by
+        // far more than the tolerance below.)
+        assert!(
+            (rms_seen - rms_true).abs() > 1e-4 * rms_true,
+            "joint {j}: {rms_seen} vs {rms_true}"
+        );
+        let rms = metric("rms_e_after_rad");
+        assert!(close(rms, rms_true), "joint {j}: {rms} vs {rms_true}");
+        let max = metric("max_abs_e_after_rad");
+        assert!(close(max, max_true), "joint {j}: {max} vs {max_true}");
+        // The end window: the last 10 % of the run, 150 steps from 1.35 s.
+        let end = common::rms(rows[1350..].iter().map(|r| r[e]));
+        let got = metric("rms_e_end_rad");
+        assert!(close(got, end), "joint {j}: end window {got} vs {end}");
+        let second = seconds
+            .iter()
+            .find(|r| r.joint == j && (r.t_s - 1.0).abs() < 1e-9)
+            .unwrap();
+        let want = common::rms(rows[1000..].iter().map(|r| r[e]));
+        assert!(
+            close(second.rms_e_rad, want),
+            "joint {j}: seconds.csv {} vs {want}",
+            second.rms_e_rad
+        );
+        assert!(close(second.max_abs_e_rad, max_true));
+    }
     let s = &summary["scenarios"];
     assert_eq!(s["active"], serde_json::json!(["sensor_noise", "actuator"]));
     let share = s["saturation_share"].as_array().unwrap();
