@@ -3,7 +3,8 @@
 //! feature `arrow`), or none.
 //!
 //! `trajectory.arrow` has the CSV's columns, in the same order and with the same names
-//! ([`columns`]), all `Float64`, not null, in record batches of [`ARROW_BATCH_ROWS`] rows.
+//! ([`columns`](super::csv::columns)), all `Float64`, not null, in record batches of
+//! [`ARROW_BATCH_ROWS`] rows.
 //! pandas reads it with `pandas.read_feather("trajectory.arrow")` (pyarrow), polars with
 //! `polars.read_ipc("trajectory.arrow")`. The numbers are the doubles themselves, so they are
 //! exactly the CSV's (which writes the shortest text that parses back to the same double).
