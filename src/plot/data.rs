@@ -281,20 +281,9 @@ impl crate::sim::Observer for PlotRecorder {
             curve.add(first, t, v);
         }
         for (j, slots) in self.phase_ext.iter_mut().enumerate() {
-            // The true error, as trajectory.csv logs it: what the controller saw when its
-            // measurement was exact, else q_des − q from the plant's true state.
-            let true_error = |d: f64, x: f64, seen_x: f64, seen_e: f64| {
-                if x == seen_x {
-                    seen_e
-                } else {
-                    d - x
-                }
-            };
-            let p = (
-                t,
-                true_error(input.q_des[j], step.q_true[j], input.q[j], input.e[j]),
-                true_error(input.dq_des[j], step.dq_true[j], input.dq[j], input.de[j]),
-            );
+            // The true error, as trajectory.csv logs it (the controller may have seen a
+            // noisy one).
+            let p = (t, step.e_true(j), step.de_true(j));
             if first {
                 *slots = [p; 4];
             } else {

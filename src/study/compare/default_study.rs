@@ -11,7 +11,6 @@ use crate::config::scenario::{
     SensorNoiseConfig,
 };
 use crate::config::{Config, ControllerKind, PerJoint, ScenarioConfig};
-use crate::dynamics::Dynamics;
 use crate::experiment::{self, RunError};
 use crate::mujoco::Model;
 use crate::robot::Robot;
@@ -109,23 +108,15 @@ pub fn default_scenarios(
 /// The largest |τ*_j| of the reference over the run (N m), τ* = M(q_des) q̈_des + C q̇_des +
 /// G − τ_passive on the analytic model; `None` when the model refuses the arm.
 pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
-    let mut chain = experiment::analytic_model(model).ok()?;
-    let robot = chain.robot().clone();
-    let bound = config.bind(model.path(), &robot.joint_names()).ok()?;
-    let n = robot.dof();
-    let (mut q, mut dq, mut ddq, mut tau) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut max = vec![0.0f64; n];
-    use crate::trajectory::Reference;
-    for k in 0..config.steps() {
-        let t = k as f64 * config.sim.dt_s;
-        bound.reference.sample(t, &mut q, &mut dq, &mut ddq);
-        chain.inverse(&q, &dq, &ddq, &mut tau);
-        for j in 0..n {
-            max[j] = max[j].max(tau[j].abs());
-        }
-    }
-    Some(max)
+    let chain = experiment::analytic_model(model).ok()?;
+    let bound = config
+        .bind(model.path(), &chain.robot().joint_names())
+        .ok()?;
+    Some(crate::log::IdealTorque::new(chain).max_abs_over(
+        &bound.reference,
+        config.steps(),
+        config.sim.dt_s,
+    ))
 }
 
 /// The default study on `model` under its layered config: every controller, every kind,
