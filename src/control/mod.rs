@@ -267,3 +267,30 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
         (**self).update(input, out)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inputs_and_boxed_controllers_report_what_they_hold() {
+        let input = ControlInput::new(3, 1e-3);
+        assert_eq!(input.dof(), 3);
+        let pd = pd::Pd {
+            kp: DVector::from_element(3, 2.0),
+            kd: DVector::from_element(3, 1.0),
+        };
+        let boxed: Box<dyn Controller> = Box::new(pd.clone());
+        assert_eq!(boxed.name(), pd.name());
+        assert_eq!(boxed.dof(), 3);
+        assert_eq!(boxed.channels(), pd.channels());
+        assert_eq!(boxed.diagnostics(), pd.diagnostics());
+        let mut boxed = boxed;
+        let mut input = input;
+        input.q_des[1] = 0.5;
+        input.update_errors();
+        let mut out = ControlOutput::for_controller(&boxed);
+        boxed.update(&input, &mut out);
+        assert_eq!(out.tau[1], 2.0 * 0.5);
+    }
+}

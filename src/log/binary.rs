@@ -3,7 +3,7 @@
 //! feature `arrow`), or none.
 //!
 //! `trajectory.arrow` has the CSV's columns, in the same order and with the same names
-//! ([`columns`](super::csv::columns)), all `Float64`, not null, in record batches of
+//! ([`super::csv::columns`]), all `Float64`, not null, in record batches of
 //! [`ARROW_BATCH_ROWS`] rows.
 //! pandas reads it with `pandas.read_feather("trajectory.arrow")` (pyarrow), polars with
 //! `polars.read_ipc("trajectory.arrow")`. The numbers are the doubles themselves, so they are

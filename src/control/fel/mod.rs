@@ -407,4 +407,34 @@ mod tests {
         }
         assert_eq!(fel.networks()[0].weights(), learned);
     }
+
+    #[test]
+    fn b_taudot_is_the_largest_torque_rate_between_steps() {
+        // Theorem 2.2's B_τ̇ as measured: max over steps of |τ(k) − τ(k−1)| / dt, computed here
+        // from the torques the controller wrote, independently of its own bookkeeping.
+        let mut fel = one_joint(SlidingMode {
+            alpha: 50.0,
+            delta: 0.05,
+        });
+        let mut out = ControlOutput::for_controller(&fel);
+        let dt = 1e-3;
+        let mut taus = Vec::new();
+        for k in 0..200 {
+            let t = k as f64 * dt;
+            step(
+                &mut fel,
+                &mut out,
+                t,
+                0.2 * (7.0 * t).sin(),
+                1.4 * (7.0 * t).cos(),
+            );
+            taus.push(out.tau[0]);
+        }
+        let want = taus
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs() / dt)
+            .fold(0.0f64, f64::max);
+        assert!(want > 0.0);
+        assert_eq!(fel.bounds()[0].b_taudot, want);
+    }
 }
