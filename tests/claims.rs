@@ -191,3 +191,32 @@ fn missing_evidence_reads_na_with_the_reason() {
         assert_eq!(claim(&short, TORQUE[0], joint)["pass"], true);
     }
 }
+
+#[test]
+fn a_run_too_short_for_its_transient_judges_no_claim() {
+    // One control step, and a run that stops half-way through the transient: condition (11)
+    // measured B_τ̇ = 0 over one step ("α = 300 vs 0"), and the end window held the transient
+    // itself ("0.000 vs 0.000 mrad"); both read pass before. Now every claim reads n/a, with
+    // the reason.
+    let dir = tempfile::tempdir().unwrap();
+    for (name, duration) in [("one_step", "0.001"), ("half", "0.5")] {
+        let (_, summary) = run(dir.path(), name, &["--duration", duration]);
+        let claims = summary["claims"].as_array().unwrap();
+        assert!(claims.len() >= 14, "{name}: {claims:?}");
+        for c in claims {
+            assert!(c["pass"].is_null(), "{name}: {c}");
+        }
+        for joint in [1, 2] {
+            for id in [ClaimId::Condition11, ClaimId::EndOfRun] {
+                let c = claim(&summary, id, joint);
+                assert!(
+                    c["this_run"]
+                        .as_str()
+                        .unwrap()
+                        .contains("before the transient"),
+                    "{name}: {c}"
+                );
+            }
+        }
+    }
+}

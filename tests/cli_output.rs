@@ -135,3 +135,24 @@ fn a_full_stderr_is_ignored() {
     let out = smfel_with(&["run", "--bogus"], closed_pipe(), dev_full());
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn the_run_header_names_the_controller_as_the_config_spells_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let result = common::run(&[
+        "run",
+        "--set",
+        "sim.controller=fel_gradient",
+        "--duration",
+        "0.05",
+        "--no-plots",
+        "--no-baseline",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    let header = stdout.lines().next().unwrap();
+    assert!(header.contains("| controller fel_gradient |"), "{header}");
+}

@@ -148,14 +148,7 @@ impl CsvLog {
     }
 
     fn csv_err(&self, e: csv::Error) -> WriteError {
-        let source = match e.into_kind() {
-            csv::ErrorKind::Io(io) => io,
-            other => std::io::Error::other(format!("{other:?}")),
-        };
-        WriteError {
-            path: self.path.clone(),
-            source,
-        }
+        error(&self.path, e)
     }
 
     /// Flushes and closes the file (also syncing it to disk). Idempotent.
@@ -226,6 +219,19 @@ impl CsvLog {
             }
         }
         w.write_record(None::<&[u8]>)
+    }
+}
+
+/// A CSV error as a [`WriteError`] on `path` (the I/O error when there is one). Every CSV the
+/// crate writes maps its errors this way.
+pub(crate) fn error(path: &Path, e: csv::Error) -> WriteError {
+    let source = match e.into_kind() {
+        csv::ErrorKind::Io(io) => io,
+        other => std::io::Error::other(format!("{other:?}")),
+    };
+    WriteError {
+        path: path.to_path_buf(),
+        source,
     }
 }
 

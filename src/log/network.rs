@@ -30,17 +30,6 @@ pub struct NetworkLog {
     writer: Option<csv::Writer<File>>,
 }
 
-fn csv_err(path: &Path, e: csv::Error) -> WriteError {
-    let source = match e.into_kind() {
-        csv::ErrorKind::Io(io) => io,
-        other => std::io::Error::other(format!("{other:?}")),
-    };
-    WriteError {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
 impl NetworkLog {
     /// Writes the log into an open `file` (named `path` in messages), header first.
     pub fn from_file(
@@ -54,7 +43,7 @@ impl NetworkLog {
             .from_writer(file);
         writer
             .write_record(network_columns(dof, names))
-            .map_err(|e| csv_err(path, e))?;
+            .map_err(|e| crate::log::csv::error(path, e))?;
         Ok(NetworkLog {
             path: path.to_path_buf(),
             writer: Some(writer),
@@ -87,7 +76,7 @@ impl Observer for NetworkLog {
             Some(w) => Self::write_step(w, step),
             None => return Ok(()),
         };
-        result.map_err(|e| csv_err(&self.path, e))
+        result.map_err(|e| crate::log::csv::error(&self.path, e))
     }
 }
 

@@ -85,17 +85,6 @@ pub struct SecondsLog {
     joints: Vec<Acc>,
 }
 
-fn csv_err(path: &Path, e: csv::Error) -> WriteError {
-    let source = match e.into_kind() {
-        csv::ErrorKind::Io(io) => io,
-        other => std::io::Error::other(format!("{other:?}")),
-    };
-    WriteError {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
 impl SecondsLog {
     /// Writes the record into an open `file` (named `path` in messages), header first, for a
     /// loop of period `dt_s` over `dof` joints whose controller writes the diagnostics
@@ -113,7 +102,7 @@ impl SecondsLog {
             .from_writer(file);
         writer
             .write_record(SECONDS_COLUMNS)
-            .map_err(|e| csv_err(path, e))?;
+            .map_err(|e| crate::log::csv::error(path, e))?;
         let at = |name: &str| diagnostics.iter().position(|n| *n == name);
         let norms = match (at("w1_norm"), at("w2_norm"), at("w2_bias")) {
             (Some(a), Some(b), Some(c)) => Some((a, b, c)),
@@ -159,7 +148,7 @@ impl SecondsLog {
             w.write_record(None::<&[u8]>)
         };
         for (j, a) in self.joints.iter().enumerate() {
-            row(w, j, a).map_err(|e| csv_err(&self.path, e))?;
+            row(w, j, a).map_err(|e| crate::log::csv::error(&self.path, e))?;
         }
         for a in &mut self.joints {
             *a = Acc::default();

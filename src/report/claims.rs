@@ -322,8 +322,13 @@ fn verdicts(
                 claim: "condition (11): α > n B_A B_W1 B_Ẋ B_W2 + B_τ̇".into(),
                 joint,
                 paper: "sufficient for finite-time s_c = 0".into(),
-                this_run: format!("α = {} vs {:.4e}", t.alpha, t.condition_11_rhs),
-                pass: Some(t.condition_11_holds),
+                // Evidence: the bounds are maxima over the run; a run that ends before the
+                // transient has measured too few steps for them (one step measures B_τ̇ = 0).
+                this_run: match m.rms_e_after_rad {
+                    Some(_) => format!("α = {} vs {:.4e}", t.alpha, t.condition_11_rhs),
+                    None => na(Some("the run ends before the transient")),
+                },
+                pass: m.rms_e_after_rad.map(|_| t.condition_11_holds),
             });
         }
         out.extend(engineering_claims(
@@ -403,11 +408,17 @@ fn engineering_claims(
             ),
             joint,
             paper: "(6): ‖W1_i‖ ≤ B_W1, |w2_i| ≤ B_W2".into(),
-            this_run: match growth {
-                Some((a, b)) => format!("W1 {}, w2 {}", pct(a), pct(b)),
-                None => na(evidence.weights_missing.as_deref()),
+            // Evidence: the last quarter of a run that ends before the transient is part of
+            // the transient, where the weights are meant to move.
+            this_run: match (growth, m.rms_e_after_rad) {
+                (Some(_), None) => na(Some("the run ends before the transient")),
+                (Some((a, b)), Some(_)) => format!("W1 {}, w2 {}", pct(a), pct(b)),
+                (None, _) => na(evidence.weights_missing.as_deref()),
             },
-            pass: growth.map(|(a, b)| a < WEIGHT_GROWTH_LIMIT && b < WEIGHT_GROWTH_LIMIT),
+            pass: match (growth, m.rms_e_after_rad) {
+                (Some((a, b)), Some(_)) => Some(a < WEIGHT_GROWTH_LIMIT && b < WEIGHT_GROWTH_LIMIT),
+                _ => None,
+            },
         },
         Claim {
             id: ClaimId::EndOfRun,
@@ -417,13 +428,16 @@ fn engineering_claims(
             },
             joint,
             paper: "learning improves on the CFC alone".into(),
-            this_run: match end {
-                (Some(a), Some(b)) => format!("{:.3} vs {:.3} mrad", a * 1e3, b * 1e3),
-                (None, _) => na(Some("the run ends before the window")),
-                (_, None) => na(Some("no PD-alone baseline")),
+            // Evidence: the end window of a run that ends before the transient holds the
+            // transient itself, a handful of steps (0.000 vs 0.000 mrad on a one-step run).
+            this_run: match (end, m.rms_e_after_rad) {
+                (_, None) => na(Some("the run ends before the transient")),
+                ((Some(a), Some(b)), _) => format!("{:.3} vs {:.3} mrad", a * 1e3, b * 1e3),
+                ((None, _), _) => na(Some("the run ends before the window")),
+                ((_, None), _) => na(Some("no PD-alone baseline")),
             },
-            pass: match end {
-                (Some(a), Some(b)) => Some(a <= b),
+            pass: match (end, m.rms_e_after_rad) {
+                ((Some(a), Some(b)), Some(_)) => Some(a <= b),
                 _ => None,
             },
         },

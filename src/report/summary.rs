@@ -95,7 +95,7 @@ impl std::fmt::Display for Summary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "smfel {} | MuJoCo {} | {} plant | controller {:?} | {} steps, {:.3} s simulated\n",
+            "smfel {} | MuJoCo {} | {} plant | controller {} | {} steps, {:.3} s simulated\n",
             self.smfel_version,
             self.mujoco_version,
             self.plant,

@@ -38,7 +38,7 @@ use crate::plant::{Plant, PlantError};
 /// The scenario kinds by name, as the `[scenario.*]` tables and the studies call them, in the
 /// order of the tables. `model_error` is what the model-based controllers believe (not a hook
 /// on the plant); it is a kind of the default study all the same.
-pub const NAMES: [&str; 6] = [
+pub const NAMES: &[&str] = &[
     "payload",
     "friction",
     "disturbance",

@@ -88,9 +88,11 @@ pub fn controllers() -> Vec<ControllerKind> {
 
 /// The scenario kinds of the default study, "nominal" (no scenario) first, then
 /// [`crate::scenario::NAMES`].
-pub const KINDS: [&str; 7] = [
-    "nominal", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4], NAMES[5],
-];
+pub fn kinds() -> Vec<&'static str> {
+    std::iter::once("nominal")
+        .chain(NAMES.iter().copied())
+        .collect()
+}
 
 /// A controller's name as the config writes it.
 pub fn controller_name(kind: ControllerKind) -> &'static str {

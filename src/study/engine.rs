@@ -191,18 +191,6 @@ pub fn refuse_existing_results<'a>(
     Ok(())
 }
 
-/// A CSV error as a [`WriteError`] on `path` (the I/O error when there is one).
-fn csv_error(path: &Path, e: csv::Error) -> WriteError {
-    let source = match e.into_kind() {
-        csv::ErrorKind::Io(io) => io,
-        other => std::io::Error::other(format!("{other:?}")),
-    };
-    WriteError {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
 /// Writes the study table `name` into `out` (staged until `out` finishes): the `header`,
 /// then every record of `rows`, flushed and synced; returns where the table will be.
 pub fn write_csv<H, R>(
@@ -222,9 +210,11 @@ where
     let mut writer = csv::Writer::from_writer(file);
     writer
         .write_record(header)
-        .map_err(|e| csv_error(&path, e))?;
+        .map_err(|e| crate::log::csv::error(&path, e))?;
     for row in rows {
-        writer.write_record(row).map_err(|e| csv_error(&path, e))?;
+        writer
+            .write_record(row)
+            .map_err(|e| crate::log::csv::error(&path, e))?;
     }
     crate::log::csv::close(writer, &path)?;
     Ok(path)

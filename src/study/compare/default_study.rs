@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{CompareError, NamedScenario, Study, KINDS};
+use super::{CompareError, NamedScenario, Study};
 use crate::config::scenario::{
     ActuatorConfig, DisturbanceConfig, FrictionConfig, ModelErrorConfig, PayloadConfig,
     SensorNoiseConfig,
@@ -17,7 +17,7 @@ use crate::robot::Robot;
 use crate::scenario;
 
 /// A study file (TOML): every key optional; a `[[scenario]]` with only a `name` that is one of
-/// [`KINDS`] takes that kind's default magnitudes.
+/// [`super::kinds`] takes that kind's default magnitudes.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StudyFile {
@@ -122,7 +122,15 @@ pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
 /// The default study on `model` under its layered config: every controller, every kind,
 /// seeds 1, 2, 3.
 pub fn default_study(model: &Path, config: &Config) -> Result<Study, CompareError> {
-    scenarios_by_name(model, config, &KINDS.map(String::from)).map(|scenarios| Study {
+    scenarios_by_name(
+        model,
+        config,
+        &super::kinds()
+            .into_iter()
+            .map(String::from)
+            .collect::<Vec<_>>(),
+    )
+    .map(|scenarios| Study {
         controllers: super::controllers(),
         scenarios,
         seeds: vec![1, 2, 3],
@@ -151,7 +159,7 @@ pub fn scenarios_by_name(
                     CompareError::Study(format!(
                         "unknown scenario kind `{}`; the kinds are {}",
                         crate::config::clip(name),
-                        KINDS.join(", ")
+                        super::kinds().join(", ")
                     ))
                 })
         })
@@ -210,7 +218,7 @@ pub fn read_study(
                     )))
                 }
             };
-            let scenario = if table.is_empty() && KINDS.contains(&name.as_str()) {
+            let scenario = if table.is_empty() && super::kinds().contains(&name.as_str()) {
                 scenarios_by_name(model, config, std::slice::from_ref(&name))?
                     .remove(0)
                     .scenario
