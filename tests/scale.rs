@@ -594,3 +594,45 @@ fn empty_shards_and_shards_of_failed_points_merge_into_the_single_machine_table(
     let b = std::fs::read_to_string(many.path().join("study/sweep.csv")).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn a_shard_with_a_key_without_values_or_an_interrupted_point_is_refused_not_merged() {
+    // Issue 19, item 7: a sweep_shard.json whose axis lost its values made `sweep merge`
+    // divide by zero (a panic, exit 101), and a shard table holding an interrupted row was
+    // merged (exit 130, although the merge itself was not interrupted).
+    let model = common::model();
+    let model = model.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let mut args = sweep_args("study", &["--shard", &shard, "--no-baseline"]);
+        args.insert(1, model);
+        ok(&in_dir(dir.path(), &args));
+    }
+    let merge = [
+        "sweep",
+        "merge",
+        "study/shard-1-of-2",
+        "study/shard-2-of-2",
+        "--out",
+        "study",
+        "--force",
+    ];
+    ok(&in_dir(dir.path(), &merge));
+
+    let json = dir.path().join("study/shard-2-of-2/sweep_shard.json");
+    let original = std::fs::read_to_string(&json).unwrap();
+    let mut info: serde_json::Value = serde_json::from_str(&original).unwrap();
+    info["axes"][0][1] = serde_json::json!([]);
+    std::fs::write(&json, info.to_string()).unwrap();
+    let out = in_dir(dir.path(), &merge);
+    common::assert_clean_error(&out, 2, &["sweep_shard.json", "nn.alpha", "no values"]);
+    std::fs::write(&json, &original).unwrap();
+
+    let table = dir.path().join("study/shard-2-of-2/sweep.csv");
+    let text = std::fs::read_to_string(&table).unwrap();
+    assert!(text.contains(",completed,"), "{text}");
+    std::fs::write(&table, text.replacen(",completed,", ",interrupted,", 1)).unwrap();
+    let out = in_dir(dir.path(), &merge);
+    common::assert_clean_error(&out, 2, &["interrupted", "rerun the shard"]);
+}

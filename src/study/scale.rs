@@ -254,9 +254,30 @@ pub fn read_shards(dirs: &[PathBuf]) -> Result<Shards, SweepError> {
         let info: ShardInfo = serde_json::from_str(&text).map_err(|e| {
             SweepError::Usage(format!("{}: not a shard description: {e}", json.display()))
         })?;
+        if let Some((param, _)) = info.axes.iter().find(|(_, values)| values.is_empty()) {
+            return Err(SweepError::Usage(format!(
+                "{}: not a shard description: the key `{}` has no values",
+                json.display(),
+                clip(param)
+            )));
+        }
         let csv = dir.join(SWEEP_CSV);
         let table = std::fs::read_to_string(&csv)
             .map_err(|e| SweepError::Usage(format!("{}: {e}", csv.display())))?;
+        // A shard that was interrupted is rerun, not merged: its table would describe points
+        // that never finished (the merged table promises the whole sweep).
+        let read =
+            read_rows(&table).map_err(|e| SweepError::Usage(format!("{}: {e}", csv.display())))?;
+        if let Some(row) = read.iter().find(|r| r.status == CellStatus::Interrupted) {
+            return Err(SweepError::Usage(format!(
+                "{}: point {} was interrupted: rerun the shard (--shard {}/{} --force) before \
+                 merging",
+                csv.display(),
+                clip(&row.folder),
+                info.shard.k,
+                info.shard.n
+            )));
+        }
         let mut lines = split_records(&table).into_iter();
         let head = lines
             .next()
