@@ -202,20 +202,27 @@ fn a_run_too_short_for_its_transient_judges_no_claim() {
     for (name, duration) in [("one_step", "0.001"), ("half", "0.5")] {
         let (_, summary) = run(dir.path(), name, &["--duration", duration]);
         let claims = summary["claims"].as_array().unwrap();
-        assert!(claims.len() >= 14, "{name}: {claims:?}");
+        assert_eq!(
+            claims.len(),
+            18,
+            "{name}: nine claims per joint: {claims:?}"
+        );
         for c in claims {
             assert!(c["pass"].is_null(), "{name}: {c}");
         }
+        for c in claims {
+            let this_run = c["this_run"].as_str().unwrap();
+            assert!(this_run.starts_with("n/a ("), "{name}: {c}");
+        }
         for joint in [1, 2] {
-            for id in [ClaimId::Condition11, ClaimId::EndOfRun] {
+            for id in [
+                ClaimId::Condition11,
+                ClaimId::EndOfRun,
+                ClaimId::TauCEliminated,
+            ] {
                 let c = claim(&summary, id, joint);
-                assert!(
-                    c["this_run"]
-                        .as_str()
-                        .unwrap()
-                        .contains("before the transient"),
-                    "{name}: {c}"
-                );
+                let this_run = c["this_run"].as_str().unwrap();
+                assert!(this_run.contains("before the transient"), "{name}: {c}");
             }
         }
     }

@@ -5,7 +5,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-/// The order of `src/lib.rs`'s module list (and of `../shared/STYLE.md`).
+/// The order of `src/lib.rs`'s module list (checked against its text below).
 const ORDER: &[&str] = &[
     "mujoco",
     "robot",
@@ -37,11 +37,26 @@ fn imports(text: &str) -> BTreeSet<String> {
         let mut rest = line;
         while let Some(at) = rest.find("crate::") {
             rest = &rest[at + "crate::".len()..];
-            let name: String = rest
-                .chars()
-                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                .collect();
-            found.insert(name);
+            // `crate::{a, b::c}` names several modules at once.
+            let names: Vec<&str> = match rest.strip_prefix('{') {
+                Some(group) => group
+                    .split('}')
+                    .next()
+                    .unwrap_or("")
+                    .split(',')
+                    .map(str::trim)
+                    .collect(),
+                None => vec![rest],
+            };
+            for name in names {
+                let name: String = name
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect();
+                if !name.is_empty() {
+                    found.insert(name);
+                }
+            }
         }
     }
     found
@@ -99,6 +114,24 @@ fn no_module_imports_one_listed_after_it() {
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    // The same order as the crate docs' module list (`src/lib.rs`), which users read.
+    let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+    let at: Vec<usize> = ORDER
+        .iter()
+        .map(|m| {
+            lib.find(&format!("[`{m}`]"))
+                .or_else(|| lib.find(&format!("* `{m}`")))
+                .unwrap_or_else(|| panic!("src/lib.rs does not list `{m}`"))
+        })
+        .collect();
+    for (k, pair) in at.windows(2).enumerate() {
+        assert!(
+            pair[0] < pair[1],
+            "src/lib.rs lists `{}` before `{}`",
+            ORDER[k + 1],
+            ORDER[k]
+        );
+    }
     // The list names what exists: a module removed from src/ leaves the list too.
     for m in ORDER {
         assert!(modules.contains(*m), "`{m}` is listed but not in src/");
@@ -107,7 +140,7 @@ fn no_module_imports_one_listed_after_it() {
 
 #[test]
 fn the_import_reader_sees_an_arrow_and_skips_comments_and_tests() {
-    let text = "use crate::config::Config;\n// crate::plot in a comment\nfn f() { crate::log::x() }\n#[cfg(test)]\nmod tests { use crate::cli; }\n";
+    let text = "use crate::config::Config;\nuse crate::{sim::Step, study};\n// crate::plot in a comment\nfn f() { crate::log::x() }\n#[cfg(test)]\nmod tests { use crate::cli; }\n";
     let found: Vec<String> = imports(text).into_iter().collect();
-    assert_eq!(found, ["config", "log"]);
+    assert_eq!(found, ["config", "log", "sim", "study"]);
 }

@@ -207,3 +207,71 @@ fn model_error_is_an_alias_of_computed_torques_belief() {
     assert_eq!(alias, own, "the alias gives the same trajectory");
     assert_ne!(own, blind, "informed changes what computed torque believes");
 }
+
+#[test]
+fn a_registered_controller_is_in_the_default_compare_set_and_runs_in_a_study() {
+    use smfel::compare::{self, CompareOptions, Study};
+    use smfel::config::{Config, ControllerKind};
+    register();
+    let controllers = compare::controllers();
+    let names: Vec<&str> = controllers.iter().map(|k| k.name()).collect();
+    assert_eq!(names.first(), Some(&"pd"));
+    assert!(names.contains(&"hand_pd"), "{names:?}");
+    assert_eq!(
+        names.last(),
+        Some(&"hand_pd"),
+        "a user's controller comes after the built-ins"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let (config, _) = Config::load_for_model(&model(), None, &[]).unwrap();
+    let scenarios = compare::scenarios_by_name(
+        &model(),
+        &config,
+        &["nominal".to_string(), "payload".to_string()],
+    )
+    .unwrap();
+    let opts = CompareOptions {
+        model: model(),
+        config: None,
+        sets: vec!["sim.duration_s=1.5".into()],
+        study: Study {
+            controllers: vec![
+                ControllerKind::from_name("pd").unwrap(),
+                ControllerKind::from_name("hand_pd").unwrap(),
+            ],
+            scenarios,
+            seeds: vec![1],
+            sets: Vec::new(),
+        },
+        out_dir: dir.path().join("study"),
+        force: false,
+        plant: PlantKind::Mujoco,
+        cell_plots: false,
+        threshold_rad: compare::DEFAULT_THRESHOLD_RAD,
+        settle_band_rad: compare::DEFAULT_SETTLE_BAND_RAD,
+    };
+    let report = compare::compare(&opts, &AtomicBool::new(false), &|| {}).unwrap();
+    assert_eq!(report.cells.len(), 4);
+    // The hand-written PD is PD alone: its cells equal PD's, scenario by scenario.
+    for scenario in ["nominal", "payload"] {
+        let cell = |name: &str| {
+            report
+                .cells
+                .iter()
+                .find(|c| c.controller.name() == name && c.scenario == scenario)
+                .unwrap()
+        };
+        let (pd, hand) = (cell("pd"), cell("hand_pd"));
+        assert_eq!(hand.status, "completed", "{scenario}: {:?}", hand.reason);
+        // (Everything but the τc share, which a controller without a τc channel does not have.)
+        for (a, b) in pd.joints.iter().zip(&hand.joints) {
+            assert_eq!(a.rms_e_rad, b.rms_e_rad, "{scenario}");
+            assert_eq!(a.max_abs_e_rad, b.max_abs_e_rad, "{scenario}");
+            assert_eq!(a.max_abs_tau_nm, b.max_abs_tau_nm, "{scenario}");
+            assert_eq!(a.energy_j, b.energy_j, "{scenario}");
+            assert!(a.rms_e_rad.is_some_and(|e| e > 0.0));
+        }
+        assert_eq!(hand.joints[0].tau_c_share, None);
+    }
+}

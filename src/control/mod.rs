@@ -272,25 +272,45 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
 mod tests {
     use super::*;
 
+    /// A controller with a channel and a diagnostic, so that a forwarding that drops either
+    /// shows.
+    struct Probe;
+
+    impl Controller for Probe {
+        fn name(&self) -> &'static str {
+            "probe"
+        }
+        fn dof(&self) -> usize {
+            3
+        }
+        fn channels(&self) -> &'static [&'static str] {
+            &["c"]
+        }
+        fn diagnostics(&self) -> &'static [&'static str] {
+            &["d"]
+        }
+        fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
+            out.tau.copy_from(&input.e);
+            out.channel_mut(0).copy_from(&input.de);
+        }
+    }
+
     #[test]
     fn inputs_and_boxed_controllers_report_what_they_hold() {
-        let input = ControlInput::new(3, 1e-3);
+        let mut input = ControlInput::new(3, 1e-3);
         assert_eq!(input.dof(), 3);
-        let pd = pd::Pd {
-            kp: DVector::from_element(3, 2.0),
-            kd: DVector::from_element(3, 1.0),
-        };
-        let boxed: Box<dyn Controller> = Box::new(pd.clone());
-        assert_eq!(boxed.name(), pd.name());
+        let mut boxed: Box<dyn Controller> = Box::new(Probe);
+        assert_eq!(boxed.name(), "probe");
         assert_eq!(boxed.dof(), 3);
-        assert_eq!(boxed.channels(), pd.channels());
-        assert_eq!(boxed.diagnostics(), pd.diagnostics());
-        let mut boxed = boxed;
-        let mut input = input;
+        assert_eq!(boxed.channels(), ["c"]);
+        assert_eq!(boxed.diagnostics(), ["d"]);
         input.q_des[1] = 0.5;
+        input.dq_des[2] = -2.0;
         input.update_errors();
         let mut out = ControlOutput::for_controller(&boxed);
+        assert_eq!(out.diagnostic_names(), ["d"]);
         boxed.update(&input, &mut out);
-        assert_eq!(out.tau[1], 2.0 * 0.5);
+        assert_eq!(out.tau[1], 0.5);
+        assert_eq!(out.channel(0)[2], -2.0);
     }
 }

@@ -270,6 +270,7 @@ fn verdicts(
     let mut out = Vec::new();
     for (j, m) in metrics.iter().enumerate() {
         let joint = j as u32 + 1;
+        let first = out.len();
         out.push(Claim {
             id: ClaimId::TauCEliminated,
             claim: "τc eliminated after a short transient".into(),
@@ -322,13 +323,8 @@ fn verdicts(
                 claim: "condition (11): α > n B_A B_W1 B_Ẋ B_W2 + B_τ̇".into(),
                 joint,
                 paper: "sufficient for finite-time s_c = 0".into(),
-                // Evidence: the bounds are maxima over the run; a run that ends before the
-                // transient has measured too few steps for them (one step measures B_τ̇ = 0).
-                this_run: match m.rms_e_after_rad {
-                    Some(_) => format!("α = {} vs {:.4e}", t.alpha, t.condition_11_rhs),
-                    None => na(Some("the run ends before the transient")),
-                },
-                pass: m.rms_e_after_rad.map(|_| t.condition_11_holds),
+                this_run: format!("α = {} vs {:.4e}", t.alpha, t.condition_11_rhs),
+                pass: Some(t.condition_11_holds),
             });
         }
         out.extend(engineering_claims(
@@ -338,6 +334,17 @@ fn verdicts(
             evidence,
             joint,
         ));
+        // Evidence for every claim: a run that ends before the transient judges none. Its
+        // bounds of condition (11) are maxima over a few steps (one step measures B_τ̇ = 0) and
+        // its end window holds the transient itself ("0.000 vs 0.000 mrad" on one step).
+        if m.rms_e_after_rad.is_none() {
+            for c in &mut out[first..] {
+                c.pass = None;
+                if !c.this_run.starts_with("n/a (") {
+                    c.this_run = na(Some("the run ends before the transient"));
+                }
+            }
+        }
     }
     out
 }
@@ -408,17 +415,11 @@ fn engineering_claims(
             ),
             joint,
             paper: "(6): ‖W1_i‖ ≤ B_W1, |w2_i| ≤ B_W2".into(),
-            // Evidence: the last quarter of a run that ends before the transient is part of
-            // the transient, where the weights are meant to move.
-            this_run: match (growth, m.rms_e_after_rad) {
-                (Some(_), None) => na(Some("the run ends before the transient")),
-                (Some((a, b)), Some(_)) => format!("W1 {}, w2 {}", pct(a), pct(b)),
-                (None, _) => na(evidence.weights_missing.as_deref()),
+            this_run: match growth {
+                Some((a, b)) => format!("W1 {}, w2 {}", pct(a), pct(b)),
+                None => na(evidence.weights_missing.as_deref()),
             },
-            pass: match (growth, m.rms_e_after_rad) {
-                (Some((a, b)), Some(_)) => Some(a < WEIGHT_GROWTH_LIMIT && b < WEIGHT_GROWTH_LIMIT),
-                _ => None,
-            },
+            pass: growth.map(|(a, b)| a < WEIGHT_GROWTH_LIMIT && b < WEIGHT_GROWTH_LIMIT),
         },
         Claim {
             id: ClaimId::EndOfRun,
@@ -428,16 +429,13 @@ fn engineering_claims(
             },
             joint,
             paper: "learning improves on the CFC alone".into(),
-            // Evidence: the end window of a run that ends before the transient holds the
-            // transient itself, a handful of steps (0.000 vs 0.000 mrad on a one-step run).
-            this_run: match (end, m.rms_e_after_rad) {
-                (_, None) => na(Some("the run ends before the transient")),
-                ((Some(a), Some(b)), _) => format!("{:.3} vs {:.3} mrad", a * 1e3, b * 1e3),
-                ((None, _), _) => na(Some("the run ends before the window")),
-                ((_, None), _) => na(Some("no PD-alone baseline")),
+            this_run: match end {
+                (Some(a), Some(b)) => format!("{:.3} vs {:.3} mrad", a * 1e3, b * 1e3),
+                (None, _) => na(Some("the run ends before the window")),
+                (_, None) => na(Some("no PD-alone baseline")),
             },
-            pass: match (end, m.rms_e_after_rad) {
-                ((Some(a), Some(b)), Some(_)) => Some(a <= b),
+            pass: match end {
+                (Some(a), Some(b)) => Some(a <= b),
                 _ => None,
             },
         },
