@@ -22,6 +22,8 @@ RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --all-features --quiet
 
 echo "== cargo test"
 PROPTEST_CASES="${PROPTEST_CASES:-512}" cargo test --release --all-targets --all-features
+# --all-targets leaves out the doctests: the runnable examples in the docs run here.
+cargo test --release --doc --all-features
 
 echo "== valgrind memcheck (run, check, bad model)"
 bin=target/release/smfel

@@ -28,16 +28,6 @@ fn run(dir: &Path, name: &str, args: &[&str]) -> (PathBuf, Value) {
     (out, summary)
 }
 
-/// Claim `id` for `joint` (1-based).
-fn claim(summary: &Value, id: ClaimId, joint: u64) -> &Value {
-    summary["claims"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| ClaimId::of_text(c["claim"].as_str().unwrap()) == Some(id) && c["joint"] == joint)
-        .unwrap_or_else(|| panic!("no claim {id} for joint {joint}"))
-}
-
 const TORQUE: [ClaimId; 2] = [ClaimId::BoundedTorque, ClaimId::NoChattering];
 const WEIGHTS: ClaimId = ClaimId::WeightsSettle;
 const END: ClaimId = ClaimId::EndOfRun;
@@ -58,7 +48,7 @@ fn the_short_default_run_has_a_bounded_smooth_torque_as_its_csv_shows() {
     for joint in [1u64, 2] {
         let j = joint as usize - 1;
         for id in NEW {
-            assert_eq!(claim(&summary, id, joint)["pass"], true, "{id}");
+            assert_eq!(common::claim(&summary, id, joint)["pass"], true, "{id}");
         }
         // max |τ| and std(Δτ) after the transient, from the CSV's τ column.
         let tau: Vec<f64> = rows
@@ -125,12 +115,12 @@ fn bounded_runs_pass_every_new_claim_that_applies() {
     );
     for joint in [1u64, 2] {
         for id in NEW {
-            assert_eq!(claim(&gradient, id, joint)["pass"], true, "{id}");
+            assert_eq!(common::claim(&gradient, id, joint)["pass"], true, "{id}");
         }
         for id in [TORQUE[0], TORQUE[1], END] {
-            assert_eq!(claim(&integrator, id, joint)["pass"], true, "{id}");
+            assert_eq!(common::claim(&integrator, id, joint)["pass"], true, "{id}");
         }
-        let w = claim(&integrator, WEIGHTS, joint);
+        let w = common::claim(&integrator, WEIGHTS, joint);
         assert!(w["pass"].is_null());
         assert_eq!(w["this_run"], "n/a (integrator has no weights)");
         // The smooth runs sit close to the ideal torque: well inside both factors.
@@ -164,31 +154,31 @@ fn missing_evidence_reads_na_with_the_reason() {
     let summary = common::summary(&out);
     for joint in [1u64, 2] {
         for id in TORQUE {
-            let c = claim(&summary, id, joint);
+            let c = common::claim(&summary, id, joint);
             assert!(c["pass"].is_null(), "{c}");
             assert!(c["this_run"].as_str().unwrap().contains("stiffness"), "{c}");
         }
         assert!(summary["metrics"][joint as usize - 1]["max_abs_tau_ideal_nm"].is_null());
         // The rest is judged as usual.
-        assert_eq!(claim(&summary, WEIGHTS, joint)["pass"], true);
+        assert_eq!(common::claim(&summary, WEIGHTS, joint)["pass"], true);
     }
     // 1.5 s is shorter than 2 × the 1 s transient: no weight verdict; without the baseline no
     // end-of-run verdict.
     let (_, short) = run(dir.path(), "short", &["--duration", "1.5", "--no-baseline"]);
     for joint in [1u64, 2] {
-        let w = claim(&short, WEIGHTS, joint);
+        let w = common::claim(&short, WEIGHTS, joint);
         assert!(w["pass"].is_null());
         assert!(
             w["this_run"].as_str().unwrap().contains("2 × transient"),
             "{w}"
         );
-        let end = claim(&short, END, joint);
+        let end = common::claim(&short, END, joint);
         assert!(end["pass"].is_null());
         assert!(
             end["this_run"].as_str().unwrap().contains("baseline"),
             "{end}"
         );
-        assert_eq!(claim(&short, TORQUE[0], joint)["pass"], true);
+        assert_eq!(common::claim(&short, TORQUE[0], joint)["pass"], true);
     }
 }
 
@@ -220,7 +210,7 @@ fn a_run_too_short_for_its_transient_judges_no_claim() {
                 ClaimId::EndOfRun,
                 ClaimId::TauCEliminated,
             ] {
-                let c = claim(&summary, id, joint);
+                let c = common::claim(&summary, id, joint);
                 let this_run = c["this_run"].as_str().unwrap();
                 assert!(this_run.contains("before the transient"), "{name}: {c}");
             }

@@ -113,15 +113,6 @@ fn metric(summary: &Value, j: usize, key: &str) -> f64 {
 }
 
 /// The claim starting with `prefix` for `joint` (1-based).
-fn claim(summary: &Value, id: ClaimId, joint: u64) -> &Value {
-    summary["claims"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|c| ClaimId::of_text(c["claim"].as_str().unwrap()) == Some(id) && c["joint"] == joint)
-        .unwrap_or_else(|| panic!("no claim {id} for joint {joint}"))
-}
-
 #[test]
 fn over_30_s_the_paper_law_drifts_and_the_robust_preset_keeps_what_it_claims() {
     let dir = tempfile::tempdir().unwrap();
@@ -168,14 +159,22 @@ fn over_30_s_the_paper_law_drifts_and_the_robust_preset_keeps_what_it_claims() {
         // PD alone.
         let j = joint - 1;
         for id in [ClaimId::TauCShare, ClaimId::EndOfRun] {
-            assert_eq!(claim(&paper, id, joint as u64)["pass"], true, "{id}");
+            assert_eq!(
+                common::claim(&paper, id, joint as u64)["pass"],
+                true,
+                "{id}"
+            );
         }
         for id in [
             ClaimId::BoundedTorque,
             ClaimId::NoChattering,
             ClaimId::WeightsSettle,
         ] {
-            assert_eq!(claim(&paper, id, joint as u64)["pass"], false, "{id}");
+            assert_eq!(
+                common::claim(&paper, id, joint as u64)["pass"],
+                false,
+                "{id}"
+            );
         }
         let max = metric(&paper, j, "max_abs_tau_after_nm");
         assert!(max > 1000.0, "joint {joint}: max |τ| = {max} N m");

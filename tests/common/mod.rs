@@ -186,3 +186,20 @@ pub fn sweep_table(out: &Path) -> (csv::StringRecord, Vec<csv::StringRecord>) {
         reader.records().map(|r| r.expect("record")).collect(),
     )
 }
+
+/// Claim `id` of `joint` (1-based) in a summary, by its [`smfel::report::ClaimId`].
+pub fn claim(
+    summary: &serde_json::Value,
+    id: smfel::report::ClaimId,
+    joint: u64,
+) -> &serde_json::Value {
+    summary["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| {
+            smfel::report::ClaimId::of_text(c["claim"].as_str().unwrap()) == Some(id)
+                && c["joint"] == joint
+        })
+        .unwrap_or_else(|| panic!("no claim {id} for joint {joint}"))
+}

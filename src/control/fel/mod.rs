@@ -135,7 +135,8 @@ impl<L: LearningLaw> Fel<L> {
     /// let (tau_c, tau_n) = (out.channel(0)[0], out.channel(1)[0]);
     /// assert_eq!(tau_c, 1000.0 * 0.01); // (2)
     /// assert_eq!(out.tau[0], tau_c - tau_n); // (1)
-    /// assert_eq!(fel.name(), "smfel");
+    /// // Its own name is the family's; a run names it after its registry entry ("smfel").
+    /// assert_eq!(fel.name(), "fel");
     /// ```
     pub fn new(pd: Pd, laws: Vec<L>, inputs: Vec<Input>, nets: Vec<Network>) -> Self {
         assert_eq!(nets.len(), pd.kp.len(), "one network per joint");
