@@ -219,6 +219,28 @@ impl Joints<'_> {
     }
 }
 
+/// A controller's own config table, `[NAME]`: a serde struct in the controller's file, with
+/// a default for every key (an absent table is its default), its range checks, and the checks
+/// that need the arm (per-joint lists). Registered with its controller
+/// (`config::registry::Entry::table`), the loader reads, checks and echoes it like a built-in
+/// table; the controller's factory reads it back with `Config::table`.
+pub trait Table: Serialize + serde::de::DeserializeOwned + Default + 'static {
+    /// The table's name, `[NAME]` in a config and `NAME.key` in `--set`.
+    const NAME: &'static str;
+    /// Range checks that need no arm; run when a config is loaded. The first violation is
+    /// reported with its key (`NAME.key`).
+    fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        let _ = origin;
+        Ok(())
+    }
+    /// Checks against the arm a run drives (per-joint lists of the right length); run when a
+    /// config is bound to an arm, whichever controller runs.
+    fn check_joints(&self, joints: &Joints<'_>) -> Result<(), ConfigError> {
+        let _ = joints;
+        Ok(())
+    }
+}
+
 /// What a number must be, for [`check_range`]: always finite, and maybe more.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Range {

@@ -1,7 +1,7 @@
-//! The tables and keys of the ablation controllers and the network diagnostics: `[pid]`,
-//! `[smc]`, `[log]`, and `nn.eta`, `nn.freeze_after_s`. Every one has a default in code, so a
-//! complete config file written before they existed (such as `configs/paper.toml`) still
-//! reads. Their range checks run when the config is bound to an arm ([`check`]).
+//! The keys added after the first configs, with defaults in code so that a complete config
+//! file written before them (such as `configs/paper.toml`) still reads: `[log]`, `nn.eta`,
+//! `nn.freeze_after_s`. Their range checks run with the config's ([`check`]). The ablation
+//! controllers' tables (`[pid]`, `[smc]`) are their own ([`crate::config::Table`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -67,28 +67,23 @@ pub(crate) fn nn_eta() -> PerJoint {
 /// 6.6e-3).
 pub const DEFAULT_ETA: f64 = 3.0;
 
-/// Range checks of these keys; the first violation is reported with its key.
-pub fn check(config: &Config) -> Result<(), ConfigError> {
+/// Range checks of these keys, run with the config's own ([`Config::validate`]); the first
+/// violation is reported with its key.
+pub fn check(config: &Config, origin: &str) -> Result<(), ConfigError> {
     let bad = |key: String, message: String| ConfigError::Key {
-        origin: config.origin.clone(),
+        origin: origin.to_string(),
         key,
         message,
     };
-    let origin = config.origin.as_str();
     check_each(origin, "nn.eta", &config.nn.eta, Range::NonNegative)?;
     if let Some(t) = config.nn.freeze_after_s {
         check_range(origin, "nn.freeze_after_s", t, Range::NonNegative, None)?;
     }
-    config.pid.check(origin)?;
-    config.smc.check(origin)?;
     if config.log.every == 0 {
         return Err(bad(
             "log.every".into(),
             "must be a whole number >= 1 (1 logs every step), got 0".into(),
         ));
-    }
-    if let Err(reason) = config.log.trajectory.available() {
-        return Err(bad("log.trajectory".into(), reason));
     }
     Ok(())
 }

@@ -15,23 +15,17 @@ use crate::trajectory::Sinusoid;
 pub struct Bound {
     /// The PD gains.
     pub pd: Pd,
+    /// The arm's joint names, joint 1 first: what a controller's factory resolves its own
+    /// per-joint keys against.
+    pub joints: Vec<String>,
     /// The reference.
     pub reference: Sinusoid,
-    /// Computed torque's belief per link: `computed_torque.mass_scale` times its alias
-    /// `scenario.model_error.mass_scale`, per joint.
-    pub mass_scale: DVector<f64>,
     /// `nn.alpha` per joint (N m/s).
     pub alpha: DVector<f64>,
     /// `nn.delta` per joint (N m).
     pub delta: DVector<f64>,
     /// `nn.eta` per joint.
     pub eta: DVector<f64>,
-    /// `pid.ki` per joint (N m/(rad s)), or the rule kP²/(4 kD) when absent.
-    pub ki: DVector<f64>,
-    /// `smc.gain` per joint (N m).
-    pub smc_gain: DVector<f64>,
-    /// `smc.phi` per joint (rad/s).
-    pub smc_phi: DVector<f64>,
 }
 
 impl Config {
@@ -49,7 +43,14 @@ impl Config {
                 model.display()
             ),
         };
-        super::ablations::check(self)?;
+        if let Err(message) = self.log.trajectory.available() {
+            // What this binary was built with, not what the config says: checked for a run.
+            return Err(ConfigError::Key {
+                origin: self.origin.clone(),
+                key: "log.trajectory".into(),
+                message,
+            });
+        }
         let joints = Joints {
             origin: &self.origin,
             model,
@@ -68,26 +69,20 @@ impl Config {
                  trajectory.period_s=2 --set trajectory.phase_rad=-1.5707963267948966",
             )
         })?;
-        let ki = self.pid.ki(&pd, &joints)?;
+        super::tables::check_joints(&self.controllers, &super::registry::tables(), &joints)?;
+        self.scenario
+            .belief_scale(&self.origin, model, joints.names)?;
         let eta = r("nn.eta", &self.nn.eta)?;
-        let (smc_gain, smc_phi) = self.smc.bind(&joints)?;
         Ok(Bound {
             eta,
-            ki,
-            smc_gain,
-            smc_phi,
             pd,
+            joints: joints.names.to_vec(),
             reference: Sinusoid {
                 offset_rad: r("trajectory.offset_rad", &t.offset_rad)?,
                 amplitude_rad: r("trajectory.amplitude_rad", &t.amplitude_rad)?,
                 period_s: r("trajectory.period_s", &t.period_s)?,
                 phase_rad: r("trajectory.phase_rad", &t.phase_rad)?,
             },
-            mass_scale: self.computed_torque.mass_scale(&joints)?.component_mul(
-                &self
-                    .scenario
-                    .belief_scale(&self.origin, model, joints.names)?,
-            ),
             alpha: r("nn.alpha", &self.nn.alpha)?,
             delta: r("nn.delta", &self.nn.delta)?,
         })
@@ -109,7 +104,7 @@ mod tests {
             .unwrap();
         assert_eq!(b.reference, Sinusoid::paper());
         assert_eq!(b.pd.kp.as_slice(), &[1000.0, 1000.0]);
-        assert_eq!(b.mass_scale.as_slice(), &[1.0, 1.0]);
+        assert_eq!(b.joints, names(2));
     }
 
     #[test]

@@ -242,17 +242,28 @@ impl Config {
     }
 
     fn from_table(table: toml::Table, origin: &str) -> Result<Self, ConfigError> {
+        let mut table = table;
         tables_are_tables(&table, origin)?;
+        let specs = super::registry::tables();
+        let controllers = super::tables::take(&mut table, &specs, origin)?;
         let mut config: Config = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| {
                 let key = clip(&e.path().to_string());
-                let message = clip_message(&e.inner().message().trim().replace('\n', "; "));
+                let mut message = e.inner().message().trim().replace('\n', "; ");
+                if !key.contains('.') && message.starts_with("unknown field") {
+                    // The controllers' tables are not in the schema: name them too.
+                    let names: Vec<String> =
+                        specs.iter().map(|t| format!("`{}`", t.name)).collect();
+                    message = format!("{message}, or a controller's table: {}", names.join(", "));
+                }
+                let message = clip_message(&message);
                 ConfigError::Key {
                     origin: origin.to_string(),
                     key,
                     message,
                 }
             })?;
+        config.controllers = controllers;
         config.validate(origin)?;
         config.origin = origin.to_string();
         Ok(config)
@@ -268,9 +279,6 @@ const TABLES: &[&str] = &[
     "nn.robust",
     "trajectory",
     "metrics",
-    "computed_torque",
-    "pid",
-    "smc",
     "log",
     "scenario",
     "scenario.payload",
@@ -293,17 +301,28 @@ fn tables_are_tables(table: &toml::Table, origin: &str) -> Result<(), ConfigErro
             return Err(ConfigError::Key {
                 origin: origin.to_string(),
                 key: (*key).to_string(),
-                message: format!(
-                    "expected a table ({{ key = value, ... }}), got {} {}",
-                    if v.is_array() || v.is_integer() {
-                        "an"
-                    } else {
-                        "a"
-                    },
-                    v.type_str()
-                ),
+                message: not_a_table(v),
             });
         }
     }
     Ok(())
+}
+
+/// The message for a value that should be a table.
+pub(crate) fn not_a_table(v: &toml::Value) -> String {
+    format!(
+        "expected a table ({{ key = value, ... }}), got {} {}",
+        if v.is_array() || v.is_integer() {
+            "an"
+        } else {
+            "a"
+        },
+        v.type_str()
+    )
+}
+
+/// Whether `name` is a top-level table of the schema (`sim`, `nn`, `scenario`, …), which no
+/// controller's table may take.
+pub(crate) fn is_schema_table(name: &str) -> bool {
+    TABLES.contains(&name)
 }

@@ -20,10 +20,12 @@ use crate::control::fel::network::{Activation, Input};
 
 pub mod ablations;
 pub mod bind;
+pub mod controllers;
 pub mod layers;
 pub mod registry;
 pub mod robust;
 pub mod scenario;
+pub mod tables;
 pub use crate::param as value;
 
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
@@ -34,7 +36,7 @@ pub use self::bind::Bound;
 pub use self::layers::preset_for;
 pub use self::scenario::ScenarioConfig;
 pub use self::value::{
-    check_each, check_range, clip, clip_message, show, ConfigError, Joints, PerJoint, Range,
+    check_each, check_range, clip, clip_message, show, ConfigError, Joints, PerJoint, Range, Table,
     MAX_ECHO, MAX_JOINTS,
 };
 
@@ -128,14 +130,10 @@ pub struct Config {
     pub trajectory: Option<TrajectoryConfig>,
     /// How the summary's metrics are measured.
     pub metrics: MetricsConfig,
-    /// The computed-torque comparison controller.
-    pub computed_torque: ComputedTorqueConfig,
-    /// The PID comparison controller.
-    #[serde(default)]
-    pub pid: PidConfig,
-    /// The classical sliding-mode comparison controller.
-    #[serde(default)]
-    pub smc: SmcConfig,
+    /// The registered controllers' own tables (`[computed_torque]`, `[pid]`, `[smc]`, …), read
+    /// with [`Config::table`]; the loader takes them from the registry ([`tables`]).
+    #[serde(flatten, skip_deserializing)]
+    pub controllers: tables::ControllerTables,
     /// Optional per-step files.
     #[serde(default)]
     pub log: LogConfig,
@@ -326,7 +324,6 @@ impl Config {
                 ),
             );
         }
-        self.computed_torque.check(origin)?;
         self.scenario.validate(origin)?;
         let f = self.metrics.elim_fraction;
         if !(f.is_finite() && f > 0.0 && f <= 1.0) {
@@ -359,7 +356,7 @@ impl Config {
             }
             r.check(origin, self.nn.alpha.values())?;
         }
-        Ok(())
+        ablations::check(self, origin)
     }
 
     /// Number of control steps of the run.

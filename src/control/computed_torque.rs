@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
 use crate::dynamics::Dynamics;
-use crate::param::{check_each, ConfigError, Joints, PerJoint, Range};
+use crate::param::{check_each, ConfigError, Joints, PerJoint, Range, Table};
 
 /// Computed-torque control on a believed model of the arm.
 #[derive(Debug)]
@@ -127,9 +127,21 @@ pub struct ComputedTorqueConfig {
     pub informed: bool,
 }
 
-impl ComputedTorqueConfig {
+impl Default for ComputedTorqueConfig {
+    /// A perfect, uninformed model.
+    fn default() -> Self {
+        ComputedTorqueConfig {
+            mass_scale: PerJoint::All(1.0),
+            informed: false,
+        }
+    }
+}
+
+impl Table for ComputedTorqueConfig {
+    const NAME: &'static str = "computed_torque";
+
     /// Range checks: every mass scale > 0.
-    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+    fn check(&self, origin: &str) -> Result<(), ConfigError> {
         check_each(
             origin,
             "computed_torque.mass_scale",
@@ -138,6 +150,12 @@ impl ComputedTorqueConfig {
         )
     }
 
+    fn check_joints(&self, joints: &Joints<'_>) -> Result<(), ConfigError> {
+        self.mass_scale(joints).map(drop)
+    }
+}
+
+impl ComputedTorqueConfig {
     /// `mass_scale` per joint for the arm `joints`.
     pub fn mass_scale(&self, joints: &Joints) -> Result<DVector<f64>, ConfigError> {
         joints.resolve("computed_torque.mass_scale", &self.mass_scale)

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
-use crate::param::{check_each, ConfigError, Joints, PerJoint, Range};
+use crate::param::{check_each, ConfigError, Joints, PerJoint, Range, Table};
 
 /// PID per joint, without anti-windup:
 ///
@@ -84,15 +84,26 @@ pub struct PidConfig {
     pub ki: Option<PerJoint>,
 }
 
-impl PidConfig {
+impl Table for PidConfig {
+    const NAME: &'static str = "pid";
+
     /// Range checks: kI ≥ 0 per joint, when given.
-    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+    fn check(&self, origin: &str) -> Result<(), ConfigError> {
         match &self.ki {
             Some(ki) => check_each(origin, "pid.ki", ki, Range::NonNegative),
             None => Ok(()),
         }
     }
 
+    fn check_joints(&self, joints: &Joints<'_>) -> Result<(), ConfigError> {
+        match &self.ki {
+            Some(ki) => joints.resolve("pid.ki", ki).map(drop),
+            None => Ok(()),
+        }
+    }
+}
+
+impl PidConfig {
     /// kI per joint for the arm `joints`: `pid.ki`, or [`Pid::ki_rule`] of the bound PD gains
     /// when absent.
     pub fn ki(&self, pd: &Pd, joints: &Joints) -> Result<DVector<f64>, ConfigError> {

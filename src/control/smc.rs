@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
-use crate::param::{check_each, ConfigError, Joints, PerJoint, Range};
+use crate::param::{check_each, ConfigError, Joints, PerJoint, Range, Table};
 
 /// Sliding-mode control per joint on s_p = ė + λ e (3), λ = kP/kD (20), with a boundary layer
 /// (Slotine and Li, *Applied Nonlinear Control*, §7.2):
@@ -81,13 +81,21 @@ impl Default for SmcConfig {
     }
 }
 
-impl SmcConfig {
+impl Table for SmcConfig {
+    const NAME: &'static str = "smc";
+
     /// Range checks: K ≥ 0 and φ > 0 per joint.
-    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+    fn check(&self, origin: &str) -> Result<(), ConfigError> {
         check_each(origin, "smc.gain", &self.gain, Range::NonNegative)?;
         check_each(origin, "smc.phi", &self.phi, Range::Positive)
     }
 
+    fn check_joints(&self, joints: &Joints<'_>) -> Result<(), ConfigError> {
+        self.bind(joints).map(drop)
+    }
+}
+
+impl SmcConfig {
     /// (K, φ) per joint for the arm `joints`.
     pub fn bind(&self, joints: &Joints) -> Result<(DVector<f64>, DVector<f64>), ConfigError> {
         Ok((

@@ -198,10 +198,7 @@ pub fn baseline_key(opts: &RunOptions) -> Option<String> {
     nn.freeze_after_s = None;
     nn.robust = None;
     nn.activation = crate::control::fel::network::Activation::Tanh;
-    config.computed_torque.mass_scale = PerJoint::All(1.0);
-    config.computed_torque.informed = false;
-    config.pid = Default::default();
-    config.smc = Default::default();
+    config.controllers.clear();
     config.log = Default::default();
     let text = serde_json::to_string(&config).ok()?;
     Some(format!(

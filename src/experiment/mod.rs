@@ -137,6 +137,16 @@ pub enum RunError {
     Plot(#[from] PlotError),
 }
 
+impl From<crate::config::registry::BuildError> for RunError {
+    fn from(e: crate::config::registry::BuildError) -> Self {
+        use crate::config::registry::BuildError;
+        match e {
+            BuildError::Model(e) => RunError::Model(e),
+            BuildError::Config(e) => RunError::Config(e),
+        }
+    }
+}
+
 /// What a finished run reports.
 #[derive(Debug, Clone)]
 pub struct RunReport {

@@ -5,6 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::RunError;
+use crate::config::registry::BuildError;
 use crate::config::{Bound, Config, ConfigError};
 use crate::control::any::AnyController;
 use crate::control::{ControlOutput, Controller};
@@ -49,7 +50,7 @@ impl Setup {
         model_path: &Path,
         config: &Config,
         kind: PlantKind,
-        controller: impl FnOnce(&Config, &Bound, &Model) -> Result<AnyController, ModelError>,
+        controller: impl FnOnce(&Config, &Bound, &Model) -> Result<AnyController, BuildError>,
     ) -> Result<Self, RunError> {
         let mut loaded = Model::from_xml(model_path).map_err(ModelError::from)?;
         // Friction loss added by a scenario is a constraint: the solver must stay on for it.

@@ -1,0 +1,67 @@
+//! The built-in controllers as the registry knows them, one file each: its name, its one-line
+//! description, the config table it reads (a [`crate::config::Table`] in its `control/` file)
+//! and its factory. The algorithms live in [`crate::control`], which knows nothing of configs;
+//! a file here is what binds one of them to a config.
+//!
+//! Adding a controller to the crate is one file here (the controller, its table and its
+//! `entry()`, or only the entry when the controller lives in `control/`) and its name in the
+//! list below; a user's crate registers its entry with [`super::registry::register`] instead.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::registry::Entry;
+use super::{Bound, Config};
+use crate::control::fel::any_law::AnyLaw;
+use crate::control::fel::network::Network;
+use crate::control::fel::Fel;
+
+/// Declares the files and the list of the built-in entries, in table order.
+macro_rules! builtins {
+    ($($name:ident),* $(,)?) => {
+        $(pub mod $name;)*
+
+        /// The built-in controllers' entries, in their table order.
+        pub(crate) fn builtins() -> Vec<Entry> {
+            vec![$($name::entry()),*]
+        }
+    };
+}
+
+builtins![
+    smfel,
+    pd,
+    computed_torque,
+    integrator,
+    pid,
+    smc,
+    fel_gradient,
+];
+
+/// A feedback-error-learning controller of `config` with one law per joint: the `[pd]` gains,
+/// the networks of `[nn]` (initial weights drawn from `nn.seed`, joint 1 first), diagnostics
+/// when `[log]` asks for them, frozen after `nn.freeze_after_s` if given. What a learning law's
+/// entry builds around its laws.
+pub fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
+    let nn = &config.nn;
+    let mut rng = ChaCha8Rng::seed_from_u64(nn.seed);
+    let nets = (0..laws.len())
+        .map(|_| {
+            Network::random(
+                nn.activation,
+                nn.hidden,
+                nn.inputs.len(),
+                nn.init_range,
+                &mut rng,
+            )
+        })
+        .collect();
+    let mut fel = Fel::new(bound.pd.clone(), laws, nn.inputs.clone(), nets);
+    if config.log.network || config.log.seconds {
+        fel = fel.with_diagnostics();
+    }
+    match nn.freeze_after_s {
+        Some(t) => fel.frozen_after(t),
+        None => fel,
+    }
+}
