@@ -241,6 +241,13 @@ impl Config {
         Self::from_table(table, &origin)
     }
 
+    /// A config read back from its echo (the `config` of a `summary.json`, or the TOML of
+    /// `smfel config`), through the loader: controller tables included, checked again.
+    pub fn deserialize_echo<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let table = <toml::Table as serde::Deserialize>::deserialize(d)?;
+        Self::from_table(table, "the echoed config").map_err(serde::de::Error::custom)
+    }
+
     fn from_table(table: toml::Table, origin: &str) -> Result<Self, ConfigError> {
         let mut table = table;
         tables_are_tables(&table, origin)?;

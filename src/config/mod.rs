@@ -390,6 +390,26 @@ mod tests {
     }
 
     #[test]
+    fn an_echoed_config_reads_back_with_the_controllers_tables() {
+        let two_link =
+            std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml"));
+        let sets = ["pid.ki=5".into(), "computed_torque.informed=true".into()];
+        let (c, _) = Config::load_for_model(two_link, None, &sets).unwrap();
+        let json = serde_json::to_string(&c).unwrap();
+        let mut d = serde_json::Deserializer::from_str(&json);
+        let back = Config::deserialize_echo(&mut d).unwrap();
+        assert_eq!(back.controllers, c.controllers);
+        assert_eq!(
+            back.table::<PidConfig>().unwrap().ki,
+            Some(PerJoint::All(5.0))
+        );
+        assert_eq!(back.nn, c.nn);
+        let toml = toml::to_string(&c).unwrap();
+        let back = Config::deserialize_echo(toml::Deserializer::parse(&toml).unwrap()).unwrap();
+        assert_eq!(back.controllers, c.controllers);
+    }
+
+    #[test]
     fn set_overrides_and_scalar_gains() {
         let two_link =
             std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml"));

@@ -40,6 +40,7 @@ pub struct Summary {
     /// Simulated time covered by the rows (s).
     pub simulated_s: f64,
     /// The full resolved configuration.
+    #[serde(deserialize_with = "Config::deserialize_echo")]
     pub config: Config,
     /// Initial weights per joint (smfel controller only).
     pub initial_weights: Option<Vec<NetworkWeights>>,
