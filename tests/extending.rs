@@ -1,7 +1,8 @@
 //! Extending smfel from a user's crate, as the README's "Adding a …" sections describe it: a
-//! controller with its own config table, and a learning law, each written in one place and
-//! registered by name. The table is read, checked, echoed and swept like a built-in one; the
-//! law runs in the same `Fel` controller as the built-in laws. Registration is process-wide
+//! controller with its own config table, a learning law and a scenario, each written in one
+//! place and registered by name. The tables are read, checked and echoed like built-in ones;
+//! the law runs in the same `Fel` controller as the built-in laws; the scenario acts in every
+//! step and takes part in the default compare study. Registration is process-wide
 //! state, so these tests live in their own binary.
 
 use std::path::{Path, PathBuf};
@@ -10,8 +11,8 @@ use std::sync::Once;
 
 use serde::{Deserialize, Serialize};
 use smfel::config::controllers::fel;
-use smfel::config::registry::{self, Entry, RegistryError};
-use smfel::config::{check_range, Config, ConfigError, Range, Table};
+use smfel::config::registry::{self, Entry, RegistryError, ScenarioEntry};
+use smfel::config::{check_each, check_range, Config, ConfigError, Joints, PerJoint, Range, Table};
 use smfel::control::any::AnyController;
 use smfel::control::fel::any_law::AnyLaw;
 use smfel::control::fel::law::{Gradient, LearningLaw};
@@ -19,6 +20,7 @@ use smfel::control::fel::network::Network;
 use smfel::control::{ControlInput, ControlOutput, Controller};
 use smfel::experiment::{self, PlantKind, RunOptions};
 use smfel::nalgebra::DVector;
+use smfel::scenario::Scenario;
 
 /// τ = scale · (kP e + kD ė): PD with one more gain, from its own table `[scaled_pd]`.
 #[derive(Debug)]
@@ -257,4 +259,203 @@ fn a_law_from_a_users_crate_runs_in_the_same_fel_controller_as_the_built_in_ones
         let read = |r: &experiment::RunReport| std::fs::read(r.out_dir.join(file)).unwrap();
         assert!(read(&mine) == read(&builtin), "{file} differs");
     }
+}
+
+/// `[scenario.bias]`: a constant torque added to the command of every joint, from the start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BiasConfig {
+    /// The torque per joint (N m, default 1).
+    #[serde(default = "one_all")]
+    torque_nm: PerJoint,
+}
+
+fn one_all() -> PerJoint {
+    PerJoint::All(1.0)
+}
+
+impl Default for BiasConfig {
+    fn default() -> Self {
+        BiasConfig {
+            torque_nm: one_all(),
+        }
+    }
+}
+
+impl Table for BiasConfig {
+    const NAME: &'static str = "scenario.bias";
+    fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        check_each(
+            origin,
+            "scenario.bias.torque_nm",
+            &self.torque_nm,
+            Range::Finite(""),
+        )
+    }
+    fn check_joints(&self, joints: &Joints<'_>) -> Result<(), ConfigError> {
+        joints
+            .resolve("scenario.bias.torque_nm", &self.torque_nm)
+            .map(drop)
+    }
+}
+
+/// The hook of `[scenario.bias]`.
+struct Bias(Vec<f64>);
+
+impl Scenario for Bias {
+    fn command(&mut self, _t_s: f64, tau_nm: &mut [f64]) {
+        for (t, b) in tau_nm.iter_mut().zip(&self.0) {
+            *t += b;
+        }
+    }
+}
+
+fn register_bias() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        registry::register_scenario(
+            ScenarioEntry::new("a constant torque on the command", |t: &BiasConfig, ctx| {
+                let torque = ctx
+                    .joints()
+                    .resolve("scenario.bias.torque_nm", &t.torque_nm)?;
+                Ok(Bias(torque.as_slice().to_vec()))
+            })
+            .in_default_study(|_, _| BiasConfig {
+                torque_nm: PerJoint::All(7.0),
+            }),
+        )
+        .unwrap();
+    });
+}
+
+#[test]
+fn a_registered_scenarios_table_is_read_checked_and_echoed() {
+    register_bias();
+    let c = load(&["scenario.bias.torque_nm=[3, 4]"]).unwrap();
+    assert_eq!(c.scenario.active(), ["bias"]);
+    let echoed = toml::to_string(&c).unwrap();
+    assert!(
+        echoed.contains("[scenario.bias]\ntorque_nm = [3.0, 4.0]"),
+        "{echoed}"
+    );
+    assert!(load(&[]).unwrap().scenario.is_off(), "off when absent");
+    assert_eq!(
+        key_of(load(&["scenario.bias.torque_nm=nan"]).unwrap_err()),
+        "scenario.bias.torque_nm"
+    );
+    assert_eq!(
+        key_of(load(&["scenario.bias.torqe=1"]).unwrap_err()),
+        "scenario.bias.torqe"
+    );
+    let msg = load(&["scenario.wind.x=1"]).unwrap_err().to_string();
+    assert!(msg.contains("a registered scenario: `bias`"), "{msg}");
+    // A built-in kind's name, `nominal` and a second `bias` are taken.
+    for taken in ["payload", "nominal", "bias"] {
+        #[derive(Debug, Default, Serialize, Deserialize)]
+        struct T {}
+        let e = match taken {
+            "payload" => {
+                impl Table for T {
+                    const NAME: &'static str = "scenario.payload";
+                }
+                ScenarioEntry::new("", |_: &T, _| Ok(()))
+            }
+            "nominal" => {
+                #[derive(Debug, Default, Serialize, Deserialize)]
+                struct N {}
+                impl Table for N {
+                    const NAME: &'static str = "scenario.nominal";
+                }
+                ScenarioEntry::new("", |_: &N, _| Ok(()))
+            }
+            _ => {
+                #[derive(Debug, Default, Serialize, Deserialize)]
+                struct B {}
+                impl Table for B {
+                    const NAME: &'static str = "scenario.bias";
+                }
+                ScenarioEntry::new("", |_: &B, _| Ok(()))
+            }
+        };
+        assert!(
+            matches!(registry::register_scenario(e), Err(RegistryError::Taken(_))),
+            "{taken}"
+        );
+    }
+    // The arm's joint count, at bind.
+    let c = load(&["scenario.bias.torque_nm=[1, 2, 3]"]).unwrap();
+    let mut opts = RunOptions::for_model(model(), None, &[], "unused").unwrap();
+    opts.config = c;
+    let err = experiment::Setup::new(&model(), &opts.config, PlantKind::Mujoco).unwrap_err();
+    assert!(err.to_string().contains("scenario.bias.torque_nm"), "{err}");
+}
+
+/// The e columns of a run's trajectory.csv.
+fn errors(report: &experiment::RunReport) -> Vec<[f64; 2]> {
+    let mut reader =
+        csv::Reader::from_path(report.out_dir.join(experiment::TRAJECTORY_CSV)).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (e1, e2) = (col("e1"), col("e2"));
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            [r[e1].parse().unwrap(), r[e2].parse().unwrap()]
+        })
+        .collect()
+}
+
+#[test]
+fn a_registered_scenario_acts_in_every_step_as_the_built_in_step_disturbance() {
+    register_bias();
+    let dir = tempfile::tempdir().unwrap();
+    let common = ["sim.controller=pd", "sim.baseline=false"];
+    let bias = run(
+        dir.path(),
+        "bias",
+        &[&common[..], &["scenario.bias.torque_nm=[30, -20]"]].concat(),
+    );
+    let step = run(
+        dir.path(),
+        "step",
+        &[
+            &common[..],
+            &[
+                "scenario.disturbance.torque_nm=[30, -20]",
+                "scenario.disturbance.kind=\"step\"",
+            ],
+        ]
+        .concat(),
+    );
+    let none = run(dir.path(), "none", &common);
+    assert_eq!(
+        bias.summary.scenarios.as_ref().unwrap().active,
+        ["bias"],
+        "the summary names it"
+    );
+    let (b, s, n) = (errors(&bias), errors(&step), errors(&none));
+    assert_eq!(b.len(), s.len());
+    // The same torque added to the command or applied as an external torque: the same
+    // trajectory to rounding; and not the undisturbed one.
+    let far = |x: &[[f64; 2]], y: &[[f64; 2]]| {
+        x.iter()
+            .zip(y)
+            .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
+            .fold(0.0, f64::max)
+    };
+    assert!(far(&b, &s) < 1e-9, "bias vs step: {:e}", far(&b, &s));
+    assert!(far(&b, &n) > 1e-4, "bias vs none: {:e}", far(&b, &n));
+}
+
+#[test]
+fn a_registered_scenario_takes_part_in_the_default_study() {
+    use smfel::compare;
+    register_bias();
+    assert_eq!(compare::kinds().last(), Some(&"bias"));
+    let c = load(&[]).unwrap();
+    let s = compare::scenarios_by_name(&model(), &c, &["bias".to_string()]).unwrap();
+    assert_eq!(s[0].scenario.active(), ["bias"]);
+    let echoed = toml::to_string(&s[0].scenario).unwrap();
+    assert!(echoed.contains("torque_nm = 7.0"), "{echoed}");
 }

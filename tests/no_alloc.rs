@@ -139,7 +139,7 @@ fn measure_scenarios(kind: PlantKind, controller: &str, steps: u64) -> u64 {
     let stop = AtomicBool::new(false);
     let mut params = setup.params.clone();
     params.steps = 50;
-    let mut scenarios = setup.scenarios.clone();
+    let mut scenarios = std::mem::take(&mut setup.scenarios);
     sim::run(
         &mut setup.plant,
         &mut setup.controller,

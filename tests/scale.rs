@@ -532,7 +532,7 @@ fn under_sensor_noise_the_figures_kept_in_memory_show_the_true_state_like_the_cs
     let mut recorder = PlotRecorder::new(dof, steps, channels);
     let mut params = setup.params.clone();
     params.steps = steps;
-    let mut scenarios = setup.scenarios.clone();
+    let mut scenarios = std::mem::take(&mut setup.scenarios);
     sim::run(
         &mut setup.plant,
         &mut setup.controller,

@@ -252,16 +252,27 @@ impl Config {
         let mut table = table;
         tables_are_tables(&table, origin)?;
         let specs = super::registry::tables();
-        let controllers = super::tables::take(&mut table, &specs, origin)?;
+        let taken = super::tables::take(&mut table, &specs, origin)?;
         let mut config: Config = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| {
                 let key = clip(&e.path().to_string());
                 let mut message = e.inner().message().trim().replace('\n', "; ");
-                if !key.contains('.') && message.starts_with("unknown field") {
-                    // The controllers' tables are not in the schema: name them too.
-                    let names: Vec<String> =
-                        specs.iter().map(|t| format!("`{}`", t.name)).collect();
-                    message = format!("{message}, or a controller's table: {}", names.join(", "));
+                if message.starts_with("unknown field") {
+                    // The registered tables are not in the schema: name them too.
+                    let parent = key.rsplit_once('.').map(|(p, _)| p);
+                    let names: Vec<String> = specs
+                        .iter()
+                        .filter(|t| t.name.rsplit_once('.').map(|(p, _)| p) == parent)
+                        .map(|t| format!("`{}`", t.name.rsplit('.').next().unwrap_or(t.name)))
+                        .collect();
+                    if !names.is_empty() {
+                        let whose = if parent.is_some() {
+                            "a registered scenario"
+                        } else {
+                            "a controller's table"
+                        };
+                        message = format!("{message}, or {whose}: {}", names.join(", "));
+                    }
                 }
                 let message = clip_message(&message);
                 ConfigError::Key {
@@ -270,7 +281,8 @@ impl Config {
                     message,
                 }
             })?;
-        config.controllers = controllers;
+        config.controllers = taken.top;
+        config.scenario.registered = taken.scenario;
         config.validate(origin)?;
         config.origin = origin.to_string();
         Ok(config)

@@ -25,6 +25,7 @@ pub mod layers;
 pub mod registry;
 pub mod robust;
 pub mod scenario;
+pub mod scenarios;
 pub mod tables;
 pub use crate::param as value;
 
@@ -133,7 +134,7 @@ pub struct Config {
     /// The registered controllers' own tables (`[computed_torque]`, `[pid]`, `[smc]`, …), read
     /// with [`Config::table`]; the loader takes them from the registry ([`tables`]).
     #[serde(flatten, skip_deserializing)]
-    pub controllers: tables::ControllerTables,
+    pub controllers: tables::Tables,
     /// Optional per-step files.
     #[serde(default)]
     pub log: LogConfig,

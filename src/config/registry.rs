@@ -24,14 +24,17 @@
 //! .is_err());
 //! ```
 
+use std::path::Path;
 use std::sync::{Arc, LazyLock, RwLock};
 
 use super::tables::TableSpec;
-use super::value::Table;
+use super::value::{Joints, Table};
 use crate::config::{Bound, Config, ConfigError};
 use crate::control::any::AnyController;
 use crate::mujoco::Model;
 use crate::plant::ModelError;
+use crate::robot::Robot;
+use crate::scenario::Scenario;
 
 /// Builds a registered controller of a config for an arm: the config, its per-joint values for
 /// the arm's joints, and the loaded model.
@@ -122,12 +125,12 @@ impl Entry {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RegistryError {
-    /// The name is registered already.
-    #[error("a controller named `{0}` is registered already")]
+    /// The name is registered already (or a built-in scenario kind's).
+    #[error("`{0}` is registered already")]
     Taken(&'static str),
-    /// The name is not one `sim.controller` can spell (empty, or not lowercase letters,
-    /// digits and `_`).
-    #[error("`{0}` cannot be a controller name: use lowercase letters, digits and `_`")]
+    /// The name is not one a config can spell (empty, or not lowercase letters, digits and
+    /// `_`; a scenario's table must be `scenario.NAME`).
+    #[error("`{0}` cannot be a name: use lowercase letters, digits and `_` (a scenario's table: scenario.NAME)")]
     BadName(&'static str),
     /// Its table's name is a table of the schema, or another controller's table.
     #[error("controller `{0}`: the config table `[{1}]` is taken (a schema table or another controller's)")]
@@ -196,7 +199,160 @@ pub fn tables() -> Vec<TableSpec> {
             out.push(*spec);
         }
     }
+    out.extend(read_scenarios().iter().map(|e| e.table));
     out
+}
+
+/// What a registered scenario is built for: the arm, its model file, the control period.
+#[derive(Debug)]
+pub struct ScenarioContext<'a> {
+    /// Where the configuration came from, for messages.
+    pub origin: &'a str,
+    /// The model file, for messages.
+    pub model: &'a Path,
+    /// The arm.
+    pub robot: &'a Robot,
+    /// Its joints' names, joint 1 first.
+    pub joint_names: &'a [String],
+    /// The control period (s).
+    pub dt_s: f64,
+}
+
+impl ScenarioContext<'_> {
+    /// The arm's joints, to resolve per-joint keys against.
+    pub fn joints(&self) -> Joints<'_> {
+        Joints {
+            origin: self.origin,
+            model: self.model,
+            names: self.joint_names,
+        }
+    }
+}
+
+/// Builds a registered scenario's hook from its table's TOML value for an arm.
+pub type ScenarioFactory = Arc<
+    dyn Fn(&toml::Value, &ScenarioContext<'_>) -> Result<Box<dyn Scenario + Send>, ConfigError>
+        + Send
+        + Sync,
+>;
+
+/// The table of a registered scenario in the default study of `smfel compare`, for an arm and
+/// a run of the given duration (s).
+pub type StudyMagnitude = Arc<dyn Fn(&Robot, f64) -> Option<toml::Value> + Send + Sync>;
+
+/// A registered scenario: a kind beside the built-in ones of [`crate::scenario::NAMES`], with
+/// its table `[scenario.NAME]` (off when absent), its hook, and its magnitude in the default
+/// study (if it takes part in it).
+#[derive(Clone)]
+pub struct ScenarioEntry {
+    /// Its name: `[scenario.NAME]`, and the kind's name in a compare study.
+    pub name: &'static str,
+    /// What it does, in one line.
+    pub description: &'static str,
+    table: TableSpec,
+    factory: ScenarioFactory,
+    magnitude: Option<StudyMagnitude>,
+}
+
+impl std::fmt::Debug for ScenarioEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ScenarioEntry")
+            .field("name", &self.name)
+            .field("description", &self.description)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ScenarioEntry {
+    /// The scenario of the table `T` (whose `NAME` is `scenario.NAME`), built by `build` from
+    /// the table, checked as `T` says, for an arm. Its hooks run after the built-in
+    /// scenarios' in every control step.
+    pub fn new<T: Table, S: Scenario + Send + 'static>(
+        description: &'static str,
+        build: impl Fn(&T, &ScenarioContext<'_>) -> Result<S, ConfigError> + Send + Sync + 'static,
+    ) -> Self {
+        ScenarioEntry {
+            name: T::NAME.strip_prefix("scenario.").unwrap_or(T::NAME),
+            description,
+            table: TableSpec::optional::<T>(),
+            factory: Arc::new(move |value, ctx| {
+                let table: T = super::tables::decode(value.clone(), ctx.origin)?;
+                table.check_joints(&ctx.joints())?;
+                Ok(Box::new(build(&table, ctx)?))
+            }),
+            magnitude: None,
+        }
+    }
+
+    /// The same entry, in the default study of `smfel compare` with the table `magnitude`
+    /// gives for an arm and a run duration (s).
+    pub fn in_default_study<T: Table>(
+        mut self,
+        magnitude: impl Fn(&Robot, f64) -> T + Send + Sync + 'static,
+    ) -> Self {
+        self.magnitude = Some(Arc::new(move |robot, run_s| {
+            toml::Value::try_from(magnitude(robot, run_s)).ok()
+        }));
+        self
+    }
+
+    /// Its hook for an arm, from its table's value.
+    pub fn build(
+        &self,
+        value: &toml::Value,
+        ctx: &ScenarioContext<'_>,
+    ) -> Result<Box<dyn Scenario + Send>, ConfigError> {
+        (self.factory)(value, ctx)
+    }
+
+    /// Whether it takes part in the default study.
+    pub fn in_study(&self) -> bool {
+        self.magnitude.is_some()
+    }
+
+    /// Its table in the default study, for an arm and a run duration (s); `None` when it takes
+    /// no part in it.
+    pub fn magnitude(&self, robot: &Robot, run_s: f64) -> Option<toml::Value> {
+        self.magnitude.as_ref().and_then(|m| m(robot, run_s))
+    }
+}
+
+static SCENARIOS: LazyLock<RwLock<Vec<ScenarioEntry>>> =
+    LazyLock::new(|| RwLock::new(super::scenarios::builtins()));
+
+fn read_scenarios() -> std::sync::RwLockReadGuard<'static, Vec<ScenarioEntry>> {
+    SCENARIOS.read().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Registers a scenario under its name; refuses a name that is malformed, a built-in kind's
+/// (or `nominal`), or registered already.
+pub fn register_scenario(entry: ScenarioEntry) -> Result<(), RegistryError> {
+    let ok = !entry.name.is_empty()
+        && entry.table.name.starts_with("scenario.")
+        && entry
+            .name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+    if !ok {
+        return Err(RegistryError::BadName(entry.name));
+    }
+    let mut list = SCENARIOS.write().unwrap_or_else(|e| e.into_inner());
+    let builtin = crate::scenario::NAMES.contains(&entry.name) || entry.name == "nominal";
+    if builtin || list.iter().any(|e| e.name == entry.name) {
+        return Err(RegistryError::Taken(entry.name));
+    }
+    list.push(entry);
+    Ok(())
+}
+
+/// The registered scenario called `name`, if any.
+pub fn scenario(name: &str) -> Option<ScenarioEntry> {
+    read_scenarios().iter().find(|e| e.name == name).cloned()
+}
+
+/// The registered scenarios' names, in the order of registration.
+pub fn scenario_names() -> Vec<&'static str> {
+    read_scenarios().iter().map(|e| e.name).collect()
 }
 
 impl AnyController {

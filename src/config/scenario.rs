@@ -10,7 +10,7 @@ use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
 use super::value::{check_each, check_range, Range};
-use super::{show, ConfigError, PerJoint};
+use super::{registry, show, ConfigError, PerJoint};
 use crate::robot::Robot;
 use crate::scenario::payload::PayloadSpec;
 use crate::scenario::{
@@ -41,6 +41,10 @@ pub struct ScenarioConfig {
     /// [`ModelErrorConfig`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_error: Option<ModelErrorConfig>,
+    /// The tables of the registered scenarios that are on
+    /// ([`crate::config::registry::register_scenario`]), by name.
+    #[serde(flatten, skip_deserializing)]
+    pub registered: super::tables::Tables,
 }
 
 /// `[scenario.payload]`: the distal link (the body the last joint moves) takes on `mass_kg` at
@@ -185,6 +189,21 @@ fn one_all() -> PerJoint {
 pub const MAX_DELAY_STEPS: usize = 100_000;
 
 impl ScenarioConfig {
+    /// Takes the registered scenarios' tables out of a `[scenario]` table (a study file's
+    /// named scenario), read and checked as the loader reads them.
+    pub fn take_registered(
+        table: &mut toml::Table,
+        origin: &str,
+    ) -> Result<super::tables::Tables, ConfigError> {
+        let mut outer = toml::Table::new();
+        outer.insert("scenario".into(), toml::Value::Table(std::mem::take(table)));
+        let taken = super::tables::take(&mut outer, &registry::tables(), origin);
+        if let Some(toml::Value::Table(rest)) = outer.remove("scenario") {
+            *table = rest;
+        }
+        Ok(taken?.scenario)
+    }
+
     /// Whether no table is on.
     pub fn is_off(&self) -> bool {
         self == &ScenarioConfig::default()
@@ -204,6 +223,11 @@ impl ScenarioConfig {
         add(self.sensor_noise.is_some(), "sensor_noise");
         add(self.actuator.is_some(), "actuator");
         add(self.model_error.is_some(), "model_error");
+        on.extend(
+            self.registered
+                .iter()
+                .filter_map(|(name, _)| registry::scenario(name).map(|e| e.name)),
+        );
         on
     }
 
@@ -347,6 +371,21 @@ impl ScenarioConfig {
                 None => None,
             };
             set.actuator = Some(ActuatorModel::new(n, limit, a.lag_s, a.delay_steps, dt_s));
+        }
+        let ctx = registry::ScenarioContext {
+            origin,
+            model,
+            robot,
+            joint_names: &joints,
+            dt_s,
+        };
+        for (name, value) in self.registered.iter() {
+            let entry = registry::scenario(name).ok_or_else(|| ConfigError::Key {
+                origin: origin.into(),
+                key: format!("scenario.{name}"),
+                message: "is not a registered scenario".into(),
+            })?;
+            set.registered.push(entry.build(value, &ctx)?);
         }
         Ok(set)
     }

@@ -1,12 +1,13 @@
-//! The controllers' own config tables (`[computed_torque]`, `[pid]`, `[smc]`, and any table a
-//! registered controller brings): read, checked and echoed by the loader from what the
-//! registry knows, so that a controller's table is written once, in its own file (a
-//! [`Table`]), and never in the schema of [`Config`].
+//! The registered config tables: the controllers' own (`[computed_torque]`, `[pid]`, `[smc]`,
+//! and any table a registered controller brings) and the registered scenarios'
+//! (`[scenario.NAME]`): read, checked and echoed by the loader from what the registry knows,
+//! so that such a table is written once, in its own file (a [`Table`]), and never in the
+//! schema of [`Config`].
 //!
 //! The loader takes each registered table out of the merged TOML before the schema reads the
 //! rest ([`take`]): deserialised into its type (unknown keys denied, defaults filled), range
-//! checked, and kept as TOML in [`ControllerTables`], which the config echoes where the
-//! schema's tables are. A controller's factory reads its table back with [`Config::table`].
+//! checked, and kept as TOML in [`Tables`], which the config echoes where the schema's tables
+//! are. A factory reads its table back with [`Config::table`] (or from the value it is given).
 
 use std::collections::BTreeMap;
 
@@ -18,7 +19,7 @@ use super::{Config, ConfigError};
 /// How the loader handles one registered table, without knowing its type.
 #[derive(Clone, Copy)]
 pub struct TableSpec {
-    /// The table's name.
+    /// The table's dotted name: `pid`, or `scenario.NAME` for a scenario's.
     pub name: &'static str,
     read: fn(toml::Value, &str) -> Result<toml::Value, ConfigError>,
     default: fn() -> Option<toml::Value>,
@@ -34,7 +35,7 @@ impl std::fmt::Debug for TableSpec {
 }
 
 impl TableSpec {
-    /// The spec of the table type `T`.
+    /// The spec of the table type `T`; an absent table is `T`'s default.
     pub fn of<T: Table>() -> Self {
         TableSpec {
             name: T::NAME,
@@ -43,6 +44,22 @@ impl TableSpec {
             check_joints: |value, joints| {
                 decode::<T>(value.clone(), joints.origin)?.check_joints(joints)
             },
+        }
+    }
+
+    /// The spec of the table type `T` that is off when absent (a scenario's).
+    pub fn optional<T: Table>() -> Self {
+        TableSpec {
+            default: || None,
+            ..Self::of::<T>()
+        }
+    }
+
+    /// The parent table and the name within it: (`None`, `pid`), (`Some("scenario")`, `wind`).
+    fn split(&self) -> (Option<&'static str>, &'static str) {
+        match self.name.split_once('.') {
+            Some((parent, name)) => (Some(parent), name),
+            None => (None, self.name),
         }
     }
 }
@@ -55,7 +72,8 @@ fn key_error(origin: &str, key: String, message: &str) -> ConfigError {
     }
 }
 
-fn decode<T: Table>(value: toml::Value, origin: &str) -> Result<T, ConfigError> {
+/// The table `T` from its TOML value, errors naming `T::NAME.key`.
+pub fn decode<T: Table>(value: toml::Value, origin: &str) -> Result<T, ConfigError> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." || path.is_empty() {
@@ -75,12 +93,33 @@ fn read<T: Table>(value: toml::Value, origin: &str) -> Result<toml::Value, Confi
         .map_err(|e| key_error(origin, T::NAME.to_string(), &e.to_string()))
 }
 
-/// The registered controllers' tables of a config, by name, as TOML with every default filled
-/// in. Written where the schema's tables are when the config is echoed.
+/// Registered tables of a config, by name within their parent (the config, or `[scenario]`),
+/// as TOML with every default filled in. Written where the schema's tables are when the
+/// config is echoed.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct ControllerTables(BTreeMap<String, toml::Value>);
+pub struct Tables(BTreeMap<String, toml::Value>);
 
-impl ControllerTables {
+impl Tables {
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The tables, by name.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, &toml::Value)> {
+        self.0.iter().map(|(k, v)| (k.as_str(), v))
+    }
+
+    /// The tables' values, to change in place (a study seeds its scenarios).
+    pub fn values_mut(&mut self) -> impl Iterator<Item = &mut toml::Value> {
+        self.0.values_mut()
+    }
+
+    /// Sets the table `name` (within its parent) to `value`, as given: a study's scenario.
+    pub fn insert(&mut self, name: &str, value: toml::Value) {
+        self.0.insert(name.to_string(), value);
+    }
+
     /// The tables' names, in order.
     pub fn names(&self) -> impl Iterator<Item = &str> {
         self.0.keys().map(String::as_str)
@@ -92,22 +131,42 @@ impl ControllerTables {
     }
 }
 
-impl Serialize for ControllerTables {
+impl Serialize for Tables {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         self.0.serialize(s)
     }
 }
 
+/// The registered tables taken out of a merged config: the top-level ones and those of
+/// `[scenario]`.
+#[derive(Debug, Default)]
+pub(crate) struct Taken {
+    pub(crate) top: Tables,
+    pub(crate) scenario: Tables,
+}
+
 /// Takes the registered tables out of a merged config table: each read into its type (unknown
-/// keys denied, defaults filled), range checked, and kept; an absent one is its default.
+/// keys denied, defaults filled), range checked, and kept; an absent one is its default, or
+/// off (a scenario's).
 pub(crate) fn take(
     table: &mut toml::Table,
     specs: &[TableSpec],
     origin: &str,
-) -> Result<ControllerTables, ConfigError> {
-    let mut out = BTreeMap::new();
+) -> Result<Taken, ConfigError> {
+    let mut taken = Taken::default();
     for spec in specs {
-        let value = match table.remove(spec.name) {
+        let (parent, name) = spec.split();
+        let (from, into) = match parent {
+            None => (Some(&mut *table), &mut taken.top),
+            Some(p) => {
+                let from = match table.get_mut(p) {
+                    Some(toml::Value::Table(t)) => Some(t),
+                    _ => None,
+                };
+                (from, &mut taken.scenario)
+            }
+        };
+        let value = match from.and_then(|t| t.remove(name)) {
             Some(v @ toml::Value::Table(_)) => (spec.read)(v, origin)?,
             Some(other) => {
                 return Err(key_error(
@@ -121,18 +180,18 @@ pub(crate) fn take(
                 None => continue,
             },
         };
-        out.insert(spec.name.to_string(), value);
+        into.0.insert(name.to_string(), value);
     }
-    Ok(ControllerTables(out))
+    Ok(taken)
 }
 
 /// Checks every table against the arm `joints` (per-joint lists).
 pub(crate) fn check_joints(
-    tables: &ControllerTables,
+    tables: &Tables,
     specs: &[TableSpec],
     joints: &Joints<'_>,
 ) -> Result<(), ConfigError> {
-    for spec in specs {
+    for spec in specs.iter().filter(|s| s.split().0.is_none()) {
         if let Some(value) = tables.0.get(spec.name) {
             (spec.check_joints)(value, joints)?;
         }

@@ -84,6 +84,11 @@ pub trait Scenario {
         let _ = (t_s, plant);
         Ok(())
     }
+    /// Whether [`Scenario::measure`] changes what the controller sees (the log then keeps the
+    /// measured state beside the true one). Default: no.
+    fn changes_measurement(&self) -> bool {
+        false
+    }
 }
 
 /// No scenario: the plant as modelled, measured exactly, commanded as computed.
@@ -99,6 +104,9 @@ impl<S: Scenario + ?Sized> Scenario for &mut S {
     fn before_step(&mut self, t_s: f64, plant: &mut dyn Plant) -> Result<(), PlantError> {
         (**self).before_step(t_s, plant)
     }
+    fn changes_measurement(&self) -> bool {
+        (**self).changes_measurement()
+    }
 }
 
 /// A standard normal sample (Box–Muller on two uniform samples), allocation-free.
@@ -111,8 +119,9 @@ pub fn gaussian(rng: &mut impl Rng) -> f64 {
 
 /// Any of the scenarios at once. Each control step: the sensor noise changes what is
 /// measured; the actuators change the command; then friction (once), the payload (once, at its
-/// time), the disturbance and the actuators' saturation count act on the plant.
-#[derive(Debug, Clone, Default)]
+/// time), the disturbance and the actuators' saturation count act on the plant. The registered
+/// scenarios' hooks run after the built-in ones', in the order of their names.
+#[derive(Debug, Default)]
 pub struct ScenarioSet {
     /// The payload.
     pub payload: Option<Payload>,
@@ -124,6 +133,29 @@ pub struct ScenarioSet {
     pub sensor_noise: Option<SensorNoise>,
     /// The actuators.
     pub actuator: Option<ActuatorModel>,
+    /// The registered scenarios that are on (`config::registry::register_scenario`).
+    pub registered: Registered,
+}
+
+/// The registered scenarios of a [`ScenarioSet`], behind boxes.
+#[derive(Default)]
+pub struct Registered(Vec<Box<dyn Scenario + Send>>);
+
+impl Registered {
+    /// Adds one.
+    pub fn push(&mut self, scenario: Box<dyn Scenario + Send>) {
+        self.0.push(scenario);
+    }
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl std::fmt::Debug for Registered {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Registered({} scenarios)", self.0.len())
+    }
 }
 
 impl ScenarioSet {
@@ -134,11 +166,12 @@ impl ScenarioSet {
             && self.disturbance.is_none()
             && self.sensor_noise.is_none()
             && self.actuator.is_none()
+            && self.registered.is_empty()
     }
 
     /// Whether what the controller sees differs from the plant's state.
     pub fn changes_measurement(&self) -> bool {
-        self.sensor_noise.is_some()
+        self.sensor_noise.is_some() || self.registered.0.iter().any(|s| s.changes_measurement())
     }
 
     /// Applies what acts from the start (friction, a payload at t = 0) to a plant at its
@@ -177,10 +210,16 @@ impl Scenario for ScenarioSet {
         if let Some(s) = &mut self.sensor_noise {
             s.measure(t_s, q, dq);
         }
+        for s in &mut self.registered.0 {
+            s.measure(t_s, q, dq);
+        }
     }
     fn command(&mut self, t_s: f64, tau_nm: &mut [f64]) {
         if let Some(a) = &mut self.actuator {
             a.command(t_s, tau_nm);
+        }
+        for s in &mut self.registered.0 {
+            s.command(t_s, tau_nm);
         }
     }
     fn before_step(&mut self, t_s: f64, plant: &mut dyn Plant) -> Result<(), PlantError> {
@@ -196,7 +235,13 @@ impl Scenario for ScenarioSet {
         if let Some(a) = &mut self.actuator {
             a.before_step(t_s, plant)?;
         }
+        for s in &mut self.registered.0 {
+            s.before_step(t_s, plant)?;
+        }
         Ok(())
+    }
+    fn changes_measurement(&self) -> bool {
+        ScenarioSet::changes_measurement(self)
     }
 }
 

@@ -87,10 +87,15 @@ pub fn controllers() -> Vec<ControllerKind> {
 }
 
 /// The scenario kinds of the default study, "nominal" (no scenario) first, then
-/// [`crate::scenario::NAMES`].
+/// [`crate::scenario::NAMES`], then the registered scenarios that take part in it
+/// ([`crate::config::registry::ScenarioEntry::in_default_study`]).
 pub fn kinds() -> Vec<&'static str> {
+    let registered = crate::config::registry::scenario_names()
+        .into_iter()
+        .filter(|name| crate::config::registry::scenario(name).is_some_and(|e| e.in_study()));
     std::iter::once("nominal")
         .chain(NAMES.iter().copied())
+        .chain(registered)
         .collect()
 }
 
@@ -281,6 +286,14 @@ fn seeded(scenario: &ScenarioConfig, seed: u64) -> ScenarioConfig {
     }
     if let Some(n) = &mut s.sensor_noise {
         n.seed = seed;
+    }
+    // A registered scenario with a `seed` key is seeded the same way.
+    for table in s.registered.values_mut() {
+        if let (Some(toml::Value::Integer(old)), Ok(seed)) =
+            (table.get_mut("seed"), i64::try_from(seed))
+        {
+            *old = seed;
+        }
     }
     s
 }

@@ -38,7 +38,9 @@ struct StudyFile {
 /// * sensor_noise: σ = 1 mrad on q and 10 mrad/s on q̇, no filter;
 /// * actuator: a limit of 1.2 × the largest |τ*| the reference needs per joint (when the
 ///   analytic model accepts the arm), a lag of 5 ms and a delay of 2 control steps;
-/// * model_error: the model-based controllers believe 70 % of every link's mass and inertia.
+/// * model_error: the model-based controllers believe 70 % of every link's mass and inertia;
+/// * a registered scenario: the table its entry gives for the arm and the run
+///   ([`crate::config::registry::ScenarioEntry::in_default_study`]).
 pub fn default_scenarios(
     kind: &str,
     config: &Config,
@@ -100,7 +102,11 @@ pub fn default_scenarios(
                 informed: false,
             })
         }
-        _ => return None,
+        other => {
+            let entry = crate::config::registry::scenario(other)?;
+            s.registered
+                .insert(entry.name, entry.magnitude(robot, run_s)?);
+        }
     }
     Some(s)
 }
@@ -223,14 +229,25 @@ pub fn read_study(
                     .remove(0)
                     .scenario
             } else {
+                let within = format!("{origin}, scenario `{name}`");
+                let registered =
+                    ScenarioConfig::take_registered(&mut table, &within).map_err(|source| {
+                        CompareError::Config {
+                            cell: format!("scenario `{name}`"),
+                            source,
+                        }
+                    })?;
                 let de = toml::Value::Table(table);
-                serde_path_to_error::deserialize::<_, ScenarioConfig>(de).map_err(|e| {
-                    CompareError::Study(format!(
-                        "{origin}: key `scenario[{i}].{}`: {}",
-                        e.path(),
-                        crate::config::clip_message(e.inner().message())
-                    ))
-                })?
+                let mut scenario = serde_path_to_error::deserialize::<_, ScenarioConfig>(de)
+                    .map_err(|e| {
+                        CompareError::Study(format!(
+                            "{origin}: key `scenario[{i}].{}`: {}",
+                            e.path(),
+                            crate::config::clip_message(e.inner().message())
+                        ))
+                    })?;
+                scenario.registered = registered;
+                scenario
             };
             scenario
                 .validate(&format!("{origin}, scenario `{name}`"))
