@@ -8,6 +8,8 @@ use nalgebra::DVector;
 use super::value::Joints;
 use super::{Config, ConfigError, PerJoint};
 use crate::control::pd::Pd;
+use crate::trajectory::AnyReference;
+#[cfg(test)]
 use crate::trajectory::Sinusoid;
 
 /// A configuration's per-joint values for an arm of a given number of joints.
@@ -15,8 +17,8 @@ use crate::trajectory::Sinusoid;
 pub struct Bound {
     /// The PD gains.
     pub pd: Pd,
-    /// The reference.
-    pub reference: Sinusoid,
+    /// The reference (`[trajectory]`, any kind).
+    pub reference: AnyReference,
     /// Computed torque's belief per link: `computed_torque.mass_scale` times its alias
     /// `scenario.model_error.mass_scale`, per joint.
     pub mass_scale: DVector<f64>,
@@ -77,12 +79,7 @@ impl Config {
             smc_gain,
             smc_phi,
             pd,
-            reference: Sinusoid {
-                offset_rad: r("trajectory.offset_rad", &t.offset_rad)?,
-                amplitude_rad: r("trajectory.amplitude_rad", &t.amplitude_rad)?,
-                period_s: r("trajectory.period_s", &t.period_s)?,
-                phase_rad: r("trajectory.phase_rad", &t.phase_rad)?,
-            },
+            reference: t.bind(&joints)?,
             mass_scale: self.computed_torque.mass_scale(&joints)?.component_mul(
                 &self
                     .scenario
@@ -107,7 +104,7 @@ mod tests {
         let b = Config::paper_arm()
             .bind(Path::new("models/two_link.xml"), &names(2))
             .unwrap();
-        assert_eq!(b.reference, Sinusoid::paper());
+        assert_eq!(b.reference, AnyReference::Sinusoid(Sinusoid::paper()));
         assert_eq!(b.pd.kp.as_slice(), &[1000.0, 1000.0]);
         assert_eq!(b.mass_scale.as_slice(), &[1.0, 1.0]);
     }

@@ -229,7 +229,16 @@ impl Config {
         let mut table = parse_table("built-in default preset", DEFAULT_TOML)?;
         let mut origin = String::from("config");
         for path in preset.into_iter().chain(path) {
-            merge(&mut table, read_table(path)?);
+            let layer = read_table(path)?;
+            // A [trajectory] that names its kind replaces the one below whole (its keys differ).
+            if layer
+                .get("trajectory")
+                .and_then(|t| t.get("kind"))
+                .is_some()
+            {
+                table.remove("trajectory");
+            }
+            merge(&mut table, layer);
             origin = path.display().to_string();
         }
         for arg in sets {

@@ -16,7 +16,7 @@ use std::fmt;
 use serde::de::{self, Deserializer};
 use serde::{Deserialize, Serialize};
 
-use crate::control::fel::network::{Activation, Input};
+use crate::control::fel::network::{Activation, Input, InputScale};
 
 pub mod ablations;
 pub mod bind;
@@ -29,6 +29,7 @@ pub use crate::param as value;
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
 pub use crate::control::computed_torque::ComputedTorqueConfig;
 pub use crate::control::pd::PdConfig;
+pub use crate::trajectory::TrajectoryConfig;
 
 pub use self::bind::Bound;
 pub use self::layers::preset_for;
@@ -169,21 +170,6 @@ fn yes() -> bool {
     true
 }
 
-/// `[trajectory]`: q_des_j(t) = offset_j + amplitude_j sin(2π t / period_j + phase_j), the
-/// paper's (24) on its arm. The run starts at rest at q_des(0).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrajectoryConfig {
-    /// Offsets per joint (rad).
-    pub offset_rad: PerJoint,
-    /// Amplitudes per joint (rad).
-    pub amplitude_rad: PerJoint,
-    /// Periods per joint (s).
-    pub period_s: PerJoint,
-    /// Phases per joint (rad).
-    pub phase_rad: PerJoint,
-}
-
 /// `[nn]`: the NNFC of each joint and learning law (10).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -192,8 +178,13 @@ pub struct NnConfig {
     pub hidden: usize,
     /// Hidden activation (default "tanh").
     pub activation: Activation,
-    /// Input signals of joint j's network, bias appended (default ["e", "de"]).
+    /// Input signals of joint j's network, bias appended (default ["e", "de"]); the whole-arm
+    /// inputs `arm_q_des`, `arm_dq_des`, `arm_ddq_des` give every joint's signal.
     pub inputs: Vec<Input>,
+    /// The factor of each input: "auto" (the default; the desired-trajectory inputs scaled by
+    /// the reference's range, today's unscaled) or one number per entry of `nn.inputs`.
+    #[serde(default, skip_serializing_if = "InputScale::is_auto")]
+    pub input_scale: InputScale,
     /// Variable-structure gain α per joint (N m/s, default 300; the paper: 25).
     pub alpha: PerJoint,
     /// Boundary layer δ of (23) per joint (N m, default 0.05).
@@ -296,12 +287,23 @@ impl Config {
                 ),
             );
         }
+        if let InputScale::Each(factors) = &self.nn.input_scale {
+            if factors.len() != self.nn.inputs.len() {
+                return bad(
+                    "nn.input_scale",
+                    format!(
+                        "has {} factors for the {} entries of nn.inputs; give one each, or \"auto\"",
+                        factors.len(),
+                        self.nn.inputs.len()
+                    ),
+                );
+            }
+            for (i, f) in factors.iter().enumerate() {
+                positive(&format!("nn.input_scale[{i}]"), *f)?;
+            }
+        }
         if let Some(t) = &self.trajectory {
-            let finite = Range::Finite("");
-            each("trajectory.offset_rad", &t.offset_rad, finite)?;
-            each("trajectory.amplitude_rad", &t.amplitude_rad, finite)?;
-            each("trajectory.period_s", &t.period_s, Range::Positive)?;
-            each("trajectory.phase_rad", &t.phase_rad, finite)?;
+            t.check(origin)?;
         }
         non_negative("metrics.transient_s", self.metrics.transient_s)?;
         positive("metrics.window_s", self.metrics.window_s)?;
@@ -383,8 +385,8 @@ mod tests {
         assert_eq!(d.pd, None, "no built-in gains: they belong to an arm");
         let paper_arm = Config::paper_arm();
         let t = paper_arm.trajectory.as_ref().unwrap();
-        assert_eq!(t.offset_rad, PerJoint::Each(vec![-0.77, -0.8]));
-        assert_eq!(t.period_s, PerJoint::All(1.6));
+        assert_eq!(t.offset_rad, Some(PerJoint::Each(vec![-0.77, -0.8])));
+        assert_eq!(t.period_s, Some(PerJoint::All(1.6)));
         let p = Config::from_toml_str(PAPER_TOML, "paper").unwrap();
         assert_eq!(p.trajectory, paper_arm.trajectory);
         assert_eq!(p.nn.alpha, PerJoint::All(25.0));

@@ -246,19 +246,20 @@ fn sliding_mode_laws(config: &Config, bound: &Bound) -> Vec<AnyLaw> {
 fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
     let nn = &config.nn;
     let mut rng = ChaCha8Rng::seed_from_u64(nn.seed);
+    let inputs = bound.reference.input_map(&nn.inputs, &nn.input_scale);
     let nets = (0..laws.len())
         .map(|_| {
             Network::random(
                 nn.activation,
                 nn.hidden,
-                nn.inputs.len(),
+                inputs.len(),
                 nn.init_range,
                 &mut rng,
             )
         })
         .collect();
     let pd: Pd = bound.pd.clone();
-    let mut fel = Fel::new(pd, laws, nn.inputs.clone(), nets);
+    let mut fel = Fel::new(pd, laws, nn.inputs.clone(), nets).with_inputs(inputs);
     if config.log.network || config.log.seconds {
         fel = fel.with_diagnostics();
     }

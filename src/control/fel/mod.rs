@@ -22,7 +22,7 @@ pub mod robust;
 use nalgebra::DVector;
 
 use self::law::LearningLaw;
-use self::network::{Input, Network, NetworkWeights};
+use self::network::{Input, InputMap, Network, NetworkWeights};
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
 
@@ -93,7 +93,7 @@ pub struct TheoremBounds {
 pub struct Fel<L> {
     pd: Pd,
     laws: Vec<L>,
-    inputs: Vec<Input>,
+    inputs: InputMap,
     nets: Vec<Network>,
     bounds: Vec<TheoremBounds>,
     prev_x: Vec<DVector<f64>>,
@@ -106,7 +106,8 @@ pub struct Fel<L> {
 
 impl<L: LearningLaw> Fel<L> {
     /// A controller from its parts: one network and one law per joint of `pd`, each network
-    /// taking `inputs.len()` signals.
+    /// taking the signals `inputs` expand to (one each, a whole-arm input one per joint;
+    /// unscaled, see [`Fel::with_inputs`]).
     ///
     /// # Panics
     /// If the counts disagree (a programming error).
@@ -141,6 +142,7 @@ impl<L: LearningLaw> Fel<L> {
     pub fn new(pd: Pd, laws: Vec<L>, inputs: Vec<Input>, nets: Vec<Network>) -> Self {
         assert_eq!(nets.len(), pd.kp.len(), "one network per joint");
         assert_eq!(laws.len(), pd.kp.len(), "one law per joint");
+        let inputs = InputMap::new(&inputs, pd.kp.len());
         for net in &nets {
             assert_eq!(net.x().len(), inputs.len() + 1, "network input count");
         }
@@ -159,6 +161,23 @@ impl<L: LearningLaw> Fel<L> {
             diagnostics: false,
             first: true,
         }
+    }
+
+    /// The same controller with its inputs expanded and scaled by `inputs` (by default the
+    /// inputs given to [`Fel::new`], unscaled).
+    ///
+    /// # Panics
+    /// If `inputs` has another number of signals or joints (a programming error).
+    pub fn with_inputs(mut self, inputs: InputMap) -> Self {
+        assert_eq!(inputs.len(), self.inputs.len(), "network input count");
+        assert_eq!(inputs.scale().nrows(), self.nets.len(), "one row per joint");
+        self.inputs = inputs;
+        self
+    }
+
+    /// The networks' inputs, expanded and scaled.
+    pub fn inputs(&self) -> &InputMap {
+        &self.inputs
     }
 
     /// The same controller publishing its per-step [`NETWORK_DIAGNOSTICS`] (off by default:
@@ -233,9 +252,7 @@ impl<L: LearningLaw> Controller for Fel<L> {
         self.pd.torque_into(input, tau_c);
         for j in 0..self.nets.len() {
             let net = &mut self.nets[j];
-            for (slot, signal) in net.inputs_mut().iter_mut().zip(&self.inputs) {
-                *slot = signal.value(input, j);
-            }
+            self.inputs.write(input, j, net.inputs_mut());
             tau_n[j] = net.forward();
 
             if diag.len() == NETWORK_DIAGNOSTICS.len() {

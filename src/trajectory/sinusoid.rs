@@ -1,14 +1,8 @@
-//! Reference trajectories, per joint.
+//! The paper's reference (24): one sinusoid per joint.
 
 use nalgebra::DVector;
 
-/// A reference trajectory for every joint of an arm.
-pub trait Reference {
-    /// Number of joints.
-    fn dof(&self) -> usize;
-    /// Writes q_des, q̇_des and q̈_des at time `t_s` (rad, rad/s, rad/s²). Must not allocate.
-    fn sample(&self, t_s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]);
-}
+use super::{Reference, SignalRange};
 
 /// q_des_j(t) = offset_j + amplitude_j sin(2π t / period_j + phase_j), with analytic derivatives.
 ///
@@ -46,6 +40,21 @@ impl Sinusoid {
         self.sample(0.0, q.as_mut_slice(), dq.as_mut_slice(), ddq.as_mut_slice());
         q
     }
+
+    /// |q_des|, |q̇_des|, |q̈_des| per joint: |offset| + |a|, |a|ω, |a|ω², ω = 2π/period.
+    pub fn range(&self) -> Vec<SignalRange> {
+        (0..self.dof())
+            .map(|j| {
+                let w = 2.0 * std::f64::consts::PI / self.period_s[j];
+                let a = self.amplitude_rad[j].abs();
+                SignalRange {
+                    q_rad: self.offset_rad[j].abs() + a,
+                    dq_rad_s: a * w,
+                    ddq_rad_s2: a * w * w,
+                }
+            })
+            .collect()
+    }
 }
 
 impl Reference for Sinusoid {
@@ -82,6 +91,15 @@ mod tests {
         assert!((q[0] - (-1.57)).abs() < 1e-12);
         assert!(q[1].abs() < 1e-12);
         assert!(dq[0].abs() < 1e-12 && dq[1].abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_range_of_the_paper_reference() {
+        let r = Sinusoid::paper().range();
+        let w = 2.0 * std::f64::consts::PI / 1.6;
+        assert!((r[0].q_rad - 1.57).abs() < 1e-15 && (r[1].q_rad - 1.6).abs() < 1e-15);
+        assert!((r[1].dq_rad_s - 0.8 * w).abs() < 1e-15);
+        assert!((r[0].ddq_rad_s2 - 0.8 * w * w).abs() < 1e-13);
     }
 
     #[test]

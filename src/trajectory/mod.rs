@@ -1,0 +1,517 @@
+//! Reference trajectories, per joint, and the `[trajectory]` table that chooses one.
+//!
+//! * [`Sinusoid`]: the paper's reference (24), one sinusoid per joint (`kind = "sinusoid"`, the
+//!   default: a table without `kind` is one);
+//! * [`Multisine`]: a sum of sinusoids per joint (`kind = "multisine"`), rich enough to learn
+//!   an inverse-dynamics model from;
+//! * [`MinJerk`]: minimum-jerk moves through waypoints (`kind = "min_jerk"`).
+//!
+//! Each gives q_des, q̇_des and q̈_des analytically; [`AnyReference`] is the enum over them that
+//! a run binds ([`crate::config::Bound::reference`]). A reference also knows its range
+//! ([`SignalRange`]), from which the networks' inputs are scaled (`nn.input_scale = "auto"`,
+//! [`AnyReference::input_map`]).
+
+pub mod min_jerk;
+pub mod multisine;
+pub mod sinusoid;
+
+use nalgebra::DVector;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+pub use self::min_jerk::MinJerk;
+pub use self::multisine::Multisine;
+pub use self::sinusoid::Sinusoid;
+use crate::control::fel::network::{Input, InputMap, InputScale};
+use crate::param::{check_range, ConfigError, Joints, PerJoint, Range};
+
+/// A reference trajectory for every joint of an arm.
+pub trait Reference {
+    /// Number of joints.
+    fn dof(&self) -> usize;
+    /// Writes q_des, q̇_des and q̈_des at time `t_s` (rad, rad/s, rad/s²). Must not allocate.
+    fn sample(&self, t_s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]);
+}
+
+/// Bounds of one joint's |q_des|, |q̇_des| and |q̈_des| over all time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignalRange {
+    /// max |q_des| (rad).
+    pub q_rad: f64,
+    /// max |q̇_des| (rad/s).
+    pub dq_rad_s: f64,
+    /// max |q̈_des| (rad/s²).
+    pub ddq_rad_s2: f64,
+}
+
+/// `trajectory.kind`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryKind {
+    /// [`Sinusoid`]: `offset_rad`, `amplitude_rad`, `period_s`, `phase_rad`.
+    Sinusoid,
+    /// [`Multisine`]: `offset_rad`, `amplitudes_rad`, `periods_s`, `phases_rad` or
+    /// `random_phases_seed`.
+    Multisine,
+    /// [`MinJerk`]: `waypoints_rad`, `move_s`, `hold_s`.
+    MinJerk,
+}
+
+impl TrajectoryKind {
+    /// The name `trajectory.kind` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrajectoryKind::Sinusoid => "sinusoid",
+            TrajectoryKind::Multisine => "multisine",
+            TrajectoryKind::MinJerk => "min_jerk",
+        }
+    }
+}
+
+/// A list of numbers for every joint, or one list per joint (`[[...], [...]]`, joint 1 first).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Lists {
+    /// The same list for every joint.
+    Shared(Vec<f64>),
+    /// One list per joint.
+    Each(Vec<Vec<f64>>),
+}
+
+impl Lists {
+    /// Every list given with the key of each entry (`key[i]`, or `key[j][i]` per joint).
+    fn entries<'a>(&'a self, key: &'a str) -> Vec<(String, f64)> {
+        match self {
+            Lists::Shared(v) => v
+                .iter()
+                .enumerate()
+                .map(|(i, x)| (format!("{key}[{i}]"), *x))
+                .collect(),
+            Lists::Each(rows) => rows
+                .iter()
+                .enumerate()
+                .flat_map(|(j, r)| {
+                    r.iter()
+                        .enumerate()
+                        .map(move |(i, x)| (format!("{key}[{j}][{i}]"), *x))
+                })
+                .collect(),
+        }
+    }
+
+    fn rows(&self) -> Vec<&[f64]> {
+        match self {
+            Lists::Shared(v) => vec![v],
+            Lists::Each(rows) => rows.iter().map(Vec::as_slice).collect(),
+        }
+    }
+
+    /// One list per joint of `joints`, or an error naming `key`.
+    fn resolve(&self, key: &str, joints: &Joints) -> Result<Vec<Vec<f64>>, ConfigError> {
+        let n = joints.names.len();
+        match self {
+            Lists::Shared(v) => Ok(vec![v.clone(); n]),
+            Lists::Each(rows) if rows.len() == n => Ok(rows.clone()),
+            Lists::Each(rows) => Err(key_error(
+                joints.origin,
+                key,
+                format!(
+                    "has {} lists, but {} has {} joints ({}); give one list per joint, or a \
+                     single list for all",
+                    rows.len(),
+                    joints.model.display(),
+                    n,
+                    joints.names.join(", ")
+                ),
+            )),
+        }
+    }
+}
+
+/// The most components or waypoints a joint's list may have.
+pub const MAX_COMPONENTS: usize = 1000;
+
+/// `[trajectory]`: the reference a run follows; `kind` chooses it, each kind has its own keys.
+/// Without `kind`, the paper's sinusoid (24), q_des_j(t) = offset_j + amplitude_j sin(2π t /
+/// period_j + phase_j). The run starts at rest at q_des(0).
+///
+/// A layer (a preset, a `--config` file) whose `[trajectory]` names a `kind` replaces the
+/// table of the layers below it whole; one without `kind` overrides their keys.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryConfig {
+    /// "sinusoid" (the default when absent), "multisine" or "min_jerk".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<TrajectoryKind>,
+    /// Offsets per joint (rad): sinusoid, multisine (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_rad: Option<PerJoint>,
+    /// Amplitudes per joint (rad): sinusoid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude_rad: Option<PerJoint>,
+    /// Periods per joint (s): sinusoid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period_s: Option<PerJoint>,
+    /// Phases per joint (rad): sinusoid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_rad: Option<PerJoint>,
+    /// Amplitudes of the components (rad), a list for all joints or one per joint: multisine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitudes_rad: Option<Lists>,
+    /// Periods of the components (s): multisine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periods_s: Option<Lists>,
+    /// Phases of the components (rad): multisine (default 0, or `random_phases_seed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phases_rad: Option<Lists>,
+    /// Draw every component's phase uniformly in [0, 2π) from this seed, joint 1 first:
+    /// multisine, instead of `phases_rad`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub random_phases_seed: Option<u64>,
+    /// Waypoints (rad), a list for all joints or one per joint, the same number each: min_jerk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints_rad: Option<Lists>,
+    /// Duration of each move (s): min_jerk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub move_s: Option<f64>,
+    /// Rest at each waypoint (s, default 0): min_jerk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_s: Option<f64>,
+}
+
+fn key_error(origin: &str, key: &str, message: String) -> ConfigError {
+    ConfigError::Key {
+        origin: origin.to_string(),
+        key: key.to_string(),
+        message,
+    }
+}
+
+impl TrajectoryConfig {
+    /// The kind, "sinusoid" when not given.
+    pub fn kind(&self) -> TrajectoryKind {
+        self.kind.unwrap_or(TrajectoryKind::Sinusoid)
+    }
+
+    /// Which keys are given, each with the kinds it belongs to and whether that kind needs it.
+    fn keys(&self) -> [(&'static str, bool, &'static [TrajectoryKind], bool); 11] {
+        use TrajectoryKind::{MinJerk as J, Multisine as M, Sinusoid as S};
+        [
+            (
+                "offset_rad",
+                self.offset_rad.is_some(),
+                &[S, M],
+                self.kind() == S,
+            ),
+            ("amplitude_rad", self.amplitude_rad.is_some(), &[S], true),
+            ("period_s", self.period_s.is_some(), &[S], true),
+            ("phase_rad", self.phase_rad.is_some(), &[S], true),
+            ("amplitudes_rad", self.amplitudes_rad.is_some(), &[M], true),
+            ("periods_s", self.periods_s.is_some(), &[M], true),
+            ("phases_rad", self.phases_rad.is_some(), &[M], false),
+            (
+                "random_phases_seed",
+                self.random_phases_seed.is_some(),
+                &[M],
+                false,
+            ),
+            ("waypoints_rad", self.waypoints_rad.is_some(), &[J], true),
+            ("move_s", self.move_s.is_some(), &[J], true),
+            ("hold_s", self.hold_s.is_some(), &[J], false),
+        ]
+    }
+
+    /// Range checks, naming the key (`trajectory.periods_s[1]`): every key belongs to the kind,
+    /// the kind's keys are given, every number is in range.
+    pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        let kind = self.kind();
+        for (name, given, kinds, required) in self.keys() {
+            let key = format!("trajectory.{name}");
+            let belongs = kinds.contains(&kind);
+            if given && !belongs {
+                let of: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
+                return Err(key_error(
+                    origin,
+                    &key,
+                    format!(
+                        "is a key of trajectory.kind = \"{}\", not \"{}\"; a [trajectory] table \
+                         with a kind replaces the preset's whole (in a file, or --set \
+                         'trajectory={{kind=\"{}\", ...}}')",
+                        of.join("\" or \""),
+                        kind.name(),
+                        kind.name()
+                    ),
+                ));
+            }
+            if !given && belongs && required {
+                return Err(key_error(
+                    origin,
+                    &key,
+                    format!("not given: trajectory.kind = \"{}\" needs it", kind.name()),
+                ));
+            }
+        }
+        let each = |key: &str, v: &Option<PerJoint>, range| match v {
+            Some(v) => crate::param::check_each(origin, key, v, range),
+            None => Ok(()),
+        };
+        let finite = Range::Finite("");
+        each("trajectory.offset_rad", &self.offset_rad, finite)?;
+        each("trajectory.amplitude_rad", &self.amplitude_rad, finite)?;
+        each("trajectory.period_s", &self.period_s, Range::Positive)?;
+        each("trajectory.phase_rad", &self.phase_rad, finite)?;
+        let lists = |key: &str, v: &Option<Lists>, range| -> Result<(), ConfigError> {
+            let Some(v) = v else { return Ok(()) };
+            for row in v.rows() {
+                if row.is_empty() || row.len() > MAX_COMPONENTS {
+                    return Err(key_error(
+                        origin,
+                        key,
+                        format!("each list needs 1 to {MAX_COMPONENTS} numbers"),
+                    ));
+                }
+            }
+            for (k, x) in v.entries(key) {
+                check_range(origin, &k, x, range, None)?;
+            }
+            Ok(())
+        };
+        lists("trajectory.amplitudes_rad", &self.amplitudes_rad, finite)?;
+        lists("trajectory.periods_s", &self.periods_s, Range::Positive)?;
+        lists("trajectory.phases_rad", &self.phases_rad, finite)?;
+        lists("trajectory.waypoints_rad", &self.waypoints_rad, finite)?;
+        if self.phases_rad.is_some() && self.random_phases_seed.is_some() {
+            return Err(key_error(
+                origin,
+                "trajectory.random_phases_seed",
+                "draws the phases that trajectory.phases_rad gives; give one of them".into(),
+            ));
+        }
+        if let Some(Lists::Each(rows)) = &self.waypoints_rad {
+            if rows.iter().any(|r| r.len() != rows[0].len()) {
+                return Err(key_error(
+                    origin,
+                    "trajectory.waypoints_rad",
+                    "every joint needs the same number of waypoints".into(),
+                ));
+            }
+        }
+        if let Some(t) = self.move_s {
+            check_range(origin, "trajectory.move_s", t, Range::Positive, None)?;
+        }
+        if let Some(t) = self.hold_s {
+            check_range(origin, "trajectory.hold_s", t, Range::NonNegative, None)?;
+        }
+        Ok(())
+    }
+
+    /// The reference for the arm of `joints`, or an error naming the key (a list of the wrong
+    /// length, components that do not pair up). Expects [`TrajectoryConfig::check`] passed.
+    pub fn bind(&self, joints: &Joints) -> Result<AnyReference, ConfigError> {
+        let n = joints.names.len();
+        let missing = |key: &str| {
+            key_error(
+                joints.origin,
+                key,
+                format!(
+                    "not given: trajectory.kind = \"{}\" needs it",
+                    self.kind().name()
+                ),
+            )
+        };
+        let per_joint = |key: &str, v: &Option<PerJoint>| match v {
+            Some(v) => joints.resolve(key, v),
+            None => Err(missing(key)),
+        };
+        let lists = |key: &str, v: &Option<Lists>| match v {
+            Some(v) => v.resolve(key, joints),
+            None => Err(missing(key)),
+        };
+        Ok(match self.kind() {
+            TrajectoryKind::Sinusoid => AnyReference::Sinusoid(Sinusoid {
+                offset_rad: per_joint("trajectory.offset_rad", &self.offset_rad)?,
+                amplitude_rad: per_joint("trajectory.amplitude_rad", &self.amplitude_rad)?,
+                period_s: per_joint("trajectory.period_s", &self.period_s)?,
+                phase_rad: per_joint("trajectory.phase_rad", &self.phase_rad)?,
+            }),
+            TrajectoryKind::Multisine => {
+                let offset_rad = match &self.offset_rad {
+                    Some(v) => joints.resolve("trajectory.offset_rad", v)?,
+                    None => DVector::zeros(n),
+                };
+                let amplitudes_rad = lists("trajectory.amplitudes_rad", &self.amplitudes_rad)?;
+                let periods_s = lists("trajectory.periods_s", &self.periods_s)?;
+                let phases_rad = match (&self.phases_rad, self.random_phases_seed) {
+                    (Some(p), _) => p.resolve("trajectory.phases_rad", joints)?,
+                    (None, Some(seed)) => {
+                        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+                        let tau = 2.0 * std::f64::consts::PI;
+                        amplitudes_rad
+                            .iter()
+                            .map(|a| a.iter().map(|_| rng.gen_range(0.0..tau)).collect())
+                            .collect()
+                    }
+                    (None, None) => amplitudes_rad.iter().map(|a| vec![0.0; a.len()]).collect(),
+                };
+                for j in 0..n {
+                    let (na, np, nf) = (
+                        amplitudes_rad[j].len(),
+                        periods_s[j].len(),
+                        phases_rad[j].len(),
+                    );
+                    if na != np || na != nf {
+                        return Err(key_error(
+                            joints.origin,
+                            "trajectory.periods_s",
+                            format!(
+                                "joint {} ({}) has {na} amplitudes, {np} periods and {nf} \
+                                 phases; give one of each per component",
+                                j + 1,
+                                joints.names[j]
+                            ),
+                        ));
+                    }
+                }
+                AnyReference::Multisine(Multisine {
+                    offset_rad,
+                    amplitudes_rad,
+                    periods_s,
+                    phases_rad,
+                })
+            }
+            TrajectoryKind::MinJerk => {
+                let move_s = self.move_s.ok_or_else(|| missing("trajectory.move_s"))?;
+                AnyReference::MinJerk(MinJerk {
+                    waypoints_rad: lists("trajectory.waypoints_rad", &self.waypoints_rad)?,
+                    move_s,
+                    hold_s: self.hold_s.unwrap_or(0.0),
+                })
+            }
+        })
+    }
+}
+
+/// Any reference a run can follow: the enum a configuration binds to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyReference {
+    /// The paper's sinusoid (24).
+    Sinusoid(Sinusoid),
+    /// A sum of sinusoids per joint.
+    Multisine(Multisine),
+    /// Minimum-jerk moves through waypoints.
+    MinJerk(MinJerk),
+}
+
+impl From<Sinusoid> for AnyReference {
+    fn from(s: Sinusoid) -> Self {
+        AnyReference::Sinusoid(s)
+    }
+}
+
+impl AnyReference {
+    /// The kind.
+    pub fn kind(&self) -> TrajectoryKind {
+        match self {
+            AnyReference::Sinusoid(_) => TrajectoryKind::Sinusoid,
+            AnyReference::Multisine(_) => TrajectoryKind::Multisine,
+            AnyReference::MinJerk(_) => TrajectoryKind::MinJerk,
+        }
+    }
+
+    /// q_des(0), where a run starts the arm (at rest).
+    pub fn start(&self) -> DVector<f64> {
+        let n = self.dof();
+        let (mut q, mut dq, mut ddq) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
+        self.sample(0.0, q.as_mut_slice(), dq.as_mut_slice(), ddq.as_mut_slice());
+        q
+    }
+
+    /// Bounds of |q_des|, |q̇_des|, |q̈_des| per joint over all time.
+    pub fn range(&self) -> Vec<SignalRange> {
+        match self {
+            AnyReference::Sinusoid(r) => r.range(),
+            AnyReference::Multisine(r) => r.range(),
+            AnyReference::MinJerk(r) => r.range(),
+        }
+    }
+
+    /// The networks' inputs `inputs` for an arm of this reference's joints, scaled by `scale`:
+    /// a list gives input i's factor to every signal it expands to; "auto" leaves today's
+    /// inputs (e, de, q_des, dq_des, q, dq) unscaled and divides each new one by its joint's
+    /// range ([`AnyReference::range`]): `ddq_des` and `arm_ddq_des` by max |q̈_des|,
+    /// `arm_q_des` by max |q_des|, `arm_dq_des` by max |q̇_des| (a zero range leaves it
+    /// unscaled). Their values then lie in [−1, 1].
+    pub fn input_map(&self, inputs: &[Input], scale: &InputScale) -> InputMap {
+        let range = self.range();
+        let map = InputMap::new(inputs, self.dof());
+        match scale {
+            InputScale::Each(factors) => map.with_scale(|_, i, _| factors[i]),
+            InputScale::Auto => map.with_scale(|j, i, source| {
+                let r = range[source.unwrap_or(j)];
+                let span = match inputs[i] {
+                    Input::DdqDes | Input::ArmDdqDes => r.ddq_rad_s2,
+                    Input::ArmQDes => r.q_rad,
+                    Input::ArmDqDes => r.dq_rad_s,
+                    _ => return 1.0,
+                };
+                if span.is_finite() && span > 1e-12 {
+                    1.0 / span
+                } else {
+                    1.0
+                }
+            }),
+        }
+    }
+}
+
+impl Reference for AnyReference {
+    fn dof(&self) -> usize {
+        match self {
+            AnyReference::Sinusoid(r) => r.dof(),
+            AnyReference::Multisine(r) => r.dof(),
+            AnyReference::MinJerk(r) => r.dof(),
+        }
+    }
+
+    #[inline]
+    fn sample(&self, t_s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) {
+        match self {
+            AnyReference::Sinusoid(r) => r.sample(t_s, q, dq, ddq),
+            AnyReference::Multisine(r) => r.sample(t_s, q, dq, ddq),
+            AnyReference::MinJerk(r) => r.sample(t_s, q, dq, ddq),
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// q_des, q̇_des, q̈_des of a reference of at most two joints at `t`.
+    pub(crate) fn sample(r: &impl Reference, t: f64) -> [[f64; 2]; 3] {
+        let mut out = [[0.0; 2]; 3];
+        let [q, dq, ddq] = &mut out;
+        r.sample(t, q, dq, ddq);
+        out
+    }
+
+    /// q̇ and q̈ are the central differences of q and q̇ at 400 times in `span`.
+    pub(crate) fn assert_derivatives(r: &impl Reference, span: std::ops::Range<f64>) {
+        let h = 1e-6;
+        for k in 0..400 {
+            let t = span.start + (span.end - span.start) * (k as f64 + 0.37) / 400.0;
+            let (a, b, m) = (sample(r, t - h), sample(r, t + h), sample(r, t));
+            for j in 0..r.dof() {
+                let scale = 1.0 + m[1][j].abs() + m[2][j].abs();
+                assert!(
+                    ((b[0][j] - a[0][j]) / (2.0 * h) - m[1][j]).abs() < 1e-6 * scale,
+                    "q̇ at t = {t}, joint {j}"
+                );
+                assert!(
+                    ((b[1][j] - a[1][j]) / (2.0 * h) - m[2][j]).abs() < 1e-4 * scale,
+                    "q̈ at t = {t}, joint {j}"
+                );
+            }
+        }
+    }
+}
