@@ -334,3 +334,80 @@ fn the_decimated_log_the_figures_and_the_arrow_log_allocate_nothing_per_step() {
     // once per batch when it writes it, never per step.
     assert_eq!(measure_scale_observers(300), measure_scale_observers(3000));
 }
+
+/// Allocations during `steps` steps on the paper arm under `sets`, observed by the metrics and
+/// the seconds log, both scoring −τn against τ*.
+fn measure_learning(sets: &[&str], steps: u64) -> u64 {
+    use smfel::log::SecondsLog;
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml");
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (config, _) = Config::load_for_model(&model, None, &sets).unwrap();
+    let mut setup = Setup::new(&model, &config, PlantKind::Mujoco).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = smfel::control::ControlOutput::for_controller(&setup.controller);
+    let diagnostics = smfel::control::Controller::diagnostics(&setup.controller);
+    let path = dir.path().join("seconds.csv");
+    let file = std::fs::File::create(&path).unwrap();
+    let chain = smfel::experiment::analytic_model(&setup.model).unwrap();
+    let mut seconds = SecondsLog::from_file(
+        file,
+        &path,
+        setup.robot.dof(),
+        config.sim.dt_s,
+        diagnostics,
+        out.channel_index("tau_c"),
+    )
+    .unwrap()
+    .with_ideal_torque(chain);
+    let mut metrics = setup.metrics(&config);
+    let stop = AtomicBool::new(false);
+    let mut params = setup.params.clone();
+    params.steps = 50;
+    let run = |setup: &mut Setup,
+               params: &smfel::sim::SimParams,
+               seconds: &mut SecondsLog,
+               metrics: &mut smfel::log::Metrics| {
+        sim::run(
+            &mut setup.plant,
+            &mut setup.controller,
+            &setup.bound.reference,
+            &mut (),
+            params,
+            &mut (seconds, metrics),
+            &stop,
+        )
+        .unwrap()
+        .status
+    };
+    run(&mut setup, &params, &mut seconds, &mut metrics);
+    params.steps = steps;
+    let mut status = None;
+    let n = count_allocations(|| {
+        status = Some(run(&mut setup, &params, &mut seconds, &mut metrics));
+    });
+    assert_eq!(status.unwrap(), Status::Completed);
+    seconds.finish().unwrap();
+    n
+}
+
+#[test]
+fn the_new_references_inputs_and_model_scores_allocate_nothing_per_step() {
+    let multisine = "trajectory={kind=\"multisine\", offset_rad=[-0.77, -0.8], \
+                     amplitudes_rad=[[0.5, 0.2], [0.4, 0.25]], periods_s=[2.1, 0.9], \
+                     random_phases_seed=3}";
+    let min_jerk = "trajectory={kind=\"min_jerk\", waypoints_rad=[[-1.5, -0.7], [0.0, 0.8]], \
+                    move_s=0.6, hold_s=0.2}";
+    for reference in [multisine, min_jerk] {
+        for controller in ["fel_gradient", "smfel"] {
+            let sets = [
+                reference,
+                &format!("sim.controller={controller}")[..],
+                "nn.inputs=[\"arm_q_des\", \"arm_dq_des\", \"arm_ddq_des\", \"ddq_des\", \"e\"]",
+                "log.seconds=true",
+            ];
+            let short = measure_learning(&sets, 300);
+            let long = measure_learning(&sets, 3300);
+            assert_eq!(short, long, "{controller}, {reference}: {short} vs {long}");
+        }
+    }
+}

@@ -129,7 +129,10 @@ impl<'x, X: Observer> Observers<'x, X> {
             let log =
                 SecondsLog::from_file(file, &seconds_csv, dof, config.sim.dt_s, diagnostics, tau_c)
                     .map_err(output_error)?;
-            Some(log)
+            Some(match ideal {
+                Some(chain) => log.with_ideal_torque(chain.clone()),
+                None => log,
+            })
         } else {
             None
         };

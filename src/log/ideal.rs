@@ -100,3 +100,119 @@ impl<D: Dynamics> IdealTorque<D> {
         max
     }
 }
+
+/// How well a feedforward predicts τ* over a window, per joint: the standardised mean squared
+/// error SMSE = mean((p − τ*)²) / var(τ*) of the predictions p (for feedback-error learning
+/// p = −τn, the network's share of τ = τc − τn), and the variance explained 1 − SMSE.
+///
+/// SMSE is 0 for a perfect prediction and 1 for the constant mean(τ*); a prediction of 0 (PD
+/// alone) scores 1 + mean(τ*)²/var(τ*). Streaming (Welford's update for var(τ*), population
+/// variance), allocation-free, and [`ModelFit::reset`] starts a new window.
+///
+/// ```
+/// use smfel::log::ideal::ModelFit;
+///
+/// let mut fit = ModelFit::default();
+/// for k in 0..1000 {
+///     let tau_star = (2.0 * std::f64::consts::PI * k as f64 / 1000.0).sin(); // one period
+///     fit.push(tau_star, 0.9 * tau_star); // a prediction 10 % short
+/// }
+/// // mean((0.1 τ*)²)/var(τ*) = 0.01 for a τ* of zero mean.
+/// assert!((fit.smse().unwrap() - 0.01).abs() < 1e-12);
+/// assert!((fit.variance_explained().unwrap() - 0.99).abs() < 1e-12);
+/// fit.reset();
+/// assert_eq!(fit.smse(), None);
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ModelFit {
+    n: u64,
+    sum_err2: f64,
+    mean: f64,
+    m2: f64,
+}
+
+impl ModelFit {
+    /// Adds one step: the target τ* and the prediction (N m).
+    #[inline]
+    pub fn push(&mut self, tau_ideal: f64, prediction: f64) {
+        let err = prediction - tau_ideal;
+        self.sum_err2 += err * err;
+        self.n += 1;
+        let d = tau_ideal - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (tau_ideal - self.mean);
+    }
+
+    /// Forgets every step: a new window.
+    pub fn reset(&mut self) {
+        *self = ModelFit::default();
+    }
+
+    /// The number of steps in the window.
+    pub fn steps(&self) -> u64 {
+        self.n
+    }
+
+    /// mean((p − τ*)²) (N² m²); `None` without steps.
+    pub fn mse(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.sum_err2 / self.n as f64)
+    }
+
+    /// The population variance of τ* (N² m²); `None` without steps.
+    pub fn var_ideal(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.m2 / self.n as f64)
+    }
+
+    /// SMSE = mean((p − τ*)²) / var(τ*); `None` without steps (infinite or NaN for a constant
+    /// τ*).
+    pub fn smse(&self) -> Option<f64> {
+        Some(self.mse()? / self.var_ideal()?)
+    }
+
+    /// 1 − SMSE, the fraction of τ*'s variance the prediction explains.
+    pub fn variance_explained(&self) -> Option<f64> {
+        self.smse().map(|s| 1.0 - s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_fit_by_closed_form() {
+        // τ* = 3 + sin over whole periods: mean 3, var 1/2.
+        let n = 4000;
+        let series = |k: usize| 3.0 + (2.0 * std::f64::consts::PI * k as f64 / n as f64).sin();
+        let mut exact = ModelFit::default();
+        let mut zero = ModelFit::default();
+        let mut mean_only = ModelFit::default();
+        let mut offset = ModelFit::default();
+        for k in 0..n {
+            let t = series(k);
+            exact.push(t, t);
+            zero.push(t, 0.0);
+            mean_only.push(t, 3.0);
+            offset.push(t, t + 0.1);
+        }
+        assert_eq!(exact.smse(), Some(0.0));
+        assert_eq!(exact.variance_explained(), Some(1.0));
+        assert!((exact.var_ideal().unwrap() - 0.5).abs() < 1e-12);
+        // τn = 0 (PD alone): mean(τ*²)/var = (9 + 1/2)/(1/2) = 19; 1 when τ* has zero mean.
+        assert!((zero.smse().unwrap() - 19.0).abs() < 1e-9);
+        assert!((mean_only.smse().unwrap() - 1.0).abs() < 1e-12);
+        assert!((offset.smse().unwrap() - 0.02).abs() < 1e-12);
+        let mut centred = ModelFit::default();
+        for k in 0..n {
+            centred.push(series(k) - 3.0, 0.0);
+        }
+        assert!((centred.smse().unwrap() - 1.0).abs() < 1e-12);
+        // A reset starts a new window.
+        offset.reset();
+        assert_eq!((offset.steps(), offset.smse()), (0, None));
+        offset.push(1.0, 1.0);
+        offset.push(3.0, 2.0);
+        // mse = 1/2, var = 1.
+        assert_eq!(offset.smse(), Some(0.5));
+    }
+}

@@ -6,7 +6,7 @@
 use nalgebra::DVector;
 use serde::{Deserialize, Serialize};
 
-use super::ideal::IdealTorque;
+use super::ideal::{IdealTorque, ModelFit};
 use crate::dynamics::{Chain, Dynamics};
 use crate::sim::{Observer, Step, WriteError};
 
@@ -107,6 +107,14 @@ pub struct JointMetrics {
     /// Relative growth of ‖w2‖ over the last quarter.
     #[serde(default, with = "crate::nonfinite::option")]
     pub w2_norm_growth_last_quarter: Option<f64>,
+    /// How well the controller's feedforward −τn (τ = τc − τn; 0 for a controller without a
+    /// τn channel) predicts τ* for t ≥ transient_s: SMSE = mean((−τn − τ*)²) / var(τ*)
+    /// ([`super::ideal::ModelFit`]); null when the analytic model refused the arm.
+    #[serde(default, with = "crate::nonfinite::option")]
+    pub model_smse_after: Option<f64>,
+    /// 1 − `model_smse_after`: the fraction of τ*'s variance −τn explains.
+    #[serde(default, with = "crate::nonfinite::option")]
+    pub model_variance_explained_after: Option<f64>,
 }
 
 impl JointMetrics {
@@ -188,6 +196,8 @@ struct JointAcc {
     ideal_after: Increments,
     n_end: u64,
     sum_e2_end: f64,
+    /// −τn against τ* after the transient.
+    model: ModelFit,
 }
 
 /// What the metrics need to know: their definitions (the config's `[metrics]`) and the run's.
@@ -268,6 +278,8 @@ pub struct Metrics {
     /// First step of the end window.
     end_from: u64,
     ideal: Option<IdealTorque>,
+    /// The controller's τn channel, looked up at the first step.
+    tau_n: Option<Option<usize>>,
 }
 
 impl Metrics {
@@ -292,6 +304,7 @@ impl Metrics {
             rows: 0,
             end_from: steps - end_len,
             ideal: None,
+            tau_n: None,
         }
     }
 
@@ -306,6 +319,11 @@ impl Metrics {
         assert_eq!(model.dof(), dof, "Metrics::with_ideal_torque: joint count");
         self.ideal = Some(IdealTorque::new(model));
         self
+    }
+
+    /// Joint `j`'s −τn against τ* after the transient, so far.
+    pub fn model_fit(&self, j: usize) -> &ModelFit {
+        &self.joints[j].model
     }
 
     /// The definitions these metrics use.
@@ -363,6 +381,8 @@ impl Metrics {
             std_dtau_ideal_nm: a.ideal_after.diff.std(),
             end_window_from_s: Some(self.end_from as f64 * self.params.dt_s),
             rms_e_end_rad: (a.n_end > 0).then(|| rms(a.sum_e2_end, a.n_end)),
+            model_smse_after: a.model.smse(),
+            model_variance_explained_after: a.model.variance_explained(),
             ..JointMetrics::default()
         }
     }
@@ -375,6 +395,10 @@ impl Observer for Metrics {
         let window_end = (self.rows + 1).is_multiple_of(self.window_len);
         let tau_c = self.tau_c.map(|k| step.output.channel(k));
         let end = step.k >= self.end_from;
+        let tau_n = self
+            .tau_n
+            .get_or_insert_with(|| step.output.channel_index("tau_n"))
+            .map(|k| step.output.channel(k));
         if let (Some(ideal), true) = (self.ideal.as_mut(), after) {
             let i = step.input;
             ideal.of(
@@ -406,6 +430,7 @@ impl Observer for Metrics {
                 a.tau_after.push(s.tau);
                 if let Some(ideal) = &self.ideal {
                     a.ideal_after.push(ideal.last()[j]);
+                    a.model.push(ideal.last()[j], -tau_n.map_or(0.0, |c| c[j]));
                 }
             } else {
                 a.n_before += 1;

@@ -11,14 +11,19 @@
 //! network the last step of the second used (before that step's learning), read from the
 //! controller's diagnostics ([`crate::control::fel::NETWORK_DIAGNOSTICS`]); NaN for a
 //! controller without networks. A last, incomplete second is written with its own `steps`.
+//! The last two, `model_smse` and `model_variance_explained`, score the controller's
+//! feedforward −τn against τ* over the second ([`crate::log::ideal::ModelFit`]; NaN without
+//! the analytic model, [`SecondsLog::with_ideal_torque`]).
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
+use super::ideal::{IdealTorque, ModelFit};
+use crate::dynamics::Chain;
 use crate::sim::{Observer, Step, WriteError};
 
 /// The header of `seconds.csv`.
-pub const SECONDS_COLUMNS: [&str; 12] = [
+pub const SECONDS_COLUMNS: [&str; 14] = [
     "t_s",
     "joint",
     "steps",
@@ -31,7 +36,12 @@ pub const SECONDS_COLUMNS: [&str; 12] = [
     "w1_norm",
     "w2_norm",
     "w2_bias_nm",
+    "model_smse",
+    "model_variance_explained",
 ];
+
+/// The columns of the files written before `model_smse` (read back with those two as NaN).
+const OLD_COLUMNS: usize = 12;
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Acc {
@@ -41,6 +51,7 @@ struct Acc {
     tc2: f64,
     t2: f64,
     norms: (f64, f64, f64),
+    model: ModelFit,
 }
 
 /// One row of `seconds.csv`, as [`read_seconds`] returns it.
@@ -70,6 +81,10 @@ pub struct SecondRow {
     pub w2_norm: f64,
     /// w2_(n+1) at the second's last step (N m).
     pub w2_bias_nm: f64,
+    /// SMSE of −τn against τ* over the second.
+    pub model_smse: f64,
+    /// 1 − SMSE.
+    pub model_variance_explained: f64,
 }
 
 /// The per-second observer. Allocates nothing per step.
@@ -82,6 +97,9 @@ pub struct SecondsLog {
     n: u64,
     norms: Option<(usize, usize, usize)>,
     tau_c: Option<usize>,
+    /// The controller's τn channel, looked up at the first step.
+    tau_n: Option<Option<usize>>,
+    ideal: Option<IdealTorque>,
     joints: Vec<Acc>,
 }
 
@@ -116,8 +134,17 @@ impl SecondsLog {
             n: 0,
             norms,
             tau_c,
+            tau_n: None,
+            ideal: None,
             joints: vec![Acc::default(); dof],
         })
+    }
+
+    /// The same record, also scoring −τn against τ* of the reference on `model` every step
+    /// (the `model_*` columns; NaN without it).
+    pub fn with_ideal_torque(mut self, model: Chain) -> Self {
+        self.ideal = Some(IdealTorque::new(model));
+        self
     }
 
     fn write_rows(&mut self) -> Result<(), WriteError> {
@@ -127,8 +154,14 @@ impl SecondsLog {
         let n = self.n as f64;
         let mut buf = ryu::Buffer::new();
         let mut int = itoa_buffer();
+        let has_ideal = self.ideal.is_some();
         let mut row = |w: &mut csv::Writer<File>, j: usize, a: &Acc| -> csv::Result<()> {
             let (rms_tc, rms_t) = ((a.tc2 / n).sqrt(), (a.t2 / n).sqrt());
+            let smse = if has_ideal {
+                a.model.smse().unwrap_or(f64::NAN)
+            } else {
+                f64::NAN
+            };
             w.write_field(buf.format(self.start_s))?;
             w.write_field(int.format(j as u64 + 1))?;
             w.write_field(int.format(self.n))?;
@@ -142,6 +175,8 @@ impl SecondsLog {
                 a.norms.0,
                 a.norms.1,
                 a.norms.2,
+                smse,
+                1.0 - smse,
             ] {
                 w.write_field(buf.format(v))?;
             }
@@ -202,7 +237,22 @@ impl Observer for SecondsLog {
             self.start_s = step.input.t_s;
         }
         self.n += 1;
+        let tau_n = self
+            .tau_n
+            .get_or_insert_with(|| step.output.channel_index("tau_n"))
+            .map(|k| step.output.channel(k));
+        let ideal = self.ideal.as_mut().map(|m| {
+            let i = step.input;
+            m.of(
+                i.q_des.as_slice(),
+                i.dq_des.as_slice(),
+                i.ddq_des.as_slice(),
+            )
+        });
         for (j, a) in self.joints.iter_mut().enumerate() {
+            if let Some(tau_star) = &ideal {
+                a.model.push(tau_star[j], -tau_n.map_or(0.0, |c| c[j]));
+            }
             // The true tracking error, as in the metrics.
             let e = step.e_true(j);
             let tau = step.applied[j];
@@ -244,14 +294,14 @@ pub fn read_seconds(path: &Path) -> Result<Vec<SecondRow>, String> {
         .iter()
         .map(String::from)
         .collect();
-    if header != SECONDS_COLUMNS {
+    if header != SECONDS_COLUMNS && header[..] != SECONDS_COLUMNS[..OLD_COLUMNS] {
         return Err(fail(format!("not a seconds.csv header: {header:?}")));
     }
     let mut rows = Vec::new();
     for (line, record) in reader.records().enumerate() {
         let record = record.map_err(|e| fail(e.to_string()))?;
-        let mut v = [0.0; 12];
-        for (k, field) in record.iter().enumerate().take(12) {
+        let mut v = [f64::NAN; SECONDS_COLUMNS.len()];
+        for (k, field) in record.iter().enumerate().take(SECONDS_COLUMNS.len()) {
             v[k] = field
                 .parse()
                 .map_err(|_| fail(format!("row {}: `{field}` is not a number", line + 2)))?;
@@ -269,6 +319,8 @@ pub fn read_seconds(path: &Path) -> Result<Vec<SecondRow>, String> {
             w1_norm: v[9],
             w2_norm: v[10],
             w2_bias_nm: v[11],
+            model_smse: v[12],
+            model_variance_explained: v[13],
         });
     }
     Ok(rows)
@@ -351,5 +403,7 @@ mod tests {
             (2.0, 1, 1.0, 0.1)
         );
         assert_eq!(r.w1_norm, 5.0);
+        // No analytic model given: the model columns are NaN.
+        assert!(rows.iter().all(|r| r.model_smse.is_nan()));
     }
 }

@@ -111,6 +111,8 @@ mod tests {
             w1_norm: w,
             w2_norm: 2.0 * w,
             w2_bias_nm: 0.0,
+            model_smse: f64::NAN,
+            model_variance_explained: f64::NAN,
         }
     }
 

@@ -1,0 +1,352 @@
+//! References to learn an inverse-dynamics model from, inputs that can represent it, and the
+//! network's feedforward scored against the true τ* (issue 17, items 2–4), through the public
+//! API: the `[trajectory]` kinds as configured, bound and sampled; `nn.input_scale = "auto"`;
+//! the SMSE of −τn against τ* on a known model.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use smfel::config::{Config, ConfigError};
+use smfel::control::fel::network::{Input, InputScale};
+use smfel::control::{ControlInput, ControlOutput, FEL_CHANNELS};
+use smfel::experiment::{analytic_model, PlantKind, Setup};
+use smfel::log::ideal::{IdealTorque, ModelFit};
+use smfel::log::{Metrics, MetricsParams};
+use smfel::nalgebra::DVector;
+use smfel::sim::{self, Observer, Status, Step};
+use smfel::trajectory::{AnyReference, Reference, TrajectoryKind};
+
+fn two_link() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml")
+}
+
+fn joints() -> Vec<String> {
+    vec!["shoulder".into(), "elbow".into()]
+}
+
+fn load(sets: &[&str]) -> Result<Config, ConfigError> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Config::load_for_model(&two_link(), None, &sets).map(|(c, _)| c)
+}
+
+fn reference(sets: &[&str]) -> AnyReference {
+    let c = load(sets).unwrap();
+    c.bind(&two_link(), &joints()).unwrap().reference
+}
+
+fn key_of(err: ConfigError) -> String {
+    match err {
+        ConfigError::Key { key, .. } => key,
+        other => panic!("expected a key error, got {other}"),
+    }
+}
+
+const MULTISINE: &str = "trajectory={kind=\"multisine\", offset_rad=[-0.77, -0.8], \
+                         amplitudes_rad=[[0.5, 0.2], [0.4]], periods_s=[[2.0, 0.8], [1.3]], \
+                         phases_rad=[[0.0, 1.0], [0.5]]}";
+
+#[test]
+fn a_multisine_binds_to_its_formula() {
+    let r = reference(&[MULTISINE]);
+    assert_eq!(r.kind(), TrajectoryKind::Multisine);
+    let (mut q, mut dq, mut ddq) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    let t = 0.61;
+    r.sample(t, &mut q, &mut dq, &mut ddq);
+    let w = |p: f64| 2.0 * std::f64::consts::PI / p;
+    let q1 = -0.77 + 0.5 * (w(2.0) * t).sin() + 0.2 * (w(0.8) * t + 1.0).sin();
+    let q2 = -0.8 + 0.4 * (w(1.3) * t + 0.5).sin();
+    let ddq2 = -0.4 * w(1.3).powi(2) * (w(1.3) * t + 0.5).sin();
+    assert!((q[0] - q1).abs() < 1e-15 && (q[1] - q2).abs() < 1e-15);
+    assert!((ddq[1] - ddq2).abs() < 1e-13);
+    // The run starts at rest at q_des(0).
+    assert!((r.start()[1] - (-0.8 + 0.4 * 0.5f64.sin())).abs() < 1e-15);
+    // Its config reloads from its own TOML as itself (summary.json's config reruns the run).
+    let c = load(&[MULTISINE]).unwrap();
+    let again = Config::from_toml_str(&toml::to_string(&c).unwrap(), "again").unwrap();
+    assert_eq!(again.trajectory, c.trajectory);
+}
+
+#[test]
+fn random_phases_are_seeded() {
+    let with = |seed: u64| {
+        reference(&[&format!(
+            "trajectory={{kind=\"multisine\", amplitudes_rad=[0.3, 0.1, 0.05], \
+             periods_s=[3.0, 1.1, 0.7], random_phases_seed={seed}}}"
+        )])
+    };
+    let phases = |r: AnyReference| match r {
+        AnyReference::Multisine(m) => m.phases_rad,
+        other => panic!("{other:?}"),
+    };
+    let (a, b, c) = (phases(with(3)), phases(with(3)), phases(with(4)));
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+    assert_eq!(a.len(), 2);
+    assert_ne!(a[0], a[1], "each joint draws its own");
+    let tau = 2.0 * std::f64::consts::PI;
+    assert!(a.iter().flatten().all(|p| (0.0..tau).contains(p)));
+}
+
+#[test]
+fn a_file_that_names_a_kind_replaces_the_presets_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("reach.toml");
+    std::fs::write(
+        &file,
+        "[trajectory]\nkind = \"min_jerk\"\nwaypoints_rad = [[-1.57, -0.8], [0.0, 0.6]]\n\
+         move_s = 1.0\nhold_s = 0.5\n",
+    )
+    .unwrap();
+    let (c, _) = Config::load_for_model(&two_link(), Some(&file), &[]).unwrap();
+    let r = c.bind(&two_link(), &joints()).unwrap().reference;
+    assert_eq!(r.kind(), TrajectoryKind::MinJerk);
+    assert_eq!(r.start().as_slice(), &[-1.57, 0.0]);
+    // One without a kind overrides the preset's keys (the paper's offsets stay).
+    std::fs::write(&file, "[trajectory]\nperiod_s = 2.0\n").unwrap();
+    let (c, _) = Config::load_for_model(&two_link(), Some(&file), &[]).unwrap();
+    match c.bind(&two_link(), &joints()).unwrap().reference {
+        AnyReference::Sinusoid(s) => {
+            assert_eq!(s.period_s.as_slice(), &[2.0, 2.0]);
+            assert_eq!(s.offset_rad.as_slice(), &[-0.77, -0.8]);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn errors_name_the_key() {
+    let cases: &[(&str, &str)] = &[
+        (
+            "trajectory={kind=\"multisine\", amplitudes_rad=[0.1, 0.2], periods_s=[1.0, -2.0]}",
+            "trajectory.periods_s[1]",
+        ),
+        (
+            "trajectory={kind=\"multisine\", amplitudes_rad=[0.1], periods_s=[[1.0], [0.0]]}",
+            "trajectory.periods_s[1][0]",
+        ),
+        // The preset's sinusoid keys do not belong to a multisine.
+        ("trajectory.kind=multisine", "trajectory.amplitude_rad"),
+        (
+            "trajectory={kind=\"min_jerk\", waypoints_rad=[0.0, 1.0]}",
+            "trajectory.move_s",
+        ),
+        (
+            "trajectory={kind=\"min_jerk\", waypoints_rad=[[0.0, 1.0], [0.5]], move_s=1}",
+            "trajectory.waypoints_rad",
+        ),
+        (
+            "trajectory={kind=\"min_jerk\", waypoints_rad=[0.0], move_s=1, hold_s=-1}",
+            "trajectory.hold_s",
+        ),
+        (
+            "trajectory={kind=\"multisine\", amplitudes_rad=[0.1], periods_s=[1.0], \
+             phases_rad=[0.0], random_phases_seed=1}",
+            "trajectory.random_phases_seed",
+        ),
+        (
+            "trajectory={kind=\"sinusoid\", period_s=1.0}",
+            "trajectory.offset_rad",
+        ),
+        ("nn.input_scale=[1.0]", "nn.input_scale"),
+        ("nn.input_scale=[1.0, 0.0]", "nn.input_scale[1]"),
+        ("nn.input_scale=\"big\"", "nn.input_scale"),
+        ("nn.inputs=[\"arm_q_dse\"]", "nn.inputs[0]"),
+    ];
+    for (set, key) in cases {
+        let err = load(&[set]).unwrap_err();
+        let msg = err.to_string();
+        assert!(!msg.contains('\n'), "one line: {msg}");
+        assert_eq!(&key_of(err), key, "{set}: {msg}");
+    }
+    // What only the arm can tell: the number of lists, components that do not pair up.
+    let bind_cases: &[(&str, &str)] = &[
+        (
+            "trajectory={kind=\"multisine\", amplitudes_rad=[[0.1], [0.2], [0.3]], \
+             periods_s=[1.0]}",
+            "trajectory.amplitudes_rad",
+        ),
+        (
+            "trajectory={kind=\"multisine\", amplitudes_rad=[0.1, 0.2], periods_s=[1.0]}",
+            "trajectory.periods_s",
+        ),
+    ];
+    for (set, key) in bind_cases {
+        let err = load(&[set])
+            .unwrap()
+            .bind(&two_link(), &joints())
+            .unwrap_err();
+        let msg = err.to_string();
+        assert_eq!(&key_of(err), key, "{set}: {msg}");
+    }
+}
+
+#[test]
+fn auto_scale_puts_the_desired_trajectory_inputs_in_unit_range() {
+    let r = reference(&[]); // the paper's (24)
+    let inputs = [
+        Input::ArmQDes,
+        Input::ArmDqDes,
+        Input::ArmDdqDes,
+        Input::DdqDes,
+        Input::E,
+    ];
+    let map = r.input_map(&inputs, &InputScale::Auto);
+    assert_eq!(map.len(), 2 + 2 + 2 + 1 + 1);
+    // (24): max |q_des| = |offset| + 0.8, max |q̇_des| = 0.8 ω, max |q̈_des| = 0.8 ω².
+    let w = 2.0 * std::f64::consts::PI / 1.6;
+    let expected = [
+        1.0 / 1.57,
+        1.0 / 1.6,
+        1.0 / (0.8 * w),
+        1.0 / (0.8 * w),
+        1.0 / (0.8 * w * w),
+        1.0 / (0.8 * w * w),
+    ];
+    for j in 0..2 {
+        for (k, e) in expected.iter().enumerate() {
+            assert!((map.scale()[(j, k)] - e).abs() < 1e-15, "({j}, {k})");
+        }
+        assert!((map.scale()[(j, 6)] - 1.0 / (0.8 * w * w)).abs() < 1e-15);
+        assert_eq!(map.scale()[(j, 7)], 1.0, "today's inputs stay unscaled");
+    }
+    // Over a period every scaled signal stays within [−1, 1] and reaches it.
+    let mut input = ControlInput::new(2, 1e-3);
+    let mut x = vec![0.0; map.len()];
+    let mut max = vec![0.0f64; map.len()];
+    for k in 0..1600 {
+        input.t_s = k as f64 * 1e-3;
+        r.sample(
+            input.t_s,
+            input.q_des.as_mut_slice(),
+            input.dq_des.as_mut_slice(),
+            input.ddq_des.as_mut_slice(),
+        );
+        map.write(&input, 0, &mut x);
+        for (m, v) in max.iter_mut().zip(&x) {
+            *m = m.max(v.abs());
+        }
+    }
+    for m in &max[..7] {
+        assert!(*m <= 1.0 + 1e-12 && *m > 0.999, "{max:?}");
+    }
+    // A list: one factor per input, for every signal it expands to.
+    let list = r.input_map(&inputs, &InputScale::Each(vec![2.0, 3.0, 4.0, 5.0, 6.0]));
+    assert_eq!(
+        list.scale().row(1).iter().copied().collect::<Vec<_>>(),
+        [2.0, 2.0, 3.0, 3.0, 4.0, 4.0, 5.0, 6.0]
+    );
+}
+
+/// A steps-only metrics run on the paper arm's τ*: joint 1's τn is `tau_n(τ*)`.
+fn scored(tau_n: impl Fn(f64) -> f64) -> (Vec<smfel::log::JointMetrics>, Vec<ModelFit>) {
+    let model = smfel::mujoco::Model::from_xml(two_link()).unwrap();
+    let chain = analytic_model(&model).unwrap();
+    let r = reference(&[MULTISINE]);
+    let params = MetricsParams {
+        transient_s: 0.5,
+        elim_fraction: 0.1,
+        window_s: 0.1,
+        delta: DVector::from_element(2, 0.05),
+        kd: DVector::from_element(2, 100.0),
+        dt_s: 1e-3,
+    };
+    let steps = 3000;
+    let mut metrics = Metrics::new(params, 2, steps, Some(0)).with_ideal_torque(chain.clone());
+    let mut ideal = IdealTorque::new(chain);
+    let mut fits = vec![ModelFit::default(); 2];
+    let mut input = ControlInput::new(2, 1e-3);
+    let mut out = ControlOutput::new(2, FEL_CHANNELS);
+    let s_p = DVector::zeros(2);
+    for k in 0..steps {
+        input.t_s = k as f64 * 1e-3;
+        r.sample(
+            input.t_s,
+            input.q_des.as_mut_slice(),
+            input.dq_des.as_mut_slice(),
+            input.ddq_des.as_mut_slice(),
+        );
+        let star = ideal.at(&r, input.t_s).to_vec();
+        out.channel_mut(1)[0] = tau_n(star[0]);
+        out.channel_mut(1)[1] = 0.0;
+        if input.t_s >= 0.5 {
+            fits[0].push(star[0], -tau_n(star[0]));
+            fits[1].push(star[1], 0.0);
+        }
+        let step = Step {
+            k,
+            input: &input,
+            output: &out,
+            applied: out.tau.as_slice(),
+            s_p: &s_p,
+            q_true: input.q.as_slice(),
+            dq_true: input.dq.as_slice(),
+        };
+        metrics.observe(&step).unwrap();
+    }
+    (metrics.finish(), fits)
+}
+
+#[test]
+fn a_feedforward_equal_to_tau_star_scores_zero_and_none_scores_its_closed_form() {
+    // τn = −τ* exactly (τ = τc − τn: the feedforward is τ*): SMSE 0, all the variance.
+    let (m, _) = scored(|star| -star);
+    assert_eq!(m[0].model_smse_after, Some(0.0));
+    assert_eq!(m[0].model_variance_explained_after, Some(1.0));
+    // Joint 2 has τn = 0 (PD alone): mean(τ*²)/var(τ*) = 1 + mean(τ*)²/var(τ*), computed here
+    // in two passes over the same τ*.
+    let model = smfel::mujoco::Model::from_xml(two_link()).unwrap();
+    let mut ideal = IdealTorque::new(analytic_model(&model).unwrap());
+    let r = reference(&[MULTISINE]);
+    let taus: Vec<f64> = (500..3000)
+        .map(|k| ideal.at(&r, k as f64 * 1e-3)[1])
+        .collect();
+    let n = taus.len() as f64;
+    let mean = taus.iter().sum::<f64>() / n;
+    let var = taus.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / n;
+    let closed = 1.0 + mean * mean / var;
+    let got = m[1].model_smse_after.unwrap();
+    assert!((got - closed).abs() < 1e-9 * closed, "{got} vs {closed}");
+    assert!(got > 1.0, "gravity gives τ* a mean: {got}");
+    // Half the feedforward: SMSE = mean((τ*/2)²)/var, the metrics' own accumulator agrees.
+    let (m, fits) = scored(|star| -0.5 * star);
+    let want = fits[0].smse().unwrap();
+    assert!((m[0].model_smse_after.unwrap() - want).abs() < 1e-12);
+    assert!(want > 0.25, "{want}");
+}
+
+/// `steps` steps of `controller` on the analytic paper arm, scored by the metrics.
+fn run(controller: &str, steps: u64) -> Vec<smfel::log::JointMetrics> {
+    let config = load(&[&format!("sim.controller={controller}"), MULTISINE]).unwrap();
+    let mut setup = Setup::new(&two_link(), &config, PlantKind::Analytic).unwrap();
+    let mut metrics = setup.metrics(&config);
+    let mut params = setup.params.clone();
+    params.steps = steps;
+    let stop = AtomicBool::new(false);
+    let outcome = sim::run(
+        &mut setup.plant,
+        &mut setup.controller,
+        &setup.bound.reference,
+        &mut (),
+        &params,
+        &mut metrics,
+        &stop,
+    )
+    .unwrap();
+    assert_eq!(outcome.status, Status::Completed);
+    metrics.finish()
+}
+
+#[test]
+fn computed_torque_on_the_exact_model_predicts_tau_star_and_pd_does_not() {
+    // Computed torque's −τn is M(q) q̈_des + C(q, q̇) q̇ + G(q) − τ_passive on the true model,
+    // at the measured state: τ* up to the tracking error.
+    let ct = run("computed_torque", 3000);
+    for m in &ct {
+        let smse = m.model_smse_after.unwrap();
+        assert!(smse < 1e-4, "{smse}");
+    }
+    let pd = run("pd", 3000);
+    for m in &pd {
+        assert!(m.model_smse_after.unwrap() >= 1.0, "{m:?}");
+    }
+}
