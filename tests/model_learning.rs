@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use smfel::config::{Config, ConfigError};
+use smfel::config::{Config, ConfigError, Joints};
 use smfel::control::fel::network::{Input, InputScale};
 use smfel::control::{ControlInput, ControlOutput, FEL_CHANNELS};
 use smfel::experiment::{analytic_model, PlantKind, Setup};
@@ -349,4 +349,36 @@ fn computed_torque_on_the_exact_model_predicts_tau_star_and_pd_does_not() {
     for m in &pd {
         assert!(m.model_smse_after.unwrap() >= 1.0, "{m:?}");
     }
+}
+
+#[test]
+fn a_phase_table_overlays_and_a_switch_reports_its_jump() {
+    let base = load(&[]).unwrap().trajectory.unwrap();
+    // Without a kind: its keys override (a new period), the rest stays (24).
+    let faster: smfel::config::TrajectoryConfig = toml::from_str("period_s = 1.1").unwrap();
+    let t = base.overlaid(&faster);
+    assert_eq!(t.period_s, Some(smfel::config::PerJoint::All(1.1)));
+    assert_eq!(t.offset_rad, base.offset_rad);
+    // With a kind: replaced whole.
+    let reach: smfel::config::TrajectoryConfig =
+        toml::from_str("kind = \"min_jerk\"\nwaypoints_rad = [-1.0, 0.0]\nmove_s = 1.0").unwrap();
+    assert_eq!(base.overlaid(&reach), reach);
+    // The switch from (24) to the faster sinusoid at t = 0 is continuous in q (both start at
+    // q_des(0) at rest, phase −π/2) but not in q̈ (ω² differs); at t = 0.4 q itself jumps.
+    let model = two_link();
+    let bind = |t: &smfel::config::TrajectoryConfig| {
+        let joints = Joints {
+            origin: "test",
+            model: &model,
+            names: &joints(),
+        };
+        t.bind(&joints).unwrap()
+    };
+    let (slow, fast) = (bind(&base), bind(&t));
+    let at0 = slow.jump_at(&fast, 0.0);
+    let w = |p: f64| 2.0 * std::f64::consts::PI / p;
+    assert!(at0[0].q_rad < 1e-15 && at0[0].dq_rad_s < 1e-15);
+    assert!((at0[0].ddq_rad_s2 - 0.8 * (w(1.1).powi(2) - w(1.6).powi(2))).abs() < 1e-9);
+    assert!(slow.jump_at(&fast, 0.4)[0].q_rad > 0.1);
+    assert!(slow.jump_at(&slow, 0.4).iter().all(|j| j.q_rad == 0.0));
 }

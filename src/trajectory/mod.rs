@@ -193,6 +193,32 @@ impl TrajectoryConfig {
         self.kind.unwrap_or(TrajectoryKind::Sinusoid)
     }
 
+    /// `over` laid over this table, as a later layer (or a phase's `trajectory`) would be: with
+    /// a `kind`, `over` replaces it whole; without one, each key `over` gives replaces this
+    /// table's (and the kind stays this table's).
+    pub fn overlaid(&self, over: &TrajectoryConfig) -> TrajectoryConfig {
+        if over.kind.is_some() {
+            return over.clone();
+        }
+        fn pick<T: Clone>(over: &Option<T>, base: &Option<T>) -> Option<T> {
+            over.clone().or_else(|| base.clone())
+        }
+        TrajectoryConfig {
+            kind: self.kind,
+            offset_rad: pick(&over.offset_rad, &self.offset_rad),
+            amplitude_rad: pick(&over.amplitude_rad, &self.amplitude_rad),
+            period_s: pick(&over.period_s, &self.period_s),
+            phase_rad: pick(&over.phase_rad, &self.phase_rad),
+            amplitudes_rad: pick(&over.amplitudes_rad, &self.amplitudes_rad),
+            periods_s: pick(&over.periods_s, &self.periods_s),
+            phases_rad: pick(&over.phases_rad, &self.phases_rad),
+            random_phases_seed: pick(&over.random_phases_seed, &self.random_phases_seed),
+            waypoints_rad: pick(&over.waypoints_rad, &self.waypoints_rad),
+            move_s: pick(&over.move_s, &self.move_s),
+            hold_s: pick(&over.hold_s, &self.hold_s),
+        }
+    }
+
     /// Which keys are given, each with the kinds it belongs to and whether that kind needs it.
     fn keys(&self) -> [(&'static str, bool, &'static [TrajectoryKind], bool); 11] {
         use TrajectoryKind::{MinJerk as J, Multisine as M, Sinusoid as S};
@@ -424,6 +450,30 @@ impl AnyReference {
         let (mut q, mut dq, mut ddq) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
         self.sample(0.0, q.as_mut_slice(), dq.as_mut_slice(), ddq.as_mut_slice());
         q
+    }
+
+    /// How far the reference jumps at `t_s` when it is switched from this one to `next` (both
+    /// on absolute time): per joint |Δq_des|, |Δq̇_des|, |Δq̈_des|, zero where the switch is
+    /// continuous. Allocates (a phase switch, not the per-step path).
+    ///
+    /// # Panics
+    /// If the two have different numbers of joints.
+    pub fn jump_at(&self, next: &AnyReference, t_s: f64) -> Vec<SignalRange> {
+        let n = self.dof();
+        assert_eq!(next.dof(), n, "AnyReference::jump_at: joint count");
+        let at = |r: &AnyReference| {
+            let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            r.sample(t_s, &mut q, &mut dq, &mut ddq);
+            [q, dq, ddq]
+        };
+        let (a, b) = (at(self), at(next));
+        (0..n)
+            .map(|j| SignalRange {
+                q_rad: (b[0][j] - a[0][j]).abs(),
+                dq_rad_s: (b[1][j] - a[1][j]).abs(),
+                ddq_rad_s2: (b[2][j] - a[2][j]).abs(),
+            })
+            .collect()
     }
 
     /// Bounds of |q_des|, |q̇_des|, |q̈_des| per joint over all time.
