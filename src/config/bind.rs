@@ -8,6 +8,8 @@ use nalgebra::DVector;
 use super::value::Joints;
 use super::{Config, ConfigError, PerJoint};
 use crate::control::pd::Pd;
+use crate::trajectory::AnyReference;
+#[cfg(test)]
 use crate::trajectory::Sinusoid;
 
 /// A configuration's per-joint values for an arm of a given number of joints.
@@ -18,8 +20,8 @@ pub struct Bound {
     /// The arm's joint names, joint 1 first: what a controller's factory resolves its own
     /// per-joint keys against.
     pub joints: Vec<String>,
-    /// The reference.
-    pub reference: Sinusoid,
+    /// The reference (`[trajectory]`, any kind).
+    pub reference: AnyReference,
     /// `nn.alpha` per joint (N m/s).
     pub alpha: DVector<f64>,
     /// `nn.delta` per joint (N m).
@@ -77,12 +79,7 @@ impl Config {
             eta,
             pd,
             joints: joints.names.to_vec(),
-            reference: Sinusoid {
-                offset_rad: r("trajectory.offset_rad", &t.offset_rad)?,
-                amplitude_rad: r("trajectory.amplitude_rad", &t.amplitude_rad)?,
-                period_s: r("trajectory.period_s", &t.period_s)?,
-                phase_rad: r("trajectory.phase_rad", &t.phase_rad)?,
-            },
+            reference: t.bind(&joints)?,
             alpha: r("nn.alpha", &self.nn.alpha)?,
             delta: r("nn.delta", &self.nn.delta)?,
         })
@@ -102,7 +99,7 @@ mod tests {
         let b = Config::paper_arm()
             .bind(Path::new("models/two_link.xml"), &names(2))
             .unwrap();
-        assert_eq!(b.reference, Sinusoid::paper());
+        assert_eq!(b.reference, AnyReference::Sinusoid(Sinusoid::paper()));
         assert_eq!(b.pd.kp.as_slice(), &[1000.0, 1000.0]);
         assert_eq!(b.joints, names(2));
     }

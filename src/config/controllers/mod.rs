@@ -45,18 +45,20 @@ builtins![
 pub fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
     let nn = &config.nn;
     let mut rng = ChaCha8Rng::seed_from_u64(nn.seed);
+    // The networks' inputs, whole-arm ones expanded and scaled by the reference's range.
+    let inputs = bound.reference.input_map(&nn.inputs, &nn.input_scale);
     let nets = (0..laws.len())
         .map(|_| {
             Network::random(
                 nn.activation,
                 nn.hidden,
-                nn.inputs.len(),
+                inputs.len(),
                 nn.init_range,
                 &mut rng,
             )
         })
         .collect();
-    let mut fel = Fel::new(bound.pd.clone(), laws, nn.inputs.clone(), nets);
+    let mut fel = Fel::new(bound.pd.clone(), laws, nn.inputs.clone(), nets).with_inputs(inputs);
     if config.log.network || config.log.seconds {
         fel = fel.with_diagnostics();
     }
