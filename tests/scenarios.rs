@@ -59,7 +59,12 @@ fn a_payload_step_changes_qfrc_bias_at_its_step_as_the_analytic_model_predicts()
     assert!(payload.applied());
     let after = bias_at(&mut plant, &q, &dq);
     let mut chain = experiment::analytic_model(&model).unwrap();
-    chain.add_payload(1, 4.0, 1.5, 0.0);
+    chain.add_payload(&smfel::dynamics::payload::PayloadSpec {
+        joint: 1,
+        mass_kg: 4.0,
+        inertia_factor: 1.5,
+        inertia_iso_kgm2: 0.0,
+    });
     let mut expected = [0.0; 2];
     chain.bias(&q, &dq, &mut expected);
     assert!(max_diff(&before, &after) > 10.0, "{before:?} -> {after:?}");

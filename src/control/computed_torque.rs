@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
+use crate::dynamics::payload::PayloadSpec;
 use crate::dynamics::Dynamics;
 use crate::param::{check_each, ConfigError, Joints, PerJoint, Range, Table};
 
@@ -35,14 +36,8 @@ pub struct ComputedTorque {
 pub struct ToldPayload {
     /// Arrival time (s).
     pub at_s: f64,
-    /// The joint whose moving body takes it (index, joint 1 = 0).
-    pub joint: usize,
-    /// Added mass (kg).
-    pub mass_kg: f64,
-    /// The body's rotational inertia becomes `inertia_factor` · I + `inertia_iso_kgm2` · 1.
-    pub inertia_factor: f64,
-    /// See `inertia_factor` (kg m²).
-    pub inertia_iso_kgm2: f64,
+    /// What it adds, and where.
+    pub spec: PayloadSpec,
 }
 
 impl ComputedTorque {
@@ -85,8 +80,7 @@ impl Controller for ComputedTorque {
 
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
         if let Some(p) = self.told.filter(|p| input.t_s + 1e-9 >= p.at_s) {
-            self.model
-                .add_payload(p.joint, p.mass_kg, p.inertia_factor, p.inertia_iso_kgm2);
+            self.model.add_payload(&p.spec);
             self.told = None;
         }
         let q = input.q.as_slice();

@@ -30,6 +30,7 @@
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Unit, Vector3};
 
+use super::payload::PayloadSpec;
 use super::{cholesky_in_place, cholesky_solve_in_place, Dynamics};
 use crate::mujoco::Model;
 use crate::robot::{ModelError, Robot};
@@ -308,17 +309,11 @@ impl Dynamics for Chain {
         self.joint_body.len()
     }
 
-    fn add_payload(
-        &mut self,
-        joint: usize,
-        mass_kg: f64,
-        inertia_factor: f64,
-        inertia_iso_kgm2: f64,
-    ) -> bool {
-        let b = self.joint_body[joint];
-        let iso = Matrix3::identity() * inertia_iso_kgm2;
-        self.links[b].mass += mass_kg;
-        self.links[b].inertia = self.links[b].inertia * inertia_factor + iso;
+    fn add_payload(&mut self, p: &PayloadSpec) -> bool {
+        let b = self.joint_body[p.joint];
+        let iso = Matrix3::identity() * p.inertia_iso_kgm2;
+        self.links[b].mass += p.mass_kg;
+        self.links[b].inertia = self.links[b].inertia * p.inertia_factor + iso;
         self.robot.bodies[b].mass = self.links[b].mass;
         self.robot.bodies[b].inertia = self.links[b].inertia;
         true

@@ -22,9 +22,11 @@
 use nalgebra::DMatrix;
 
 pub mod chain;
+pub mod payload;
 pub mod two_link;
 
 pub use chain::Chain;
+pub use payload::PayloadSpec;
 pub use two_link::{ArmParams, TwoLink};
 
 /// Rigid-body dynamics of an arm with [`Dynamics::dof`] joints:
@@ -51,18 +53,12 @@ pub trait Dynamics: Send + std::fmt::Debug {
     /// tests (J).
     fn energy(&mut self, q: &[f64], dq: &[f64]) -> f64;
 
-    /// A payload on the body that joint `joint` moves (a scenario): its mass grows by
+    /// A payload on the body that joint `payload.joint` moves (a scenario): its mass grows by
     /// `mass_kg` (kg, at its centre of mass) and its rotational inertia about the centre of
     /// mass becomes `inertia_factor` · I + `inertia_iso_kgm2` · 1 (kg m²). `false`: this
     /// model cannot change (the default).
-    fn add_payload(
-        &mut self,
-        joint: usize,
-        mass_kg: f64,
-        inertia_factor: f64,
-        inertia_iso_kgm2: f64,
-    ) -> bool {
-        let _ = (joint, mass_kg, inertia_factor, inertia_iso_kgm2);
+    fn add_payload(&mut self, payload: &PayloadSpec) -> bool {
+        let _ = payload;
         false
     }
     /// Sets the viscous damping D of joint `joint` (N m s/rad; a scenario). `false`: this model

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use super::mujoco::copy_into;
 use super::{actuate, Plant, PlantError, Snapshot};
+use crate::dynamics::payload::PayloadSpec;
 use crate::dynamics::{Dynamics, Rk4};
 use crate::robot::Robot;
 
@@ -128,17 +129,8 @@ impl<D: Dynamics> Plant for AnalyticPlant<D> {
         self.dynamics.set_params(&from.params);
     }
 
-    fn add_payload(
-        &mut self,
-        joint: usize,
-        mass_kg: f64,
-        inertia_factor: f64,
-        inertia_iso_kgm2: f64,
-    ) -> Result<(), PlantError> {
-        if self
-            .dynamics
-            .add_payload(joint, mass_kg, inertia_factor, inertia_iso_kgm2)
-        {
+    fn add_payload(&mut self, payload: &PayloadSpec) -> Result<(), PlantError> {
+        if self.dynamics.add_payload(payload) {
             Ok(())
         } else {
             Err(PlantError::Unsupported(

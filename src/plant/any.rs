@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use super::{AnalyticPlant, ModelError, MujocoPlant, Plant, PlantError, Snapshot};
+use crate::dynamics::payload::PayloadSpec;
 use crate::mujoco::Model;
 use crate::robot::Robot;
 
@@ -118,15 +119,8 @@ impl Plant for AnyPlant {
     fn restore(&mut self, from: &Snapshot) {
         self.inner_mut().restore(from)
     }
-    fn add_payload(
-        &mut self,
-        joint: usize,
-        mass_kg: f64,
-        inertia_factor: f64,
-        inertia_iso_kgm2: f64,
-    ) -> Result<(), PlantError> {
-        self.inner_mut()
-            .add_payload(joint, mass_kg, inertia_factor, inertia_iso_kgm2)
+    fn add_payload(&mut self, payload: &PayloadSpec) -> Result<(), PlantError> {
+        self.inner_mut().add_payload(payload)
     }
     fn joint_friction(&self, joint: usize) -> (f64, f64) {
         self.inner().joint_friction(joint)

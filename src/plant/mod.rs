@@ -23,6 +23,7 @@ pub use self::any::{AnyPlant, PlantKind};
 pub use self::mujoco::MujocoPlant;
 pub use crate::robot::ModelError;
 
+use crate::dynamics::payload::PayloadSpec;
 use crate::mujoco::MjError;
 use crate::robot::Robot;
 
@@ -87,17 +88,11 @@ pub trait Plant {
     /// Restores a state saved by [`Plant::snapshot`] of the same plant.
     fn restore(&mut self, from: &Snapshot);
 
-    /// A payload on the body joint `joint` moves (see [`crate::dynamics::Dynamics::add_payload`]):
-    /// mass + `mass_kg` at the centre of mass, rotational inertia → `inertia_factor` · I +
-    /// `inertia_iso_kgm2` · 1. The default refuses.
-    fn add_payload(
-        &mut self,
-        joint: usize,
-        mass_kg: f64,
-        inertia_factor: f64,
-        inertia_iso_kgm2: f64,
-    ) -> Result<(), PlantError> {
-        let _ = (joint, mass_kg, inertia_factor, inertia_iso_kgm2);
+    /// A payload on the body joint `payload.joint` moves (see
+    /// [`crate::dynamics::Dynamics::add_payload`]): mass + `mass_kg` at the centre of mass,
+    /// rotational inertia → `inertia_factor` · I + `inertia_iso_kgm2` · 1. The default refuses.
+    fn add_payload(&mut self, payload: &PayloadSpec) -> Result<(), PlantError> {
+        let _ = payload;
         Err(PlantError::Unsupported(
             "this plant cannot change its masses".into(),
         ))

@@ -4,6 +4,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::{actuate, ModelError, Plant, PlantError, Snapshot};
+use crate::dynamics::payload::PayloadSpec;
 use crate::mujoco::{Data, Model};
 use crate::robot::Robot;
 
@@ -126,18 +127,12 @@ impl Plant for MujocoPlant {
         self.set_params(&from.params);
     }
 
-    fn add_payload(
-        &mut self,
-        joint: usize,
-        mass_kg: f64,
-        inertia_factor: f64,
-        inertia_iso_kgm2: f64,
-    ) -> Result<(), PlantError> {
-        let body = self.robot.bodies[self.robot.joints[joint].body].id;
+    fn add_payload(&mut self, p: &PayloadSpec) -> Result<(), PlantError> {
+        let body = self.robot.bodies[self.robot.joints[p.joint].body].id;
         let model = self.data.model_mut()?;
-        model.body_mass_mut()[body] += mass_kg;
+        model.body_mass_mut()[body] += p.mass_kg;
         for i in model.body_inertia_mut()[body].iter_mut() {
-            *i = *i * inertia_factor + inertia_iso_kgm2;
+            *i = *i * p.inertia_factor + p.inertia_iso_kgm2;
         }
         Ok(())
     }

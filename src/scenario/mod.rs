@@ -33,6 +33,7 @@ pub use self::payload::Payload;
 
 use rand::Rng;
 
+use crate::dynamics::payload::PayloadSpec;
 use crate::plant::{Plant, PlantError};
 
 /// The scenario kinds by name, as the `[scenario.*]` tables and the studies call them, in the
@@ -188,7 +189,7 @@ impl ScenarioSet {
                 // A change that changes nothing, now: a plant that cannot take the payload
                 // fails here, and one that must copy a shared model does it before the loop.
                 plant
-                    .add_payload(p.joint, 0.0, 1.0, 0.0)
+                    .add_payload(&PayloadSpec::nothing(p.joint))
                     .map_err(|e| ("payload", e))?;
             }
         }

@@ -81,20 +81,11 @@ fn inform(belief: &mut Chain, config: &Config, own: bool, model: &Model) -> Opti
     let mut later = None;
     if let Some(p) = set.payload {
         if p.at_s <= 0.0 {
-            Dynamics::add_payload(
-                belief,
-                p.joint,
-                p.mass_kg,
-                p.inertia_factor,
-                p.inertia_iso_kgm2,
-            );
+            Dynamics::add_payload(belief, &p.spec);
         } else {
             later = Some(ToldPayload {
                 at_s: p.at_s,
-                joint: p.joint,
-                mass_kg: p.mass_kg,
-                inertia_factor: p.inertia_factor,
-                inertia_iso_kgm2: p.inertia_iso_kgm2,
+                spec: p.spec,
             });
         }
     }
