@@ -24,17 +24,20 @@
 //! .is_err());
 //! ```
 
-use std::path::Path;
 use std::sync::{Arc, LazyLock, RwLock};
 
+mod scenarios;
+
+pub use self::scenarios::{
+    register_scenario, scenario, scenario_names, ScenarioContext, ScenarioEntry, ScenarioFactory,
+    StudyMagnitude,
+};
 use super::tables::TableSpec;
-use super::value::{Joints, Table};
+use super::value::Table;
 use crate::config::{Bound, Config, ConfigError};
 use crate::control::any::AnyController;
 use crate::mujoco::Model;
 use crate::plant::ModelError;
-use crate::robot::Robot;
-use crate::scenario::Scenario;
 
 /// Builds a registered controller of a config for an arm: the config, its per-joint values for
 /// the arm's joints, and the loaded model.
@@ -137,50 +140,99 @@ pub enum RegistryError {
     TableTaken(&'static str, &'static str),
 }
 
-static REGISTRY: LazyLock<RwLock<Vec<Entry>>> =
-    LazyLock::new(|| RwLock::new(super::controllers::builtins()));
+/// A list of named entries behind a lock: the controllers, the scenarios.
+pub(crate) struct List<E: 'static>(LazyLock<RwLock<Vec<E>>>);
 
-fn read() -> std::sync::RwLockReadGuard<'static, Vec<Entry>> {
-    // A panic while the lock is held cannot leave the list half-written (pushes only).
-    REGISTRY.read().unwrap_or_else(|e| e.into_inner())
+/// What a [`List`] holds.
+pub(crate) trait Named: Clone {
+    /// The name it is registered under.
+    fn name(&self) -> &'static str;
 }
 
-/// Registers a controller under its name; refuses a name that is taken or malformed.
-pub fn register(entry: Entry) -> Result<(), RegistryError> {
-    let ok = !entry.name.is_empty()
-        && entry
-            .name
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
-    if !ok {
-        return Err(RegistryError::BadName(entry.name));
+impl<E: Named> List<E> {
+    /// A list that starts with what `init` gives.
+    pub(crate) const fn new(init: fn() -> RwLock<Vec<E>>) -> Self {
+        List(LazyLock::new(init))
     }
-    let mut list = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
-    if list.iter().any(|e| e.name == entry.name) {
-        return Err(RegistryError::Taken(entry.name));
+
+    pub(crate) fn read(&self) -> std::sync::RwLockReadGuard<'_, Vec<E>> {
+        // A panic while the lock is held cannot leave the list half-written (pushes only).
+        self.0.read().unwrap_or_else(|e| e.into_inner())
     }
-    for spec in &entry.tables {
-        let taken = super::layers::is_schema_table(spec.name)
-            || list
-                .iter()
-                .flat_map(|e| e.tables.iter())
-                .any(|t| t.name == spec.name);
-        if taken {
-            return Err(RegistryError::TableTaken(entry.name, spec.name));
+
+    /// Adds `entry`; refuses a name that a config cannot spell or that is taken, and whatever
+    /// `refuse` refuses (given the entries there are).
+    pub(crate) fn register(
+        &self,
+        entry: E,
+        refuse: impl FnOnce(&[E], &E) -> Result<(), RegistryError>,
+    ) -> Result<(), RegistryError> {
+        let name = entry.name();
+        let ok = !name.is_empty()
+            && name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
+        if !ok {
+            return Err(RegistryError::BadName(name));
         }
+        let mut list = self.0.write().unwrap_or_else(|e| e.into_inner());
+        if list.iter().any(|e| e.name() == name) {
+            return Err(RegistryError::Taken(name));
+        }
+        refuse(&list, &entry)?;
+        list.push(entry);
+        Ok(())
     }
-    list.push(entry);
-    Ok(())
+
+    /// The entry called `name`, if registered.
+    pub(crate) fn get(&self, name: &str) -> Option<E> {
+        self.read().iter().find(|e| e.name() == name).cloned()
+    }
+
+    /// Every name, in the order of registration.
+    pub(crate) fn names(&self) -> Vec<&'static str> {
+        self.read().iter().map(Named::name).collect()
+    }
+}
+
+impl Named for Entry {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+}
+
+static REGISTRY: List<Entry> = List::new(|| RwLock::new(super::controllers::builtins()));
+
+fn read() -> std::sync::RwLockReadGuard<'static, Vec<Entry>> {
+    REGISTRY.read()
+}
+
+/// Registers a controller under its name; refuses a name that is taken or malformed, and a
+/// table that is a schema table or another controller's.
+pub fn register(entry: Entry) -> Result<(), RegistryError> {
+    REGISTRY.register(entry, |list, entry| {
+        for spec in &entry.tables {
+            let taken = super::layers::is_schema_table(spec.name)
+                || list
+                    .iter()
+                    .flat_map(|e| e.tables.iter())
+                    .any(|t| t.name == spec.name);
+            if taken {
+                return Err(RegistryError::TableTaken(entry.name, spec.name));
+            }
+        }
+        Ok(())
+    })
 }
 
 /// The entry called `name`, if registered.
 pub fn get(name: &str) -> Option<Entry> {
-    read().iter().find(|e| e.name == name).cloned()
+    REGISTRY.get(name)
 }
 
 /// Every registered name, the built-in ones first, then in the order of registration.
 pub fn names() -> Vec<&'static str> {
-    read().iter().map(|e| e.name).collect()
+    REGISTRY.names()
 }
 
 /// The built-in controllers' names, in their table order.
@@ -199,160 +251,8 @@ pub fn tables() -> Vec<TableSpec> {
             out.push(*spec);
         }
     }
-    out.extend(read_scenarios().iter().map(|e| e.table));
+    out.extend(scenarios::tables());
     out
-}
-
-/// What a registered scenario is built for: the arm, its model file, the control period.
-#[derive(Debug)]
-pub struct ScenarioContext<'a> {
-    /// Where the configuration came from, for messages.
-    pub origin: &'a str,
-    /// The model file, for messages.
-    pub model: &'a Path,
-    /// The arm.
-    pub robot: &'a Robot,
-    /// Its joints' names, joint 1 first.
-    pub joint_names: &'a [String],
-    /// The control period (s).
-    pub dt_s: f64,
-}
-
-impl ScenarioContext<'_> {
-    /// The arm's joints, to resolve per-joint keys against.
-    pub fn joints(&self) -> Joints<'_> {
-        Joints {
-            origin: self.origin,
-            model: self.model,
-            names: self.joint_names,
-        }
-    }
-}
-
-/// Builds a registered scenario's hook from its table's TOML value for an arm.
-pub type ScenarioFactory = Arc<
-    dyn Fn(&toml::Value, &ScenarioContext<'_>) -> Result<Box<dyn Scenario + Send>, ConfigError>
-        + Send
-        + Sync,
->;
-
-/// The table of a registered scenario in the default study of `smfel compare`, for an arm and
-/// a run of the given duration (s).
-pub type StudyMagnitude = Arc<dyn Fn(&Robot, f64) -> Option<toml::Value> + Send + Sync>;
-
-/// A registered scenario: a kind beside the built-in ones of [`crate::scenario::NAMES`], with
-/// its table `[scenario.NAME]` (off when absent), its hook, and its magnitude in the default
-/// study (if it takes part in it).
-#[derive(Clone)]
-pub struct ScenarioEntry {
-    /// Its name: `[scenario.NAME]`, and the kind's name in a compare study.
-    pub name: &'static str,
-    /// What it does, in one line.
-    pub description: &'static str,
-    table: TableSpec,
-    factory: ScenarioFactory,
-    magnitude: Option<StudyMagnitude>,
-}
-
-impl std::fmt::Debug for ScenarioEntry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ScenarioEntry")
-            .field("name", &self.name)
-            .field("description", &self.description)
-            .finish_non_exhaustive()
-    }
-}
-
-impl ScenarioEntry {
-    /// The scenario of the table `T` (whose `NAME` is `scenario.NAME`), built by `build` from
-    /// the table, checked as `T` says, for an arm. Its hooks run after the built-in
-    /// scenarios' in every control step.
-    pub fn new<T: Table, S: Scenario + Send + 'static>(
-        description: &'static str,
-        build: impl Fn(&T, &ScenarioContext<'_>) -> Result<S, ConfigError> + Send + Sync + 'static,
-    ) -> Self {
-        ScenarioEntry {
-            name: T::NAME.strip_prefix("scenario.").unwrap_or(T::NAME),
-            description,
-            table: TableSpec::optional::<T>(),
-            factory: Arc::new(move |value, ctx| {
-                let table: T = super::tables::decode(value.clone(), ctx.origin)?;
-                table.check_joints(&ctx.joints())?;
-                Ok(Box::new(build(&table, ctx)?))
-            }),
-            magnitude: None,
-        }
-    }
-
-    /// The same entry, in the default study of `smfel compare` with the table `magnitude`
-    /// gives for an arm and a run duration (s).
-    pub fn in_default_study<T: Table>(
-        mut self,
-        magnitude: impl Fn(&Robot, f64) -> T + Send + Sync + 'static,
-    ) -> Self {
-        self.magnitude = Some(Arc::new(move |robot, run_s| {
-            toml::Value::try_from(magnitude(robot, run_s)).ok()
-        }));
-        self
-    }
-
-    /// Its hook for an arm, from its table's value.
-    pub fn build(
-        &self,
-        value: &toml::Value,
-        ctx: &ScenarioContext<'_>,
-    ) -> Result<Box<dyn Scenario + Send>, ConfigError> {
-        (self.factory)(value, ctx)
-    }
-
-    /// Whether it takes part in the default study.
-    pub fn in_study(&self) -> bool {
-        self.magnitude.is_some()
-    }
-
-    /// Its table in the default study, for an arm and a run duration (s); `None` when it takes
-    /// no part in it.
-    pub fn magnitude(&self, robot: &Robot, run_s: f64) -> Option<toml::Value> {
-        self.magnitude.as_ref().and_then(|m| m(robot, run_s))
-    }
-}
-
-static SCENARIOS: LazyLock<RwLock<Vec<ScenarioEntry>>> =
-    LazyLock::new(|| RwLock::new(super::scenarios::builtins()));
-
-fn read_scenarios() -> std::sync::RwLockReadGuard<'static, Vec<ScenarioEntry>> {
-    SCENARIOS.read().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Registers a scenario under its name; refuses a name that is malformed, a built-in kind's
-/// (or `nominal`), or registered already.
-pub fn register_scenario(entry: ScenarioEntry) -> Result<(), RegistryError> {
-    let ok = !entry.name.is_empty()
-        && entry.table.name.starts_with("scenario.")
-        && entry
-            .name
-            .chars()
-            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_');
-    if !ok {
-        return Err(RegistryError::BadName(entry.name));
-    }
-    let mut list = SCENARIOS.write().unwrap_or_else(|e| e.into_inner());
-    let builtin = crate::scenario::NAMES.contains(&entry.name) || entry.name == "nominal";
-    if builtin || list.iter().any(|e| e.name == entry.name) {
-        return Err(RegistryError::Taken(entry.name));
-    }
-    list.push(entry);
-    Ok(())
-}
-
-/// The registered scenario called `name`, if any.
-pub fn scenario(name: &str) -> Option<ScenarioEntry> {
-    read_scenarios().iter().find(|e| e.name == name).cloned()
-}
-
-/// The registered scenarios' names, in the order of registration.
-pub fn scenario_names() -> Vec<&'static str> {
-    read_scenarios().iter().map(|e| e.name).collect()
 }
 
 impl AnyController {
