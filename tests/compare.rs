@@ -166,8 +166,10 @@ fn an_interrupted_study_keeps_its_finished_cells_and_their_table() {
     assert!(again.is_err());
 }
 
+/// A cell the plant cannot run (Coulomb friction on the analytic plant) refuses the whole
+/// study before any cell runs (issue 19 item 4): on stderr, naming the cell, nothing written.
 #[test]
-fn a_cell_the_plant_cannot_run_is_a_failed_row_and_an_input_error() {
+fn a_cell_the_plant_cannot_run_refuses_the_study_before_any_runs() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("cmp");
     let out = common::run(&[
@@ -185,13 +187,8 @@ fn a_cell_the_plant_cannot_run_is_a_failed_row_and_an_input_error() {
         "--out",
         out_dir.to_str().unwrap(),
     ]);
-    assert_eq!(out.status.code(), Some(2), "{}", common::stderr(&out));
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("Coulomb"), "{stdout}");
-    let long = read(&out_dir.join(compare::COMPARE_CSV));
-    let status = col(&long, "status");
-    let states: Vec<&str> = long[1..].iter().map(|r| r[status].as_str()).collect();
-    assert_eq!(states, ["completed", "completed", "failed"]);
+    common::assert_clean_error(&out, 2, &["cell friction / pd / seed 1", "Coulomb"]);
+    assert!(!out_dir.exists(), "nothing written");
 }
 
 #[test]

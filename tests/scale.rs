@@ -553,23 +553,30 @@ fn under_sensor_noise_the_figures_kept_in_memory_show_the_true_state_like_the_cs
 fn empty_shards_and_shards_of_failed_points_merge_into_the_single_machine_table() {
     let model = common::model();
     let model = model.to_str().unwrap();
-    // Two points, one of which fails (the control period is not a multiple of the timestep),
-    // over three shards: shard 3 has no point, shard 2 only the failed one.
+    // Two points, one of which fails (its folder is taken by a file: its run cannot start
+    // its outputs; a bad value would be refused before any point runs), over three shards:
+    // shard 3 has no point, shard 2 only the failed one.
     let base = [
         "sweep",
         model,
         "--param",
-        "sim.dt_s",
+        "nn.alpha",
         "--values",
-        "0.001,0.0015",
+        "100,200",
         "--duration",
         "0.2",
         "--out",
         "study",
     ];
     let (one, many) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for dir in [one.path(), many.path()] {
+        std::fs::create_dir(dir.join("study")).unwrap();
+        std::fs::write(dir.join("study/nn.alpha=200"), "in the way").unwrap();
+    }
     let whole = in_dir(one.path(), &base);
-    assert_eq!(whole.status.code(), Some(2), "{}", common::stderr(&whole));
+    let err = common::stderr(&whole);
+    assert_ne!(whole.status.code(), Some(0), "{err}");
+    assert!(err.contains("1 of 2 points failed"), "{err}");
     for k in 1..=3 {
         let shard = format!("{k}/3");
         let mut args = base.to_vec();

@@ -139,6 +139,14 @@ pub enum CompareError {
     /// The model or the config cannot be used.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A cell's run could not start (found before any cell runs).
+    #[error("{cell}: {source}")]
+    Cell {
+        /// The cell.
+        cell: String,
+        /// Why its run could not start.
+        source: RunError,
+    },
     /// The study folder cannot be used.
     #[error(transparent)]
     OutputDir(#[from] OutputError),
@@ -401,7 +409,23 @@ pub fn compare_with(
                     folder_safe(&named.name),
                     controller_name(controller)
                 ));
-                cells.push((named.name.clone(), controller, seed, config, preset, folder));
+                // Built up to its loop before anything runs: a cell that could not start
+                // (no [pd] for a model without a preset, a scenario the plant cannot model)
+                // refuses the study here, on stderr, not as a failed row after the others.
+                let run = RunOptions {
+                    model: opts.model.clone(),
+                    config,
+                    preset,
+                    out_dir: folder,
+                    force: opts.force,
+                    plant: opts.plant,
+                    plots: opts.cell_plots,
+                };
+                engine::preflight(&run).map_err(|source| CompareError::Cell {
+                    cell: label.clone(),
+                    source,
+                })?;
+                cells.push((named.name.clone(), controller, seed, run));
             }
         }
     }
@@ -410,16 +434,16 @@ pub fn compare_with(
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
     engine::refuse_existing_results(
-        cells.iter().map(|(.., folder)| folder.as_path()),
+        cells.iter().map(|(.., run)| run.out_dir.as_path()),
         opts.force,
     )?;
     let labels: Vec<Cell> = cells
         .iter()
-        .map(|(scenario, controller, seed, .., folder)| Cell {
+        .map(|(scenario, controller, seed, run)| Cell {
             controller: *controller,
             scenario: scenario.clone(),
             seed: *seed,
-            folder: folder.clone(),
+            folder: run.out_dir.clone(),
             status: CellStatus::Skipped,
             reason: None,
             joints: Vec::new(),
@@ -428,25 +452,10 @@ pub fn compare_with(
             input_error: false,
         })
         .collect();
-    let outcomes = engine::run_cells(
-        cells,
-        stop,
-        OnStop::Skip,
-        &|_, _| tick(),
-        |(.., config, preset, folder)| {
-            let run = RunOptions {
-                model: opts.model.clone(),
-                config,
-                preset,
-                out_dir: folder,
-                force: opts.force,
-                plant: opts.plant,
-                plots: opts.cell_plots,
-            };
-            let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
-            run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
-        },
-    );
+    let outcomes = engine::run_cells(cells, stop, OnStop::Skip, &|_, _| tick(), |(.., run)| {
+        let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
+        run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
+    });
     let results: Vec<Cell> = labels
         .into_iter()
         .zip(outcomes)

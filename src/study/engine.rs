@@ -8,6 +8,8 @@
 //! * **Signals**: with [`OnStop::Skip`] a cell that has not started when the stop flag is set
 //!   is [`Outcome::Skipped`] without running; with [`OnStop::Run`] it runs and sees the flag
 //!   itself (it stops at once and reports itself interrupted, leaving its folder).
+//! * **Cells that cannot start**: [`preflight`] builds a cell's run up to its loop, so a study
+//!   refuses a bad cell before any runs.
 //! * **Folders**: [`refuse_existing_results`] refuses, before anything runs, a cell folder that
 //!   holds a run's results (without `force`): a cell would refuse it only once others ran.
 //! * **Tables**: [`write_csv`] and [`write_text`] write a study table into the locked, staged
@@ -24,7 +26,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::experiment::{RunError, RunOptions, Setup};
 use crate::output::{OutputDir, OutputError};
+use crate::plant::ModelError;
 use crate::sim::{Status, WriteError};
 
 /// How a cell of a study ended: a run's own [`Status`], or why it did not run to one.
@@ -168,6 +172,20 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .map(|s| s.to_string())
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "a panic without a message".into())
+}
+
+/// Builds everything `run`'s experiment builds before its loop (a model path the summary can
+/// record, the model, the arm, the config bound to it, the plant, the controller, the
+/// scenarios) and drops it: a study calls this for every cell before any runs, so a cell that
+/// could not start is refused up front instead of becoming a failed row after the others ran.
+pub fn preflight(run: &RunOptions) -> Result<(), RunError> {
+    if run.model.to_str().is_none() {
+        return Err(RunError::Model(ModelError::Unsupported {
+            path: run.model.clone(),
+            reason: "the model path is not valid UTF-8 (summary.json records it as text)".into(),
+        }));
+    }
+    Setup::new(&run.model, &run.config, run.plant).map(drop)
 }
 
 /// Refuses, unless `force`, the first cell folder among `folders` that holds one of the

@@ -226,6 +226,16 @@ pub enum SweepError {
         /// The config error, naming the key.
         source: ConfigError,
     },
+    /// A point's run could not start: its model, or its config against the model (a
+    /// per-joint list of the wrong length, a control period that is no multiple of the
+    /// timestep, a payload that leaves the link no mass). Found before anything runs.
+    #[error("sweep value {value}: {source}")]
+    Point {
+        /// The value (cut to a sane length).
+        value: String,
+        /// Why its run could not start.
+        source: RunError,
+    },
     /// The sweep folder cannot be used: `sweep.csv` exists (and no `force`), another sweep
     /// holds the folder, or it cannot be created.
     #[error(transparent)]
@@ -434,8 +444,13 @@ pub fn sweep_with(
     let all_names = point_folder_names(&all_points);
     let points: Vec<Point> = mine.iter().map(|&i| all_points[i].clone()).collect();
     let names: Vec<String> = mine.iter().map(|&i| all_names[i].clone()).collect();
-    let mut configs = Vec::with_capacity(points.len());
-    for point in &points {
+    let folders: Vec<PathBuf> = names.iter().map(|n| opts.out_dir.join(n)).collect();
+    // Every point's config resolved, and everything its run builds before its loop built
+    // once (the model, the config bound to the arm, the plant, the controller, the
+    // scenarios), before anything is written or runs: a point that could not start is
+    // refused here, naming its value and the key, not after the others ran.
+    let mut runs: Vec<(Point, RunOptions)> = Vec::with_capacity(points.len());
+    for (point, out_dir) in points.iter().zip(folders) {
         let mut sets = opts.sets.clone();
         sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
         let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)
@@ -443,7 +458,20 @@ pub fn sweep_with(
             value: clip(&point_label(point)),
             source,
         })?;
-        configs.push((point.clone(), config, preset));
+        let run = RunOptions {
+            model: opts.model.clone(),
+            config,
+            preset,
+            out_dir,
+            force: opts.force,
+            plant: opts.plant,
+            plots: opts.plots,
+        };
+        engine::preflight(&run).map_err(|source| SweepError::Point {
+            value: clip(&point_label(point)),
+            source,
+        })?;
+        runs.push((point.clone(), run));
     }
     let heatmap = if opts.random.is_some() || opts.shard.is_some() {
         None
@@ -465,24 +493,10 @@ pub fn sweep_with(
         &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
         opts.force,
     )?;
-    let folders: Vec<PathBuf> = names.iter().map(|n| opts.out_dir.join(n)).collect();
-    engine::refuse_existing_results(folders.iter().map(PathBuf::as_path), opts.force)?;
-    let runs: Vec<(Point, RunOptions)> = configs
-        .into_iter()
-        .zip(folders)
-        .map(|((point, config, preset), out_dir)| {
-            let run = RunOptions {
-                model: opts.model.clone(),
-                config,
-                preset,
-                out_dir,
-                force: opts.force,
-                plant: opts.plant,
-                plots: opts.plots,
-            };
-            (point, run)
-        })
-        .collect();
+    engine::refuse_existing_results(
+        runs.iter().map(|(_, run)| run.out_dir.as_path()),
+        opts.force,
+    )?;
     let baselines = shared_baselines(&runs);
     let labels: Vec<(Point, PathBuf)> = runs
         .iter()
