@@ -92,3 +92,72 @@ fn compare_refuses_a_cell_that_cannot_start_before_any_runs() {
     );
     assert!(!out.exists(), "nothing written");
 }
+
+/// Runs `cmd` and waits at most 20 s for it (a hang is killed and fails the test).
+fn within_20_s(mut cmd: std::process::Command) -> std::process::Output {
+    use std::time::{Duration, Instant};
+    let mut child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("smfel starts");
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{cmd:?} still running after 20 s (a read that blocks or never ends)");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// Issue 19 item 5: `SMFEL_FONT` and `compare --study` are read only when they are regular
+/// files of a bounded size: a FIFO (which would block before the signal handlers could stop
+/// anything) and a device (`/dev/zero`, which never ends) are refused by name at once.
+#[test]
+fn a_fifo_or_a_device_as_the_font_or_the_study_is_refused_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo");
+    nix::unistd::mkfifo(&fifo, nix::sys::stat::Mode::S_IRWXU).expect("mkfifo");
+    let fifo = fifo.to_str().unwrap();
+    let out = dir.path().join("out");
+    for font in [fifo, "/dev/zero"] {
+        // Under a 4 GiB address-space limit: a regression must not read /dev/zero into the
+        // shared machine's memory for 20 s.
+        let mut cmd = std::process::Command::new("sh");
+        cmd.current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("SMFEL_FONT", font)
+            .args(["-c", "ulimit -v 4194304 && exec \"$0\" \"$@\""])
+            .arg(env!("CARGO_BIN_EXE_smfel"))
+            .args(["run", "--duration", "0.05", "--no-baseline", "--out"])
+            .arg(&out);
+        let got = within_20_s(cmd);
+        assert_ne!(got.status.code(), Some(0));
+        let err = common::stderr(&got);
+        assert!(
+            err.contains(font) && err.contains("not a regular file"),
+            "{err}"
+        );
+        assert!(!out.exists(), "nothing written");
+    }
+    for study in ["/dev/zero", fifo] {
+        let mut cmd = common::smfel();
+        cmd.args(["compare", "--study", study, "--out"]).arg(&out);
+        let got = within_20_s(cmd);
+        common::assert_clean_error(&got, INPUT, &[study, "study", "not a regular file"]);
+        assert!(!out.exists(), "nothing written");
+    }
+    // A study file larger than a config may be (1 MiB) is refused before it is read.
+    let big = dir.path().join("big.toml");
+    std::fs::write(&big, vec![b'#'; (1 << 20) + 1]).unwrap();
+    let mut cmd = common::smfel();
+    cmd.arg("compare")
+        .arg("--study")
+        .arg(&big)
+        .arg("--out")
+        .arg(&out);
+    let got = within_20_s(cmd);
+    common::assert_clean_error(&got, INPUT, &["big.toml", "more than"]);
+}

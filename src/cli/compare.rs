@@ -42,6 +42,9 @@ pub(super) struct CompareArgs {
     cell_plots: bool,
 }
 
+/// The largest study file read: a study is a page of keys, as a config is.
+const STUDY_MAX_BYTES: u64 = crate::config::layers::MAX_CONFIG_BYTES;
+
 /// `smfel compare`: the study from the defaults, the study file and the flags, then the table.
 pub(super) fn compare(args: CompareArgs) -> u8 {
     if let Err(code) = install_stop_handler() {
@@ -68,6 +71,10 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         Err(e) => return fail(&e),
     };
     if let Some(path) = &args.study {
+        // Checked before it is opened: a FIFO would block, a device never end.
+        if let Err(e) = crate::output::check_regular_file(path, STUDY_MAX_BYTES) {
+            return bad_input(format!("{}: cannot read the study: {e}", path.display()));
+        }
         study = match compare::read_study(path, &model, &config, study) {
             Ok(s) => s,
             Err(e) => return fail(&e),

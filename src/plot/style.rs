@@ -45,6 +45,9 @@ pub enum PlotError {
     },
 }
 
+/// The largest font file read (64 MiB; DejaVu Sans is 0.7 MiB, the largest CJK fonts ~30 MiB).
+pub const MAX_FONT_BYTES: u64 = 64 << 20;
+
 static FONT: OnceLock<Result<(), PlotError>> = OnceLock::new();
 
 /// Loads the plot font once (from `SMFEL_FONT` or the default path); an error names the file.
@@ -58,7 +61,10 @@ pub fn ensure_font() -> Result<(), PlotError> {
             path: path.clone(),
             reason,
         };
-        let bytes = std::fs::read(&path).map_err(|e| fail(e.to_string()))?;
+        // A regular file of a sane size only: SMFEL_FONT=/dev/zero would read until the
+        // memory ran out, and a FIFO would block before any signal could stop the command.
+        let bytes = crate::output::read_regular_file(&path, MAX_FONT_BYTES)
+            .map_err(|e| fail(e.to_string()))?;
         // Registered once per process for the lifetime of the program.
         let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
         plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
