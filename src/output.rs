@@ -42,6 +42,15 @@ pub enum OutputError {
         /// The path.
         path: PathBuf,
     },
+    /// A previous study's table lists this run folder, which this study no longer writes,
+    /// but it holds something smfel did not write: it is not removed.
+    #[error("{}: listed by the previous table but not by this one, and it holds `{entry}`, which smfel did not write; move the folder away or choose another --out", path.display())]
+    Foreign {
+        /// The folder.
+        path: PathBuf,
+        /// The first entry that is not a run's file.
+        entry: String,
+    },
     /// The folder cannot be created, opened or locked.
     #[error(transparent)]
     Io(#[from] WriteError),

@@ -161,3 +161,165 @@ fn a_fifo_or_a_device_as_the_font_or_the_study_is_refused_at_once() {
     let got = within_20_s(cmd);
     common::assert_clean_error(&got, INPUT, &["big.toml", "more than"]);
 }
+
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Issue 19 item 9: `--force` with a smaller sweep removes the previous run's point folders
+/// that its table no longer lists, and only those smfel wrote: a listed folder holding a file
+/// of the user's refuses the sweep before anything is removed or runs.
+#[test]
+fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let ok = |values: &str, force: bool| {
+        let mut args = vec!["--param", "nn.alpha", "--values", values];
+        if force {
+            args.push("--force");
+        }
+        let got = sweep(&model(), &out, &args);
+        assert_eq!(got.status.code(), Some(0), "{}", common::stderr(&got));
+    };
+    ok("1,2,3", false);
+    // A folder no table lists is not smfel's to remove.
+    std::fs::create_dir(out.join("mine")).unwrap();
+    std::fs::write(out.join("mine/summary.json"), "{}").unwrap();
+    ok("1,2", true);
+    assert_eq!(
+        names_in(&out),
+        ["mine", "nn.alpha=1", "nn.alpha=2", "sweep.csv"]
+    );
+    ok("1,2,3", true);
+    std::fs::write(out.join("nn.alpha=3/notes.txt"), "mine").unwrap();
+    let got = sweep(
+        &model(),
+        &out,
+        &["--param", "nn.alpha", "--values", "1", "--force"],
+    );
+    common::assert_clean_error(&got, INPUT, &["nn.alpha=3", "notes.txt", "did not write"]);
+    assert_eq!(
+        names_in(&out),
+        [
+            "mine",
+            "nn.alpha=1",
+            "nn.alpha=2",
+            "nn.alpha=3",
+            "sweep.csv"
+        ],
+        "a refusal removes nothing"
+    );
+}
+
+/// Issue 19 item 9: the same for a compare study's cells; and a study that fails exits with
+/// its reason on stderr, not only in the report on stdout.
+#[test]
+fn a_smaller_study_with_force_removes_its_stale_cells_and_failures_are_on_stderr() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let study = |seeds: &str, extra: &[&str]| {
+        let mut args = vec![
+            "compare",
+            "--controllers",
+            "pd",
+            "--scenarios",
+            "nominal",
+            "--seeds",
+            seeds,
+            "--duration",
+            "0.05",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        common::run(&args)
+    };
+    let got = study("1..2", &[]);
+    assert_eq!(got.status.code(), Some(0), "{}", common::stderr(&got));
+    let got = study("2", &["--force"]);
+    assert_eq!(got.status.code(), Some(0), "{}", common::stderr(&got));
+    assert_eq!(names_in(&out.join("cells")), ["nominal__pd__seed2"]);
+    // A cell that cannot write its folder (a file is in the way) fails after the checks: the
+    // exit code says so, and stderr says why.
+    std::fs::write(out.join("cells/nominal__pd__seed3"), "in the way").unwrap();
+    let got = study("3", &["--force"]);
+    let err = common::stderr(&got);
+    assert_eq!(got.status.code(), Some(4), "{err}");
+    assert!(
+        err.starts_with("error: cell nominal / pd / seed 3: ") && err.contains("1 of 1 cells"),
+        "{err}"
+    );
+}
+
+/// Issue 19 item 9: `smfel bench` checks its `--out` before it runs any case: a file as the
+/// folder, or a bench.json already there without `--force`, is refused at once.
+#[test]
+fn bench_checks_its_folder_before_any_case_and_keeps_bench_json_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("bench.json"), "previous").unwrap();
+    let start = std::time::Instant::now();
+    // 3600 s per repetition: were a case run first, the test would not end.
+    let mut cmd = common::smfel();
+    cmd.args(["bench", "--duration", "3600", "--no-testspeed", "--out"])
+        .arg(&out);
+    let got = within_20_s(cmd);
+    common::assert_clean_error(&got, INPUT, &["bench.json", "--force"]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("bench.json")).unwrap(),
+        "previous"
+    );
+    let file = dir.path().join("file");
+    std::fs::write(&file, "").unwrap();
+    let mut cmd = common::smfel();
+    cmd.args(["bench", "--duration", "3600", "--no-testspeed", "--out"])
+        .arg(&file);
+    let got = within_20_s(cmd);
+    assert_ne!(got.status.code(), Some(0));
+    assert!(common::stderr(&got).contains("not a directory"));
+    assert!(start.elapsed() < std::time::Duration::from_secs(20));
+    // With --force it runs and replaces the file.
+    let got = common::run(&[
+        "bench",
+        "models/two_link.xml",
+        "--duration",
+        "0.01",
+        "--reps",
+        "1",
+        "--no-testspeed",
+        "--force",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(got.status.code(), Some(0), "{}", common::stderr(&got));
+    assert!(std::fs::read_to_string(out.join("bench.json"))
+        .unwrap()
+        .starts_with('{'));
+}
+
+/// Issue 19 item 9: a seed above 2^63 - 1 (what nn.seed holds) is refused when `--seeds` is
+/// parsed, by sweep and compare alike, before anything runs.
+#[test]
+fn seeds_above_i64_max_are_refused_at_parse_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    for cmd in ["sweep", "compare"] {
+        let got = common::run(&[
+            cmd,
+            "--seeds",
+            "9223372036854775807,9223372036854775808",
+            "--duration",
+            "0.05",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        common::assert_clean_error(&got, INPUT, &["9223372036854775808", "2^63 - 1"]);
+        assert!(!out.exists());
+    }
+}

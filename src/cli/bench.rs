@@ -1,11 +1,13 @@
 //! `smfel bench`: what each part of a run costs next to `mj_step`, per model.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
 
 use super::common::{after_print, bad_input, error, fail, print_out};
 use super::exit;
+use crate::output::OutputDir;
 
 #[derive(Debug, Args)]
 pub(super) struct BenchArgs {
@@ -26,7 +28,13 @@ pub(super) struct BenchArgs {
     /// Folder for bench.json.
     #[arg(long, value_name = "DIR", default_value = "out/bench")]
     out: PathBuf,
+    /// Overwrite an existing bench.json.
+    #[arg(long)]
+    force: bool,
 }
+
+/// The file `smfel bench` writes into `--out`.
+const BENCH_JSON: &str = "bench.json";
 
 pub(super) fn bench(args: BenchArgs) -> u8 {
     if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 3600.0) {
@@ -53,16 +61,25 @@ pub(super) fn bench(args: BenchArgs) -> u8 {
         log_every: args.log_every,
         testspeed: !args.no_testspeed,
     };
+    // The folder is checked (and locked) before any case runs: a file as --out, or a
+    // bench.json already there without --force, is refused up front, not after minutes.
+    let mut out = match OutputDir::open(&args.out, &[BENCH_JSON], args.force) {
+        Ok(o) => o,
+        Err(e) => return fail(&e),
+    };
     let report = match crate::bench::bench(&opts) {
         Ok(r) => r,
         Err(e) => return fail(&e),
     };
-    let json = args.out.join("bench.json");
-    let saved = std::fs::create_dir_all(&args.out)
-        .and_then(|()| {
-            let text = serde_json::to_string_pretty(&report).map_err(std::io::Error::other)?;
-            std::fs::write(&json, text + "\n")
+    let json = out.path(BENCH_JSON);
+    let saved = serde_json::to_string_pretty(&report)
+        .map_err(std::io::Error::other)
+        .and_then(|text| {
+            let (mut file, _) = out.create(BENCH_JSON).map_err(|e| e.source)?;
+            file.write_all((text + "\n").as_bytes())?;
+            file.sync_all()
         })
+        .and_then(|()| out.finish().map_err(|e| e.source))
         .map_err(|e| format!("{}: {e}", json.display()));
     let printed = print_out(&format!(
         "{}\nbench.json in {}\n",

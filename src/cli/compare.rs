@@ -169,12 +169,38 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     for e in &report.figure_errors {
         error(format!("figure not drawn: {e}"));
     }
+    let failed: Vec<&compare::Cell> = report
+        .cells
+        .iter()
+        .filter(|c| c.status == "failed")
+        .collect();
+    // The reason of a failing exit is on stderr too, not only in the report on stdout.
+    let first_failure = |cells: &[&compare::Cell]| {
+        if let Some(c) = cells.first() {
+            error(format!(
+                "cell {} / {} / seed {}: {}; {} of {} cells failed, every row is in {}",
+                c.scenario,
+                compare::controller_name(c.controller),
+                c.seed,
+                c.reason.as_deref().unwrap_or("failed"),
+                failed.len(),
+                report.cells.len(),
+                report.out_dir.join(compare::COMPARE_CSV).display()
+            ));
+        }
+    };
     let code = if report.interrupted {
+        error(format!(
+            "study interrupted; finished cells are in {}",
+            report.out_dir.join(compare::COMPARE_CSV).display()
+        ));
         exit::INTERRUPTED
     } else if report.cells.iter().any(|c| c.input_error) {
+        let input: Vec<&compare::Cell> = failed.iter().copied().filter(|c| c.input_error).collect();
+        first_failure(&input);
         exit::INPUT
-    } else if report.cells.iter().any(|c| c.status == "failed") || !report.figure_errors.is_empty()
-    {
+    } else if !failed.is_empty() || !report.figure_errors.is_empty() {
+        first_failure(&failed);
         exit::OUTPUT
     } else {
         exit::OK

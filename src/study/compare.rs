@@ -437,6 +437,11 @@ pub fn compare_with(
         cells.iter().map(|(.., run)| run.out_dir.as_path()),
         opts.force,
     )?;
+    if opts.force {
+        // The previous table's cells that this study will not run.
+        let keep: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
+        engine::remove_unlisted_runs(&out.path(COMPARE_CSV), &opts.out_dir.join("cells"), &keep)?;
+    }
     let labels: Vec<Cell> = cells
         .iter()
         .map(|(scenario, controller, seed, run)| Cell {

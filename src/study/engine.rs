@@ -209,6 +209,95 @@ pub fn refuse_existing_results<'a>(
     Ok(())
 }
 
+/// With `force`, before a study runs: the run folders that the previous study's `table` (its
+/// CSV, with a `folder` column) listed and that this study will not write (`keep`) are
+/// removed, so that no folder is left that no table describes. A listed folder is removed
+/// only when smfel wrote it: a folder (not a symlink) that holds nothing but a run's files
+/// ([`crate::experiment::OUTPUTS`] and their staged `.NAME.partial-PID` copies); one with
+/// anything else is refused, naming it, and one a run is writing into (locked) is refused as
+/// a folder in use. Each listed folder is taken as the sub-folder of `dir` with its name, so a
+/// table written from another working directory names the same folders. Returns the
+/// removed folders.
+pub fn remove_unlisted_runs(
+    table: &Path,
+    dir: &Path,
+    keep: &[PathBuf],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let Ok(mut reader) = csv::Reader::from_path(table) else {
+        return Ok(Vec::new());
+    };
+    let Some(column) = reader
+        .headers()
+        .ok()
+        .and_then(|h| h.iter().position(|c| c == "folder"))
+    else {
+        return Ok(Vec::new());
+    };
+    let mut listed: Vec<PathBuf> = Vec::new();
+    for record in reader.records().map_while(Result::ok) {
+        let Some(name) = record.get(column).and_then(|f| Path::new(f).file_name()) else {
+            continue;
+        };
+        let folder = dir.join(name);
+        if !keep.contains(&folder) && !listed.contains(&folder) {
+            listed.push(folder);
+        }
+    }
+    // Every folder checked (and locked) first, then removed: a refusal removes nothing.
+    let mut held = Vec::new();
+    for folder in listed {
+        match std::fs::symlink_metadata(&folder) {
+            Ok(meta) if meta.is_dir() => {}
+            _ => continue,
+        }
+        let io = |source| {
+            OutputError::Io(WriteError {
+                path: folder.clone(),
+                source,
+            })
+        };
+        let entries = std::fs::read_dir(&folder).map_err(io)?;
+        for entry in entries {
+            let entry = entry.map_err(io)?;
+            let name = entry.file_name();
+            let name = name.to_string_lossy();
+            let is_file = entry.file_type().map_err(io)?.is_file();
+            let ours = crate::experiment::OUTPUTS.iter().any(|o| {
+                *o == name || {
+                    let stem = o.rsplit_once('.').map_or(*o, |(stem, _)| stem);
+                    name.starts_with(&format!(".{stem}.partial-"))
+                }
+            });
+            if !(is_file && ours) {
+                return Err(OutputError::Foreign {
+                    path: folder.clone(),
+                    entry: name.into_owned(),
+                });
+            }
+        }
+        let lock = std::fs::File::open(&folder).map_err(io)?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(OutputError::Locked { path: folder });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io(e)),
+        }
+        held.push((folder, lock));
+    }
+    let mut removed = Vec::new();
+    for (folder, _lock) in held {
+        std::fs::remove_dir_all(&folder).map_err(|source| {
+            OutputError::Io(WriteError {
+                path: folder.clone(),
+                source,
+            })
+        })?;
+        removed.push(folder);
+    }
+    Ok(removed)
+}
+
 /// Writes the study table `name` into `out` (staged until `out` finishes): the `header`,
 /// then every record of `rows`, flushed and synced; returns where the table will be.
 pub fn write_csv<H, R>(

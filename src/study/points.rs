@@ -137,7 +137,16 @@ pub fn seed_values(spec: &str) -> Result<Vec<String>, SweepError> {
             clip(spec)
         ))
     };
-    let int = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
+    let int = |s: &str| {
+        let seed = s.trim().parse::<u64>().map_err(|_| bad())?;
+        // nn.seed is a TOML integer: a seed above i64::MAX would fail every run later.
+        if seed > MAX_SEED {
+            return Err(SweepError::Usage(format!(
+                "--seeds: seed {seed} is above {MAX_SEED} (2^63 - 1), the largest nn.seed"
+            )));
+        }
+        Ok(seed)
+    };
     let seeds: Vec<u64> = match spec.split_once("..") {
         Some((a, b)) => {
             let (a, b) = (int(a)?, int(b.strip_prefix('=').unwrap_or(b))?);
@@ -150,6 +159,9 @@ pub fn seed_values(spec: &str) -> Result<Vec<String>, SweepError> {
     };
     Ok(seeds.iter().map(u64::to_string).collect())
 }
+
+/// The largest seed (`nn.seed` is a TOML integer, at most 2^63 - 1).
+pub const MAX_SEED: u64 = i64::MAX as u64;
 
 /// The most seeds a `--seeds` range may give (a typo such as `1..50000` is refused).
 const MAX_SEEDS: u64 = 10_000;
@@ -306,7 +318,21 @@ mod tests {
             values(&["1", "2", "3", "4", "5"])
         );
         assert_eq!(seed_values("3,1").unwrap(), values(&["3", "1"]));
-        for bad in ["5..1", "a..b", "1..", "-1", "", "0..100000"] {
+        assert_eq!(
+            seed_values("9223372036854775807").unwrap(),
+            values(&["9223372036854775807"])
+        );
+        for bad in [
+            "5..1",
+            "a..b",
+            "1..",
+            "-1",
+            "",
+            "0..100000",
+            "9223372036854775808",
+            "1,18446744073709551615",
+            "9223372036854775807..9223372036854775808",
+        ] {
             assert!(seed_values(bad).is_err(), "{bad}");
         }
         let key_twice = |a: &str, b: &str| {

@@ -20,6 +20,8 @@
 //!   points run and `sweep.csv` holds every row.
 //! * The sweep folder is an [`OutputDir`]: locked for the whole sweep (a second sweep into it
 //!   is refused), `sweep.csv` protected by `force` and staged, renamed into place at the end.
+//!   With `force`, the point folders the previous `sweep.csv` listed and this sweep does not
+//!   run are removed first (only folders of a run's files: [`engine::remove_unlisted_runs`]).
 //! * The PD-alone baseline is computed once per sweep (per shard) for all the points that share
 //!   it (same model, plant, gains, reference, duration and metric definitions:
 //!   [`experiment::baseline_key`]): by the first point that needs it, after its own loop.
@@ -497,6 +499,11 @@ pub fn sweep_with(
         runs.iter().map(|(_, run)| run.out_dir.as_path()),
         opts.force,
     )?;
+    if opts.force {
+        // The previous table's points that this sweep (all its shards) will not run.
+        let every: Vec<PathBuf> = all_names.iter().map(|n| opts.out_dir.join(n)).collect();
+        engine::remove_unlisted_runs(&out.path(SWEEP_CSV), &opts.out_dir, &every)?;
+    }
     let baselines = shared_baselines(&runs);
     let labels: Vec<(Point, PathBuf)> = runs
         .iter()
