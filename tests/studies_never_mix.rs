@@ -323,3 +323,89 @@ fn seeds_above_i64_max_are_refused_at_parse_time() {
         assert!(!out.exists());
     }
 }
+
+/// `smfel ARGS` run in `dir`.
+fn in_dir(dir: &Path, args: &[&str]) -> std::process::Output {
+    common::smfel()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("smfel runs")
+}
+
+/// Issue 19 item 2: `sweep merge` refuses shards that ran with other contents of the same
+/// `--config` or model file (the paths alike), naming the two shard files; shards of the same
+/// contents merge.
+#[test]
+fn merge_refuses_shards_whose_model_or_config_held_other_contents() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    common::variant(d, "arm.xml", "<mujoco", "<mujoco");
+    let shard = |k: &str| {
+        let got = in_dir(
+            d,
+            &[
+                "sweep",
+                "arm.xml",
+                "--config",
+                "cfg.toml",
+                "--duration",
+                "0.05",
+                "--no-baseline",
+                "--param",
+                "nn.delta",
+                "--values",
+                "0.05,0.1",
+                "--shard",
+                k,
+                "--out",
+                "s",
+                "--force",
+            ],
+        );
+        assert_eq!(got.status.code(), Some(0), "{}", common::stderr(&got));
+    };
+    let merge = || {
+        in_dir(
+            d,
+            &[
+                "sweep",
+                "merge",
+                "s/shard-1-of-2",
+                "s/shard-2-of-2",
+                "--out",
+                "s",
+                "--force",
+            ],
+        )
+    };
+    std::fs::write(d.join("cfg.toml"), "[nn]\nalpha = 100\n").unwrap();
+    shard("1/2");
+    shard("2/2");
+    let got = merge();
+    assert_eq!(got.status.code(), Some(0), "{}", common::stderr(&got));
+    // The config file now holds another alpha: shard 2 ran another sweep.
+    std::fs::write(d.join("cfg.toml"), "[nn]\nalpha = 200\n").unwrap();
+    shard("2/2");
+    common::assert_clean_error(
+        &merge(),
+        INPUT,
+        &[
+            "s/shard-1-of-2/sweep_shard.json",
+            "s/shard-2-of-2/sweep_shard.json",
+            "contents",
+        ],
+    );
+    // Same config again, but the model file's bytes changed (a damping edited).
+    std::fs::write(d.join("cfg.toml"), "[nn]\nalpha = 100\n").unwrap();
+    shard("2/2");
+    assert_eq!(merge().status.code(), Some(0));
+    let model = std::fs::read_to_string(d.join("arm.xml")).unwrap();
+    std::fs::write(
+        d.join("arm.xml"),
+        model.replacen("<mujoco", "<!-- edited -->\n<mujoco", 1),
+    )
+    .unwrap();
+    shard("2/2");
+    common::assert_clean_error(&merge(), INPUT, &["sweep_shard.json", "model file"]);
+}

@@ -10,10 +10,12 @@
 //! * **Shards** (`--shard K/N`): the points of the whole sweep are numbered in order; shard K
 //!   runs the points i with i mod N = K − 1. Its points' folders go where the unsharded sweep
 //!   would put them (`OUT/KEY=VALUE,…`); its own table, and `sweep_shard.json` (which shard,
-//!   its point numbers, and a fingerprint of the sweep), go in `OUT/shard-K-of-N/`. Shards can
-//!   run at once on several machines that share `OUT`.
+//!   its point numbers, a fingerprint of the sweep's options, and `contents_sha256`, the
+//!   SHA-256 of the model file's bytes and of the first point's resolved config), go in
+//!   `OUT/shard-K-of-N/`. Shards can run at once on several machines that share `OUT`.
 //! * **Merge** (`smfel sweep merge OUT/shard-*-of-N --out OUT`): checks that the shards are
-//!   the N shards of one sweep, each once, and writes `OUT/sweep.csv` with every row in point
+//!   the N shards of one sweep, each once (same options, same contents of the model file and
+//!   the config files), and writes `OUT/sweep.csv` with every row in point
 //!   order: byte for byte the table of the same sweep run on one machine into `OUT`; and its
 //!   heat map when the sweep has one.
 
@@ -222,6 +224,11 @@ pub struct ShardInfo {
     pub key_columns: bool,
     /// The sweep folder (the merged table's folder cells are relative to it).
     pub out_dir: PathBuf,
+    /// SHA-256 (hex) of what the paths in `fingerprint` held when the shard ran: the model
+    /// file's bytes and the resolved config of the sweep's first point (defaults, preset,
+    /// `--config`, `--set`); absent in shards written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contents_sha256: Option<String>,
 }
 
 /// The shard tables read for a merge, in shard order.
@@ -293,6 +300,15 @@ pub fn read_shards(dirs: &[PathBuf]) -> Result<Shards, SweepError> {
             )));
         }
         if let Some((first, _)) = parts.first() {
+            if first.contents_sha256 != info.contents_sha256 {
+                return Err(SweepError::Usage(format!(
+                    "{} and {} are shards of different sweeps: the same paths held another \
+                     model file or config when they ran (their contents_sha256 differ); \
+                     rerun the shards with one model and config",
+                    dirs[0].join(SHARD_JSON).display(),
+                    json.display()
+                )));
+            }
             if first.fingerprint != info.fingerprint || first.shard.n != info.shard.n {
                 return Err(SweepError::Usage(format!(
                     "{} and {} are shards of different sweeps (model, config, keys, values or \

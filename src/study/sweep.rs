@@ -429,6 +429,44 @@ fn fingerprint(opts: &SweepOptions) -> String {
     .to_string()
 }
 
+/// What the paths of a shard held: the SHA-256 (hex) of the model file's bytes, then of the
+/// resolved config of the sweep's first point (the same in every shard; it holds the preset,
+/// `--config` and `--set` as they were read). Files the model includes are not hashed.
+fn contents_sha256(opts: &SweepOptions, all_points: &[Point]) -> Result<String, SweepError> {
+    use sha2::{Digest, Sha256};
+    let model = crate::output::read_regular_file(&opts.model, MAX_MODEL_BYTES).map_err(|e| {
+        SweepError::Usage(format!(
+            "{}: cannot read the model: {e}",
+            opts.model.display()
+        ))
+    })?;
+    let mut sets = opts.sets.clone();
+    if let Some(point) = all_points.first() {
+        sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
+    }
+    let (config, _) =
+        Config::load_for_model(&opts.model, opts.config.as_deref(), &sets).map_err(|source| {
+            SweepError::Config {
+                value: all_points
+                    .first()
+                    .map(|p| clip(&point_label(p)))
+                    .unwrap_or_default(),
+                source,
+            }
+        })?;
+    let config = serde_json::to_vec(&config)
+        .map_err(|e| SweepError::Usage(format!("the resolved config: {e}")))?;
+    let mut hash = Sha256::new();
+    for part in [&model, &config] {
+        hash.update((part.len() as u64).to_le_bytes());
+        hash.update(part);
+    }
+    Ok(hash.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The largest model file hashed for a shard's `contents_sha256` (256 MiB).
+const MAX_MODEL_BYTES: u64 = 256 << 20;
+
 /// [`sweep`] with `run_point` running each point with its baseline plan (tests use it to make
 /// a point fail), and `progress` told after each point.
 pub fn sweep_with(
@@ -475,6 +513,11 @@ pub fn sweep_with(
         })?;
         runs.push((point.clone(), run));
     }
+    // A shard records what its model and config files held before its points read them.
+    let contents = match opts.shard {
+        Some(_) => Some(contents_sha256(opts, &all_points)?),
+        None => None,
+    };
     let heatmap = if opts.random.is_some() || opts.shard.is_some() {
         None
     } else {
@@ -564,6 +607,7 @@ pub fn sweep_with(
             random: opts.random.is_some(),
             key_columns,
             out_dir: opts.out_dir.clone(),
+            contents_sha256: contents.clone(),
         };
         let text = serde_json::to_string_pretty(&info).map_err(|e| WriteError {
             path: out.path(scale::SHARD_JSON),
