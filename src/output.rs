@@ -13,12 +13,22 @@
 //!   previous run's outputs that the new run did not write are removed at commit, so no stale
 //!   figure survives next to new data. Until then the previous results are untouched, and a
 //!   staged file that is not committed is removed when the `OutputDir` is dropped.
+//! * **A commit is one step for a reader.** One file of the folder is its marker
+//!   (`summary.json` in a run's folder, the table in a study's): at commit the previous marker
+//!   is removed first and the new one renamed into place last, so a kill at any moment leaves
+//!   the previous results whole (marker there), or this run's whole (marker there), or a folder
+//!   without a marker that claims nothing; never new files beside an old `summary.json` that
+//!   says "completed". Readers trust only a folder with its marker.
 
 use std::fs::{File, OpenOptions};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::sim::WriteError;
+
+/// The marker of a run's folder: renamed into place last, removed first (see
+/// [`OutputDir::finish`]): a folder with a `summary.json` holds one whole run.
+pub const RUN_MARKER: &str = "summary.json";
 
 /// Why an output folder cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -223,35 +233,83 @@ impl OutputDir {
         }
     }
 
-    /// Moves every staged file into place and removes the outputs of a previous run that this
-    /// run did not write.
-    pub fn commit(mut self) -> Result<(), WriteError> {
-        for (tmp, dst) in std::mem::take(&mut self.staged) {
-            std::fs::rename(&tmp, &dst).map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                io_err(&dst)(e)
-            })?;
+    /// The folder's marker: the output readers trust as "this folder holds one whole
+    /// commit": `summary.json` when the folder writes one (a run), else the first of its
+    /// outputs (a study's table: `sweep.csv`, `compare.csv`; `bench.json`).
+    fn marker(&self) -> Option<PathBuf> {
+        self.outputs
+            .iter()
+            .find(|name| **name == RUN_MARKER)
+            .or_else(|| self.outputs.first())
+            .map(|name| self.dir.join(name))
+    }
+
+    /// Moves every staged file into place, the marker last (see [`OutputDir::finish`]).
+    pub fn commit(self) -> Result<(), WriteError> {
+        self.commit_with(false, &mut |_| {})
+    }
+
+    /// The commit, in an order that a kill at any moment cannot turn into a mix: (1) the
+    /// previous marker is removed, (2) every other staged file is renamed into place, (3) with
+    /// `stale`, the previous outputs this commit did not write are removed, (4) the new marker
+    /// is renamed into place. Until (1) the folder is the previous commit, whole; after (4) it
+    /// is this one, whole; in between it has no marker, so nothing claims it is complete.
+    /// `after_step` is called after each step with the path it changed (tests widen the gaps
+    /// with it).
+    fn commit_with(
+        mut self,
+        stale: bool,
+        after_step: &mut dyn FnMut(&Path),
+    ) -> Result<(), WriteError> {
+        let marker = self.marker();
+        let written: Vec<PathBuf> = self.staged.iter().map(|(_, dst)| dst.clone()).collect();
+        let is_marker = |dst: &PathBuf| Some(dst) == marker.as_ref();
+        // The marker's staged file last; whatever fails, the staged files not yet renamed are
+        // removed when `self` drops.
+        self.staged.sort_by_key(|(_, dst)| is_marker(dst));
+        if let Some(marker) = &marker {
+            if std::fs::symlink_metadata(marker).is_ok() {
+                std::fs::remove_file(marker).map_err(io_err(marker))?;
+                after_step(marker);
+            }
+        }
+        let mut stale_done = !stale;
+        while let Some((tmp, dst)) = self.staged.first().cloned() {
+            if is_marker(&dst) && !stale_done {
+                self.remove_stale(&written, after_step)?;
+                stale_done = true;
+            }
+            std::fs::rename(&tmp, &dst).map_err(io_err(&dst))?;
+            self.staged.remove(0);
+            after_step(&dst);
+        }
+        if !stale_done {
+            self.remove_stale(&written, after_step)?;
         }
         Ok(())
     }
 
-    /// Removes the previous run's `name`, if this run did not stage it: called before commit for
-    /// each output, so the folder ends with this run's files only.
-    fn remove_stale(&self) -> Result<(), WriteError> {
+    /// Removes the previous run's outputs that are not among `written` (this commit's): before
+    /// the marker is committed, so the folder ends with this run's files only.
+    fn remove_stale(
+        &self,
+        written: &[PathBuf],
+        after_step: &mut dyn FnMut(&Path),
+    ) -> Result<(), WriteError> {
         for name in &self.outputs {
             let path = self.dir.join(name);
-            let staged = self.staged.iter().any(|(_, dst)| *dst == path);
-            if !staged && std::fs::symlink_metadata(&path).is_ok() {
+            if !written.contains(&path) && std::fs::symlink_metadata(&path).is_ok() {
                 std::fs::remove_file(&path).map_err(io_err(&path))?;
+                after_step(&path);
             }
         }
         Ok(())
     }
 
-    /// [`OutputDir::commit`], after removing the previous run's outputs this run did not write.
+    /// [`OutputDir::commit`], removing the previous run's outputs this run did not write
+    /// before the marker is renamed into place.
     pub fn finish(self) -> Result<(), WriteError> {
-        self.remove_stale()?;
-        self.commit()
+        self.commit_with(true, &mut |_| {})
     }
 }
 
@@ -290,6 +348,58 @@ mod tests {
         assert!(!out.join("b.png").exists(), "a stale figure is removed");
         let left: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
         assert_eq!(left.len(), 1, "no temporary file left: {left:?}");
+    }
+
+    /// Issue 19 item 8: after every step of a commit (where a SIGKILL could land), the folder
+    /// holds the previous run whole, this run whole, or no marker: never a new file beside
+    /// the old `summary.json`. A stale output (the old figure) is gone before the new marker.
+    #[test]
+    fn a_kill_at_any_step_of_a_commit_leaves_old_or_new_never_both() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let outputs = ["trajectory.csv", RUN_MARKER, "fig.png", "network.csv"];
+        for (name, text) in [
+            ("trajectory.csv", "old"),
+            (RUN_MARKER, "old"),
+            ("fig.png", "old"),
+        ] {
+            std::fs::write(d.join(name), text).unwrap();
+        }
+        let mut o = OutputDir::open(d, &outputs, true).unwrap();
+        // The marker staged first, as a run could: the commit still renames it last.
+        for name in [RUN_MARKER, "trajectory.csv", "network.csv"] {
+            o.create(name).unwrap().0.write_all(b"new").unwrap();
+        }
+        let read = |name: &str| std::fs::read_to_string(d.join(name)).ok();
+        let mut steps = 0;
+        o.commit_with(true, &mut |_| {
+            steps += 1;
+            match read(RUN_MARKER).as_deref() {
+                None => {}
+                Some("old") => {
+                    assert_eq!(read("trajectory.csv").as_deref(), Some("old"));
+                    assert_eq!(read("network.csv"), None);
+                }
+                Some(_) => {
+                    assert_eq!(read("trajectory.csv").as_deref(), Some("new"));
+                    assert_eq!(read("network.csv").as_deref(), Some("new"));
+                    assert_eq!(
+                        read("fig.png"),
+                        None,
+                        "no stale figure beside the new marker"
+                    );
+                }
+            }
+        })
+        .unwrap();
+        assert_eq!(
+            steps, 5,
+            "old marker, two files, the stale figure, the new marker"
+        );
+        assert_eq!(read(RUN_MARKER).as_deref(), Some("new"));
+        // A study folder's marker is its first output (its table).
+        let study = OutputDir::open(&d.join("s"), &["sweep.csv", "sweep_shard.json"], false);
+        assert_eq!(study.unwrap().marker(), Some(d.join("s").join("sweep.csv")));
     }
 
     #[test]
