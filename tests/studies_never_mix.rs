@@ -409,3 +409,120 @@ fn merge_refuses_shards_whose_model_or_config_held_other_contents() {
     shard("2/2");
     common::assert_clean_error(&merge(), INPUT, &["sweep_shard.json", "model file"]);
 }
+
+/// Issue 19 item 6: a grid beyond the stated limit (100 000 points) is refused at once,
+/// before it is enumerated, naming the flag that lifts it; a 1000 × 1000 grid used to start
+/// no point within a minute and then ignore SIGINT.
+#[test]
+fn a_huge_grid_is_refused_at_once_with_the_flag_that_lifts_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let values: Vec<String> = (1..=1000).map(|v| v.to_string()).collect();
+    let values = values.join(",");
+    let mut cmd = common::smfel();
+    cmd.args(["sweep", "--duration", "0.05", "--no-baseline", "--out"])
+        .arg(&out)
+        .args(["--param", "nn.alpha", "--values", &values])
+        .args(["--param", "nn.hidden", "--values", &values]);
+    let got = within_20_s(cmd);
+    common::assert_clean_error(&got, INPUT, &["1000000 points", "--max-points"]);
+    assert!(!out.exists());
+    let got = common::run(&[
+        "compare",
+        "--seeds",
+        "0..9999",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    common::assert_clean_error(&got, INPUT, &["490000 cells", "--max-cells"]);
+    assert!(!out.exists());
+}
+
+/// Issue 19 item 6: SIGINT while a big grid's points are being checked ends the sweep
+/// within a second (exit 130), nothing written.
+#[test]
+fn a_signal_while_a_big_grid_is_checked_is_answered_at_once() {
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let values: Vec<String> = (1..=100).map(|v| v.to_string()).collect();
+    let values = values.join(",");
+    let child = common::spawn(&[
+        "sweep",
+        "--duration",
+        "0.05",
+        "--no-baseline",
+        "--out",
+        out.to_str().unwrap(),
+        "--param",
+        "nn.alpha",
+        "--values",
+        &values,
+        "--param",
+        "nn.hidden",
+        "--values",
+        &values,
+    ]);
+    // 10 000 points take seconds to check: the signal comes while they are.
+    std::thread::sleep(Duration::from_millis(500));
+    common::send_signal(&child, "INT");
+    let sent = Instant::now();
+    let got = child.wait_with_output().unwrap();
+    assert!(
+        sent.elapsed() < Duration::from_secs(2),
+        "answered in {:?}",
+        sent.elapsed()
+    );
+    assert_eq!(got.status.code(), Some(130), "{}", common::stderr(&got));
+    assert!(common::stderr(&got).contains("interrupted"));
+    assert!(!out.exists(), "nothing written");
+}
+
+/// Issue 19 item 6: a signal during a sweep stops the running points (their folders kept,
+/// marked interrupted); the points that had not started are `skipped` rows with no folder
+/// (a 100 × 100 sweep used to leave 9 766 folders of points that never ran).
+#[test]
+fn points_a_signal_skips_get_a_row_and_no_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let values: Vec<String> = (1..=40).map(|v| (100 + v).to_string()).collect();
+    let child = common::spawn(&[
+        "sweep",
+        "--param",
+        "nn.alpha",
+        "--values",
+        &values.join(","),
+        "--duration",
+        "100000",
+        "--no-baseline",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    common::wait_until_written(&out.join("nn.alpha=101/trajectory.csv"), 100_000);
+    common::send_signal(&child, "TERM");
+    let got = child.wait_with_output().unwrap();
+    assert_eq!(got.status.code(), Some(130), "{}", common::stderr(&got));
+    let (header, rows) = common::sweep_table(&out);
+    assert_eq!(rows.len(), 40);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (status, folder) = (col("status"), col("folder"));
+    let mut skipped = 0;
+    for row in &rows {
+        let dir = out.join(Path::new(&row[folder]).file_name().unwrap());
+        match &row[status] {
+            "interrupted" => assert!(dir.join("summary.json").is_file(), "{row:?}"),
+            "skipped" => {
+                skipped += 1;
+                assert!(!dir.exists(), "a skipped point has no folder: {row:?}");
+            }
+            other => panic!("status {other}: {row:?}"),
+        }
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if threads < 40 {
+        assert!(
+            skipped >= 40 - threads,
+            "{skipped} skipped on {threads} threads"
+        );
+    }
+}

@@ -40,6 +40,10 @@ pub(super) struct CompareArgs {
     /// Also draw every cell's Fig. 4 and Fig. 5.
     #[arg(long)]
     cell_plots: bool,
+    /// The most cells the study may have (refused before anything runs when it has more;
+    /// raise it to run a bigger study).
+    #[arg(long, value_name = "N", default_value_t = crate::study::MAX_POINTS)]
+    max_cells: u64,
 }
 
 /// The largest study file read: a study is a page of keys, as a config is.
@@ -130,6 +134,13 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         }
     }
     let total = study.controllers.len() * study.scenarios.len() * study.seeds.len();
+    if total as u64 > args.max_cells {
+        return bad_input(format!(
+            "compare: the study has {total} cells, more than --max-cells {} (at a second a \
+             cell, about a day on two cores); pass --max-cells N to run it anyway",
+            args.max_cells
+        ));
+    }
     let bar = progress_bar(total as u64, "cells {bar:40} {pos}/{len} eta {eta}");
     let opts = CompareOptions {
         model,

@@ -84,6 +84,7 @@ impl Classify for SweepError {
     /// A table that cannot be written is an output error; everything else is the input's.
     fn class(&self) -> Class {
         match self {
+            SweepError::Interrupted => Class::Interrupted,
             SweepError::Output(_) => Class::Output,
             SweepError::OutputDir(e) => e.class(),
             _ => Class::Input,
@@ -95,6 +96,7 @@ impl Classify for CompareError {
     /// As for a sweep.
     fn class(&self) -> Class {
         match self {
+            CompareError::Interrupted => Class::Interrupted,
             CompareError::Output(_) => Class::Output,
             CompareError::OutputDir(e) => e.class(),
             _ => Class::Input,

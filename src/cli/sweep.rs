@@ -52,6 +52,10 @@ pub(super) struct SweepArgs {
     /// Seed of the random search.
     #[arg(long, value_name = "S", default_value_t = 1)]
     random_seed: u64,
+    /// The most points the sweep may have (refused before anything runs when it has more;
+    /// raise it to run a bigger grid).
+    #[arg(long, value_name = "N", default_value_t = study::MAX_POINTS)]
+    max_points: u64,
     /// Run only shard K of N of the points (i mod N = K-1); merge the shards' tables with
     /// `smfel sweep merge`.
     #[arg(long, value_name = "K/N")]
@@ -157,6 +161,19 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
         random,
         shard,
     };
+    // Counted from the keys' values, before any point is enumerated or checked.
+    match study::point_count(&opts) {
+        Some(n) if n <= args.max_points => {}
+        n => {
+            return bad_input(format!(
+                "sweep: the grid has {} points, more than --max-points {} (at a second a \
+                 point, about a day on two cores); pass --max-points N to run it anyway, or \
+                 split it with --shard",
+                n.map_or("more than 2^64".to_string(), |n| n.to_string()),
+                args.max_points
+            ));
+        }
+    }
     let bar = progress_bar(0, "sweep {bar:40} {pos}/{len} points, eta {eta}");
     let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);

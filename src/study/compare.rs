@@ -139,6 +139,9 @@ pub enum CompareError {
     /// The model or the config cannot be used.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A signal came while the cells were being checked, before any ran: nothing written.
+    #[error("study interrupted while its cells were checked; nothing ran or was written")]
+    Interrupted,
     /// A cell's run could not start (found before any cell runs).
     #[error("{cell}: {source}")]
     Cell {
@@ -368,6 +371,9 @@ pub fn compare_with(
     for named in &study.scenarios {
         for &controller in &study.controllers {
             for &seed in &study.seeds {
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Err(CompareError::Interrupted);
+                }
                 let label = format!(
                     "cell {} / {} / seed {seed}",
                     named.name,

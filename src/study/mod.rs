@@ -19,10 +19,12 @@ pub mod sweep;
 
 pub use self::engine::CellStatus;
 pub use self::points::{
-    folder_names, grid_points, point_folder_names, seed_values, sweep_points, Point, SweepAxis,
+    folder_names, grid_points, point_count, point_folder_names, seed_values, sweep_points, Point,
+    SweepAxis,
 };
 pub use self::scale::{merge, RandomRange, RandomSearch, Shard, ShardInfo};
 pub use self::sweep::{
     sweep, sweep_columns, sweep_observed, sweep_with, PointError, PointFailure, SweepError,
-    SweepOptions, SweepReport, SweepRow, SEED_KEY, SWEEP_CSV, SWEEP_HEATMAP_PNG,
+    SweepOptions, SweepReport, SweepRow, MAX_POINTS, SEED_KEY, SKIPPED, SWEEP_CSV,
+    SWEEP_HEATMAP_PNG,
 };

@@ -214,6 +214,19 @@ pub(super) fn point_label(point: &[(String, String)]) -> String {
     }
 }
 
+/// How many points the sweep has, from the number of values of each key (and of random
+/// points) without enumerating them; `None` when it would not fit in a `u64`.
+pub fn point_count(opts: &SweepOptions) -> Option<u64> {
+    let grid = opts
+        .axes
+        .iter()
+        .try_fold(1u64, |n, a| n.checked_mul(a.values.len() as u64))?;
+    match &opts.random {
+        Some(r) => grid.checked_mul(r.points as u64),
+        None => Some(grid),
+    }
+}
+
 /// Every point of the sweep in order: the random points (if any) crossed with the grid.
 pub fn sweep_points(opts: &SweepOptions) -> Result<Vec<Point>, SweepError> {
     let Some(random) = &opts.random else {

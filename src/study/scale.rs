@@ -275,7 +275,10 @@ pub fn read_shards(dirs: &[PathBuf]) -> Result<Shards, SweepError> {
         // that never finished (the merged table promises the whole sweep).
         let read =
             read_rows(&table).map_err(|e| SweepError::Usage(format!("{}: {e}", csv.display())))?;
-        if let Some(row) = read.iter().find(|r| r.status == CellStatus::Interrupted) {
+        if let Some(row) = read
+            .iter()
+            .find(|r| matches!(r.status, CellStatus::Interrupted | CellStatus::Skipped))
+        {
             return Err(SweepError::Usage(format!(
                 "{}: point {} was interrupted: rerun the shard (--shard {}/{} --force) before \
                  merging",

@@ -18,6 +18,9 @@
 //!   after the transient, on a log colour scale.
 //! * A point that fails, or panics, is a `failed` row with its message in `error`; the other
 //!   points run and `sweep.csv` holds every row.
+//! * A signal stops the running points (each keeps its folder, marked interrupted); the
+//!   points that had not started are `skipped` rows without a folder. A signal while the
+//!   points are being checked ends the sweep before anything is written.
 //! * The sweep folder is an [`OutputDir`]: locked for the whole sweep (a second sweep into it
 //!   is refused), `sweep.csv` protected by `force` and staged, renamed into place at the end.
 //!   With `force`, the point folders the previous `sweep.csv` listed and this sweep does not
@@ -30,7 +33,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
 use super::engine::{self, CellStatus, OnStop, Outcome};
@@ -51,6 +54,13 @@ pub const SWEEP_CSV: &str = "sweep.csv";
 
 /// The heat map of a two-key grid, in the sweep folder.
 pub const SWEEP_HEATMAP_PNG: &str = "sweep_heatmap.png";
+
+/// The `error` cell of a point that a signal skipped before it started (it has no folder).
+pub const SKIPPED: &str = "interrupted before it started";
+
+/// The most points `smfel sweep` runs unless `--max-points` lifts it (at a second a point,
+/// about a day of runs on two cores): a bigger grid is refused before it is enumerated.
+pub const MAX_POINTS: u64 = 100_000;
 
 /// The key that `--seeds` sweeps; it is not a heat-map axis (the map averages over it).
 pub const SEED_KEY: &str = "nn.seed";
@@ -238,6 +248,9 @@ pub enum SweepError {
         /// Why its run could not start.
         source: RunError,
     },
+    /// A signal came while the points were being checked, before any ran: nothing written.
+    #[error("sweep interrupted while its points were checked; nothing ran or was written")]
+    Interrupted,
     /// The sweep folder cannot be used: `sweep.csv` exists (and no `force`), another sweep
     /// holds the folder, or it cannot be created.
     #[error(transparent)]
@@ -491,6 +504,10 @@ pub fn sweep_with(
     // refused here, naming its value and the key, not after the others ran.
     let mut runs: Vec<(Point, RunOptions)> = Vec::with_capacity(points.len());
     for (point, out_dir) in points.iter().zip(folders) {
+        // Answered within one point's check (milliseconds), however large the grid.
+        if stop.load(Ordering::Relaxed) {
+            return Err(SweepError::Interrupted);
+        }
         let mut sets = opts.sets.clone();
         sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
         let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)
@@ -552,7 +569,7 @@ pub fn sweep_with(
         .iter()
         .map(|(point, run)| (point.clone(), run.out_dir.clone()))
         .collect();
-    let outcomes = engine::run_cells(runs, stop, OnStop::Run, progress, |(_, run)| {
+    let outcomes = engine::run_cells(runs, stop, OnStop::Skip, progress, |(_, run)| {
         let plan = experiment::baseline_key(&run)
             .and_then(|key| baselines.get(&key).cloned())
             .map_or(BaselinePlan::Run, BaselinePlan::Once);
@@ -568,7 +585,13 @@ pub fn sweep_with(
             }
             Outcome::Failed(e) => PointError::Run(e),
             Outcome::Panicked(message) => PointError::Panic(message),
-            Outcome::Skipped => unreachable!("a sweep runs every point (OnStop::Run)"),
+            Outcome::Skipped => {
+                // A signal came before it started: a row that says so, and no folder.
+                let mut row = SweepRow::failed(&point, &folder, SKIPPED.into());
+                row.status = CellStatus::Skipped;
+                rows.push(row);
+                continue;
+            }
         };
         rows.push(SweepRow::failed(&point, &folder, error.to_string()));
         failures.push(PointFailure {
@@ -621,7 +644,9 @@ pub fn sweep_with(
         })
     });
     out.finish()?;
-    let interrupted = rows.iter().any(|r| r.status == CellStatus::Interrupted);
+    let interrupted = rows
+        .iter()
+        .any(|r| matches!(r.status, CellStatus::Interrupted | CellStatus::Skipped));
     Ok(SweepReport {
         rows,
         csv: csv_path,
