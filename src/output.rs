@@ -3,6 +3,13 @@
 //! * **One writer at a time.** [`OutputDir::open`] takes an exclusive lock on the folder (an
 //!   `flock` on the directory itself, so nothing is created for it); a second run into the same
 //!   folder is refused at once.
+//! * **Nothing inside a study another process writes.** A study holds its folder's
+//!   [`STUDY_LOCK`] for as long as its tables may be written ([`lock_study`]: exclusively for a
+//!   sweep, a compare study, a merge; shared by the shards of a sweep). While a folder is open,
+//!   the study lock of every study folder around it is held shared: a run or a shard into a
+//!   folder inside a running study (or a sweep over running shards) is refused, naming the
+//!   holder's pid and command line when `/proc/locks` tells it. A study's own points are
+//!   inside the folder it holds, and are not refused.
 //! * **Nothing is touched before the run is known to start.** The folder is created, and an
 //!   existing one checked, only when this is called, after the model and config were accepted.
 //!   Every file a run writes counts as a result: without `force`, any of them already there is
@@ -41,10 +48,21 @@ pub enum OutputError {
         path: PathBuf,
     },
     /// Another process holds the folder's lock.
-    #[error("{}: another smfel run is writing into this folder; wait for it or choose another --out", path.display())]
+    #[error("{}: another smfel run is writing into this folder{}; wait for it or choose another --out", path.display(), holder_of(path))]
     Locked {
         /// The folder.
         path: PathBuf,
+    },
+    /// Another process writes into a folder that holds this one (a sweep, study or shard
+    /// over it, or a run), for as long as its tables may be written.
+    #[error("{}: the study folder {} is held by another smfel process{by}; wait for it or choose another --out", path.display(), holder.display())]
+    InUse {
+        /// The folder asked for.
+        path: PathBuf,
+        /// The study folder (it, or one around it) that another process holds.
+        holder: PathBuf,
+        /// ` (held by pid N: command line)` when `/proc/locks` tells it, else empty.
+        by: String,
     },
     /// Where a result file goes there is something that is not a file (a folder, a device).
     #[error("{}: exists and is not a regular file or a symlink; move it away or choose another --out", path.display())]
@@ -106,11 +124,149 @@ pub fn read_regular_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>
     Ok(bytes)
 }
 
+/// ` (pid N: its command line)` of the process that holds an `flock` on `path`, from
+/// `/proc/locks` (Linux); empty when it cannot be told.
+fn holder_of(path: &Path) -> String {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(ino) = std::fs::metadata(path).map(|m| m.ino()) else {
+        return String::new();
+    };
+    let Ok(locks) = std::fs::read_to_string("/proc/locks") else {
+        return String::new();
+    };
+    let pid = locks.lines().find_map(|line| {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        // "1: FLOCK  ADVISORY  WRITE 1234 08:01:5678 0 EOF"
+        let at = f.iter().position(|w| *w == "FLOCK")?;
+        let (pid, id) = (f.get(at + 3)?, f.get(at + 4)?);
+        (id.rsplit(':').next()?.parse::<u64>().ok()? == ino)
+            .then(|| pid.parse::<u32>().ok())
+            .flatten()
+    });
+    let Some(pid) = pid.filter(|p| *p != std::process::id()) else {
+        return String::new();
+    };
+    let cmd = std::fs::read(format!("/proc/{pid}/cmdline"))
+        .map(|c| {
+            String::from_utf8_lossy(&c)
+                .split('\0')
+                .filter(|a| !a.is_empty())
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .unwrap_or_default();
+    let cmd: String = cmd.chars().take(200).collect();
+    format!(" (held by pid {pid}: {cmd})")
+}
+
+/// The lock file of a study's folder (a sweep's, a compare study's): held exclusively by the
+/// study (shared by the shards of a sweep) for as long as its tables may be written. It stays
+/// in the folder (an empty file).
+pub const STUDY_LOCK: &str = ".smfel-study.lock";
+
+/// The study folders this process holds ([`lock_study`]), canonical: the folders inside them
+/// (its own points and cells) do not lock them again.
+static HELD: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Shared locks on the study lock of every study folder around `dir` (up to the first one
+/// this process holds itself), kept for as long as `dir` is written: while a study holds its
+/// folder, a run or shard into a folder inside it is refused, naming the holder; while such
+/// a run holds its shared lock, a study over it is refused.
+fn lock_around(dir: &Path) -> Result<Vec<File>, OutputError> {
+    let Ok(canonical) = dir.canonicalize() else {
+        return Ok(Vec::new());
+    };
+    let held = HELD.lock().map(|h| h.clone()).unwrap_or_default();
+    let mut locks = Vec::new();
+    for around in canonical.ancestors().skip(1) {
+        if held.iter().any(|h| h == around) {
+            break;
+        }
+        let lock = around.join(STUDY_LOCK);
+        let Ok(file) = File::open(&lock) else {
+            continue;
+        };
+        match file.try_lock_shared() {
+            Ok(()) => locks.push(file),
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(OutputError::InUse {
+                    path: dir.to_path_buf(),
+                    holder: around.to_path_buf(),
+                    by: holder_of(&lock),
+                })
+            }
+            Err(std::fs::TryLockError::Error(_)) => {}
+        }
+    }
+    Ok(locks)
+}
+
+/// A study's hold on its folder ([`lock_study`]), released when dropped.
+#[derive(Debug)]
+pub struct StudyLock {
+    _lock: File,
+    _around: Vec<File>,
+    held: Option<PathBuf>,
+}
+
+/// Locks the study folder `dir` (created if needed) for as long as the returned guard lives:
+/// exclusively for a sweep, a study or a merge, `shared` for the shards of one sweep. Refused,
+/// naming the holder, while another process holds it (a study, or shards when `shared` is
+/// not asked), or while a study holds a folder around it.
+pub fn lock_study(dir: &Path, shared: bool) -> Result<StudyLock, OutputError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let around = lock_around(dir)?;
+    let path = dir.join(STUDY_LOCK);
+    let file = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(io_err(&path))?;
+    let got = if shared {
+        file.try_lock_shared()
+    } else {
+        file.try_lock()
+    };
+    match got {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(OutputError::InUse {
+                path: dir.to_path_buf(),
+                holder: dir.to_path_buf(),
+                by: holder_of(&path),
+            })
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+    }
+    let held = dir.canonicalize().ok();
+    if let (Some(h), Ok(mut all)) = (&held, HELD.lock()) {
+        all.push(h.clone());
+    }
+    Ok(StudyLock {
+        _lock: file,
+        _around: around,
+        held,
+    })
+}
+
+impl Drop for StudyLock {
+    fn drop(&mut self) {
+        if let (Some(h), Ok(mut all)) = (&self.held, HELD.lock()) {
+            if let Some(i) = all.iter().position(|x| x == h) {
+                all.swap_remove(i);
+            }
+        }
+    }
+}
+
 /// A locked output folder with staged files.
 #[derive(Debug)]
 pub struct OutputDir {
     dir: PathBuf,
     _lock: File,
+    /// Shared locks on the study folders around it ([`lock_around`]).
+    _around: Vec<File>,
     outputs: Vec<&'static str>,
     staged: Vec<(PathBuf, PathBuf)>,
 }
@@ -137,6 +293,7 @@ impl OutputDir {
             }
             Err(_) => std::fs::create_dir_all(dir).map_err(io_err(dir))?,
         }
+        let around = lock_around(dir)?;
         let lock = File::open(dir).map_err(io_err(dir))?;
         match lock.try_lock() {
             Ok(()) => {}
@@ -161,6 +318,7 @@ impl OutputDir {
         Ok(OutputDir {
             dir: dir.to_path_buf(),
             _lock: lock,
+            _around: around,
             outputs: outputs.to_vec(),
             staged: Vec::new(),
         })

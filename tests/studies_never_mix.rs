@@ -193,7 +193,13 @@ fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
     ok("1,2", true);
     assert_eq!(
         names_in(&out),
-        ["mine", "nn.alpha=1", "nn.alpha=2", "sweep.csv"]
+        [
+            ".smfel-study.lock",
+            "mine",
+            "nn.alpha=1",
+            "nn.alpha=2",
+            "sweep.csv"
+        ]
     );
     ok("1,2,3", true);
     std::fs::write(out.join("nn.alpha=3/notes.txt"), "mine").unwrap();
@@ -206,6 +212,7 @@ fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
     assert_eq!(
         names_in(&out),
         [
+            ".smfel-study.lock",
             "mine",
             "nn.alpha=1",
             "nn.alpha=2",
@@ -525,4 +532,112 @@ fn points_a_signal_skips_get_a_row_and_no_folder() {
             "{skipped} skipped on {threads} threads"
         );
     }
+}
+
+/// Issue 19 item 1: while a sweep runs, a shard (of another sweep) with `--force` into its
+/// folder, and a `smfel run --force` into one of its point folders, are refused, naming the
+/// sweep's pid; while shards run, a whole sweep with `--force` over them is refused too, and
+/// so is their merge. Each is refused before it writes anything.
+#[test]
+fn a_running_sweep_or_shard_holds_its_folder_against_a_concurrent_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = out.to_str().unwrap();
+    let long = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "--duration",
+            "100000",
+            "--no-baseline",
+            "--param",
+            "nn.alpha",
+            "--values",
+            "100,200",
+            "--out",
+            o,
+            "--force",
+        ];
+        args.extend_from_slice(extra);
+        common::spawn(&args)
+    };
+    let refused = |args: &[&str], pid: u32| {
+        let got = common::run(args);
+        common::assert_clean_error(
+            &got,
+            INPUT,
+            &["held by another smfel process", &format!("pid {pid}")],
+        );
+    };
+    let sweep = long(&[]);
+    common::wait_until_written(&out.join("nn.alpha=100/trajectory.csv"), 10_000);
+    refused(
+        &[
+            "sweep",
+            "--duration",
+            "0.05",
+            "--no-baseline",
+            "--set",
+            "nn.hidden=5",
+            "--param",
+            "nn.alpha",
+            "--values",
+            "100,200",
+            "--shard",
+            "1/2",
+            "--out",
+            o,
+            "--force",
+        ],
+        sweep.id(),
+    );
+    assert!(!out.join("shard-1-of-2").exists());
+    let point = out.join("nn.alpha=200");
+    refused(
+        &[
+            "run",
+            "--duration",
+            "0.05",
+            "--force",
+            "--out",
+            point.to_str().unwrap(),
+        ],
+        sweep.id(),
+    );
+    common::send_signal(&sweep, "TERM");
+    assert_eq!(sweep.wait_with_output().unwrap().status.code(), Some(130));
+    // Now a shard runs (into a fresh folder, so that the file waited for is its own): a whole
+    // sweep over it, and a merge, must wait.
+    std::fs::remove_dir_all(&out).unwrap();
+    let shard = long(&["--shard", "1/2"]);
+    common::wait_until_written(&out.join("nn.alpha=100/trajectory.csv"), 10_000);
+    refused(
+        &[
+            "sweep",
+            "--duration",
+            "0.05",
+            "--no-baseline",
+            "--param",
+            "nn.alpha",
+            "--values",
+            "1",
+            "--out",
+            o,
+            "--force",
+        ],
+        shard.id(),
+    );
+    let shard_dir = out.join("shard-1-of-2");
+    refused(
+        &[
+            "sweep",
+            "merge",
+            shard_dir.to_str().unwrap(),
+            "--out",
+            o,
+            "--force",
+        ],
+        shard.id(),
+    );
+    common::send_signal(&shard, "TERM");
+    assert_eq!(shard.wait_with_output().unwrap().status.code(), Some(130));
 }

@@ -446,9 +446,20 @@ pub fn check_out_dir(info: &ShardInfo, out: &Path) -> Result<(), SweepError> {
 /// point order, and draws the heat map when the sweep has one: the files one machine running
 /// the whole sweep into `out` would have written. `out` must be the shards' sweep folder.
 pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, SweepError> {
+    // Exclusively, before the shards are read: not while a shard (or a sweep) still writes
+    // into the sweep folder. A folder that does not exist yet is not created for a refusal.
+    let early = if out.is_dir() {
+        Some(crate::output::lock_study(out, false)?)
+    } else {
+        None
+    };
     let shards = read_shards(dirs)?;
     let info = &shards.parts[0].0;
     check_out_dir(info, out)?;
+    let _study = match early {
+        Some(lock) => lock,
+        None => crate::output::lock_study(out, false)?,
+    };
     let text = shards.merged()?;
     let axes = axes_of(info);
     let heatmap = if info.random {

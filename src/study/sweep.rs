@@ -550,6 +550,10 @@ pub fn sweep_with(
         Some(s) => opts.out_dir.join(s.folder_name()),
         None => opts.out_dir.clone(),
     };
+    // The whole sweep folder is held for as long as the table may be written: exclusively
+    // by a sweep, shared by the shards of one (a run, shard or sweep of another process into
+    // it is refused meanwhile, naming the holder).
+    let _study = crate::output::lock_study(&opts.out_dir, opts.shard.is_some())?;
     let mut out = OutputDir::open(
         &table_dir,
         &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
