@@ -55,7 +55,7 @@ pub enum OutputError {
     },
     /// Another process writes into a folder that holds this one (a sweep, study or shard
     /// over it, or a run), for as long as its tables may be written.
-    #[error("{}: the study folder {} is held by another smfel process{by}; wait for it or choose another --out", path.display(), holder.display())]
+    #[error("{}: another smfel run is writing into the study folder {}{by}; wait for it or choose another --out", path.display(), holder.display())]
     InUse {
         /// The folder asked for.
         path: PathBuf,

@@ -565,7 +565,11 @@ fn a_running_sweep_or_shard_holds_its_folder_against_a_concurrent_force() {
         common::assert_clean_error(
             &got,
             INPUT,
-            &["held by another smfel process", &format!("pid {pid}")],
+            &[
+                "another smfel run",
+                "study folder",
+                &format!("held by pid {pid}"),
+            ],
         );
     };
     let sweep = long(&[]);
