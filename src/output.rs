@@ -3,6 +3,13 @@
 //! * **One writer at a time.** [`OutputDir::open`] takes an exclusive lock on the folder (an
 //!   `flock` on the directory itself, so nothing is created for it); a second run into the same
 //!   folder is refused at once.
+//! * **Nothing inside a study another process writes.** A study holds its folder's
+//!   [`STUDY_LOCK`] for as long as its tables may be written ([`lock_study`]: exclusively for a
+//!   sweep, a compare study, a merge; shared by the shards of a sweep). While a folder is open,
+//!   the study lock of every study folder around it is held shared: a run or a shard into a
+//!   folder inside a running study (or a sweep over running shards) is refused, naming the
+//!   holder's pid and command line when `/proc/locks` tells it. A study's own points are
+//!   inside the folder it holds, and are not refused.
 //! * **Nothing is touched before the run is known to start.** The folder is created, and an
 //!   existing one checked, only when this is called, after the model and config were accepted.
 //!   Every file a run writes counts as a result: without `force`, any of them already there is
@@ -13,11 +20,22 @@
 //!   previous run's outputs that the new run did not write are removed at commit, so no stale
 //!   figure survives next to new data. Until then the previous results are untouched, and a
 //!   staged file that is not committed is removed when the `OutputDir` is dropped.
+//! * **A commit is one step for a reader.** One file of the folder is its marker
+//!   (`summary.json` in a run's folder, the table in a study's): at commit the previous marker
+//!   is removed first and the new one renamed into place last, so a kill at any moment leaves
+//!   the previous results whole (marker there), or this run's whole (marker there), or a folder
+//!   without a marker that claims nothing; never new files beside an old `summary.json` that
+//!   says "completed". Readers trust only a folder with its marker.
 
 use std::fs::{File, OpenOptions};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use crate::sim::WriteError;
+
+/// The marker of a run's folder: renamed into place last, removed first (see
+/// [`OutputDir::finish`]): a folder with a `summary.json` holds one whole run.
+pub const RUN_MARKER: &str = "summary.json";
 
 /// Why an output folder cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -30,10 +48,21 @@ pub enum OutputError {
         path: PathBuf,
     },
     /// Another process holds the folder's lock.
-    #[error("{}: another smfel run is writing into this folder; wait for it or choose another --out", path.display())]
+    #[error("{}: another smfel run is writing into this folder{}; wait for it or choose another --out", path.display(), holder_of(path))]
     Locked {
         /// The folder.
         path: PathBuf,
+    },
+    /// Another process writes into a folder that holds this one (a sweep, study or shard
+    /// over it, or a run), for as long as its tables may be written.
+    #[error("{}: another smfel run is writing into the study folder {}{by}; wait for it or choose another --out", path.display(), holder.display())]
+    InUse {
+        /// The folder asked for.
+        path: PathBuf,
+        /// The study folder (it, or one around it) that another process holds.
+        holder: PathBuf,
+        /// ` (held by pid N: command line)` when `/proc/locks` tells it, else empty.
+        by: String,
     },
     /// Where a result file goes there is something that is not a file (a folder, a device).
     #[error("{}: exists and is not a regular file or a symlink; move it away or choose another --out", path.display())]
@@ -41,9 +70,194 @@ pub enum OutputError {
         /// The path.
         path: PathBuf,
     },
+    /// A previous study's table lists this run folder, which this study no longer writes,
+    /// but it holds something smfel did not write: it is not removed.
+    #[error("{}: listed by the previous table but not by this one, and it holds `{entry}`, which smfel did not write; move the folder away or choose another --out", path.display())]
+    Foreign {
+        /// The folder.
+        path: PathBuf,
+        /// The first entry that is not a run's file.
+        entry: String,
+    },
     /// The folder cannot be created, opened or locked.
     #[error(transparent)]
     Io(#[from] WriteError),
+}
+
+/// Checks, without opening it, that `path` is a regular file (through symlinks) of at most
+/// `max_bytes`: a FIFO would block the reader before any signal could stop it, and a device
+/// (`/dev/zero`) never ends. Returns its size. The error names neither the path nor the
+/// caller's key: the caller wraps it.
+pub fn check_regular_file(path: &Path, max_bytes: u64) -> std::io::Result<u64> {
+    let meta = std::fs::metadata(path)?;
+    if meta.is_dir() {
+        return Err(std::io::Error::other("is a directory"));
+    }
+    if !meta.is_file() {
+        return Err(std::io::Error::other(
+            "is not a regular file (a FIFO, socket or device is refused: it could block or \
+             never end)",
+        ));
+    }
+    if meta.len() > max_bytes {
+        return Err(std::io::Error::other(format!(
+            "is {} bytes, more than the {max_bytes} this file may have",
+            meta.len()
+        )));
+    }
+    Ok(meta.len())
+}
+
+/// Reads `path` whole after [`check_regular_file`], never more than `max_bytes` (a file that
+/// grows while it is read is refused too).
+pub fn read_regular_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    let len = check_regular_file(path, max_bytes)?;
+    let file = File::open(path)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(std::io::Error::other(format!(
+            "grew past the {max_bytes} bytes this file may have while it was read"
+        )));
+    }
+    Ok(bytes)
+}
+
+/// ` (pid N: its command line)` of the process that holds an `flock` on `path`, from
+/// `/proc/locks` (Linux); empty when it cannot be told.
+fn holder_of(path: &Path) -> String {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(ino) = std::fs::metadata(path).map(|m| m.ino()) else {
+        return String::new();
+    };
+    let Ok(locks) = std::fs::read_to_string("/proc/locks") else {
+        return String::new();
+    };
+    let pid = locks.lines().find_map(|line| {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        // "1: FLOCK  ADVISORY  WRITE 1234 08:01:5678 0 EOF"
+        let at = f.iter().position(|w| *w == "FLOCK")?;
+        let (pid, id) = (f.get(at + 3)?, f.get(at + 4)?);
+        (id.rsplit(':').next()?.parse::<u64>().ok()? == ino)
+            .then(|| pid.parse::<u32>().ok())
+            .flatten()
+    });
+    let Some(pid) = pid.filter(|p| *p != std::process::id()) else {
+        return String::new();
+    };
+    let cmd = std::fs::read(format!("/proc/{pid}/cmdline"))
+        .map(|c| {
+            String::from_utf8_lossy(&c)
+                .split('\0')
+                .filter(|a| !a.is_empty())
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .unwrap_or_default();
+    let cmd: String = cmd.chars().take(200).collect();
+    format!(" (held by pid {pid}: {cmd})")
+}
+
+/// The lock file of a study's folder (a sweep's, a compare study's): held exclusively by the
+/// study (shared by the shards of a sweep) for as long as its tables may be written. It stays
+/// in the folder (an empty file).
+pub const STUDY_LOCK: &str = ".smfel-study.lock";
+
+/// The study folders this process holds ([`lock_study`]), canonical: the folders inside them
+/// (its own points and cells) do not lock them again.
+static HELD: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Shared locks on the study lock of every study folder around `dir` (up to the first one
+/// this process holds itself), kept for as long as `dir` is written: while a study holds its
+/// folder, a run or shard into a folder inside it is refused, naming the holder; while such
+/// a run holds its shared lock, a study over it is refused.
+fn lock_around(dir: &Path) -> Result<Vec<File>, OutputError> {
+    let Ok(canonical) = dir.canonicalize() else {
+        return Ok(Vec::new());
+    };
+    let held = HELD.lock().map(|h| h.clone()).unwrap_or_default();
+    let mut locks = Vec::new();
+    for around in canonical.ancestors().skip(1) {
+        if held.iter().any(|h| h == around) {
+            break;
+        }
+        let lock = around.join(STUDY_LOCK);
+        let Ok(file) = File::open(&lock) else {
+            continue;
+        };
+        match file.try_lock_shared() {
+            Ok(()) => locks.push(file),
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(OutputError::InUse {
+                    path: dir.to_path_buf(),
+                    holder: around.to_path_buf(),
+                    by: holder_of(&lock),
+                })
+            }
+            Err(std::fs::TryLockError::Error(_)) => {}
+        }
+    }
+    Ok(locks)
+}
+
+/// A study's hold on its folder ([`lock_study`]), released when dropped.
+#[derive(Debug)]
+pub struct StudyLock {
+    _lock: File,
+    _around: Vec<File>,
+    held: Option<PathBuf>,
+}
+
+/// Locks the study folder `dir` (created if needed) for as long as the returned guard lives:
+/// exclusively for a sweep, a study or a merge, `shared` for the shards of one sweep. Refused,
+/// naming the holder, while another process holds it (a study, or shards when `shared` is
+/// not asked), or while a study holds a folder around it.
+pub fn lock_study(dir: &Path, shared: bool) -> Result<StudyLock, OutputError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let around = lock_around(dir)?;
+    let path = dir.join(STUDY_LOCK);
+    let file = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(io_err(&path))?;
+    let got = if shared {
+        file.try_lock_shared()
+    } else {
+        file.try_lock()
+    };
+    match got {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            return Err(OutputError::InUse {
+                path: dir.to_path_buf(),
+                holder: dir.to_path_buf(),
+                by: holder_of(&path),
+            })
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+    }
+    let held = dir.canonicalize().ok();
+    if let (Some(h), Ok(mut all)) = (&held, HELD.lock()) {
+        all.push(h.clone());
+    }
+    Ok(StudyLock {
+        _lock: file,
+        _around: around,
+        held,
+    })
+}
+
+impl Drop for StudyLock {
+    fn drop(&mut self) {
+        if let (Some(h), Ok(mut all)) = (&self.held, HELD.lock()) {
+            if let Some(i) = all.iter().position(|x| x == h) {
+                all.swap_remove(i);
+            }
+        }
+    }
 }
 
 /// A locked output folder with staged files.
@@ -51,6 +265,8 @@ pub enum OutputError {
 pub struct OutputDir {
     dir: PathBuf,
     _lock: File,
+    /// Shared locks on the study folders around it ([`lock_around`]).
+    _around: Vec<File>,
     outputs: Vec<&'static str>,
     staged: Vec<(PathBuf, PathBuf)>,
 }
@@ -77,6 +293,7 @@ impl OutputDir {
             }
             Err(_) => std::fs::create_dir_all(dir).map_err(io_err(dir))?,
         }
+        let around = lock_around(dir)?;
         let lock = File::open(dir).map_err(io_err(dir))?;
         match lock.try_lock() {
             Ok(()) => {}
@@ -101,6 +318,7 @@ impl OutputDir {
         Ok(OutputDir {
             dir: dir.to_path_buf(),
             _lock: lock,
+            _around: around,
             outputs: outputs.to_vec(),
             staged: Vec::new(),
         })
@@ -173,35 +391,83 @@ impl OutputDir {
         }
     }
 
-    /// Moves every staged file into place and removes the outputs of a previous run that this
-    /// run did not write.
-    pub fn commit(mut self) -> Result<(), WriteError> {
-        for (tmp, dst) in std::mem::take(&mut self.staged) {
-            std::fs::rename(&tmp, &dst).map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                io_err(&dst)(e)
-            })?;
+    /// The folder's marker: the output readers trust as "this folder holds one whole
+    /// commit": `summary.json` when the folder writes one (a run), else the first of its
+    /// outputs (a study's table: `sweep.csv`, `compare.csv`; `bench.json`).
+    fn marker(&self) -> Option<PathBuf> {
+        self.outputs
+            .iter()
+            .find(|name| **name == RUN_MARKER)
+            .or_else(|| self.outputs.first())
+            .map(|name| self.dir.join(name))
+    }
+
+    /// Moves every staged file into place, the marker last (see [`OutputDir::finish`]).
+    pub fn commit(self) -> Result<(), WriteError> {
+        self.commit_with(false, &mut |_| {})
+    }
+
+    /// The commit, in an order that a kill at any moment cannot turn into a mix: (1) the
+    /// previous marker is removed, (2) every other staged file is renamed into place, (3) with
+    /// `stale`, the previous outputs this commit did not write are removed, (4) the new marker
+    /// is renamed into place. Until (1) the folder is the previous commit, whole; after (4) it
+    /// is this one, whole; in between it has no marker, so nothing claims it is complete.
+    /// `after_step` is called after each step with the path it changed (tests widen the gaps
+    /// with it).
+    fn commit_with(
+        mut self,
+        stale: bool,
+        after_step: &mut dyn FnMut(&Path),
+    ) -> Result<(), WriteError> {
+        let marker = self.marker();
+        let written: Vec<PathBuf> = self.staged.iter().map(|(_, dst)| dst.clone()).collect();
+        let is_marker = |dst: &PathBuf| Some(dst) == marker.as_ref();
+        // The marker's staged file last; whatever fails, the staged files not yet renamed are
+        // removed when `self` drops.
+        self.staged.sort_by_key(|(_, dst)| is_marker(dst));
+        if let Some(marker) = &marker {
+            if std::fs::symlink_metadata(marker).is_ok() {
+                std::fs::remove_file(marker).map_err(io_err(marker))?;
+                after_step(marker);
+            }
+        }
+        let mut stale_done = !stale;
+        while let Some((tmp, dst)) = self.staged.first().cloned() {
+            if is_marker(&dst) && !stale_done {
+                self.remove_stale(&written, after_step)?;
+                stale_done = true;
+            }
+            std::fs::rename(&tmp, &dst).map_err(io_err(&dst))?;
+            self.staged.remove(0);
+            after_step(&dst);
+        }
+        if !stale_done {
+            self.remove_stale(&written, after_step)?;
         }
         Ok(())
     }
 
-    /// Removes the previous run's `name`, if this run did not stage it: called before commit for
-    /// each output, so the folder ends with this run's files only.
-    fn remove_stale(&self) -> Result<(), WriteError> {
+    /// Removes the previous run's outputs that are not among `written` (this commit's): before
+    /// the marker is committed, so the folder ends with this run's files only.
+    fn remove_stale(
+        &self,
+        written: &[PathBuf],
+        after_step: &mut dyn FnMut(&Path),
+    ) -> Result<(), WriteError> {
         for name in &self.outputs {
             let path = self.dir.join(name);
-            let staged = self.staged.iter().any(|(_, dst)| *dst == path);
-            if !staged && std::fs::symlink_metadata(&path).is_ok() {
+            if !written.contains(&path) && std::fs::symlink_metadata(&path).is_ok() {
                 std::fs::remove_file(&path).map_err(io_err(&path))?;
+                after_step(&path);
             }
         }
         Ok(())
     }
 
-    /// [`OutputDir::commit`], after removing the previous run's outputs this run did not write.
+    /// [`OutputDir::commit`], removing the previous run's outputs this run did not write
+    /// before the marker is renamed into place.
     pub fn finish(self) -> Result<(), WriteError> {
-        self.remove_stale()?;
-        self.commit()
+        self.commit_with(true, &mut |_| {})
     }
 }
 
@@ -240,6 +506,58 @@ mod tests {
         assert!(!out.join("b.png").exists(), "a stale figure is removed");
         let left: Vec<_> = std::fs::read_dir(&out).unwrap().collect();
         assert_eq!(left.len(), 1, "no temporary file left: {left:?}");
+    }
+
+    /// Issue 19 item 8: after every step of a commit (where a SIGKILL could land), the folder
+    /// holds the previous run whole, this run whole, or no marker: never a new file beside
+    /// the old `summary.json`. A stale output (the old figure) is gone before the new marker.
+    #[test]
+    fn a_kill_at_any_step_of_a_commit_leaves_old_or_new_never_both() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let outputs = ["trajectory.csv", RUN_MARKER, "fig.png", "network.csv"];
+        for (name, text) in [
+            ("trajectory.csv", "old"),
+            (RUN_MARKER, "old"),
+            ("fig.png", "old"),
+        ] {
+            std::fs::write(d.join(name), text).unwrap();
+        }
+        let mut o = OutputDir::open(d, &outputs, true).unwrap();
+        // The marker staged first, as a run could: the commit still renames it last.
+        for name in [RUN_MARKER, "trajectory.csv", "network.csv"] {
+            o.create(name).unwrap().0.write_all(b"new").unwrap();
+        }
+        let read = |name: &str| std::fs::read_to_string(d.join(name)).ok();
+        let mut steps = 0;
+        o.commit_with(true, &mut |_| {
+            steps += 1;
+            match read(RUN_MARKER).as_deref() {
+                None => {}
+                Some("old") => {
+                    assert_eq!(read("trajectory.csv").as_deref(), Some("old"));
+                    assert_eq!(read("network.csv"), None);
+                }
+                Some(_) => {
+                    assert_eq!(read("trajectory.csv").as_deref(), Some("new"));
+                    assert_eq!(read("network.csv").as_deref(), Some("new"));
+                    assert_eq!(
+                        read("fig.png"),
+                        None,
+                        "no stale figure beside the new marker"
+                    );
+                }
+            }
+        })
+        .unwrap();
+        assert_eq!(
+            steps, 5,
+            "old marker, two files, the stale figure, the new marker"
+        );
+        assert_eq!(read(RUN_MARKER).as_deref(), Some("new"));
+        // A study folder's marker is its first output (its table).
+        let study = OutputDir::open(&d.join("s"), &["sweep.csv", "sweep_shard.json"], false);
+        assert_eq!(study.unwrap().marker(), Some(d.join("s").join("sweep.csv")));
     }
 
     #[test]

@@ -40,7 +40,14 @@ pub(super) struct CompareArgs {
     /// Also draw every cell's Fig. 4 and Fig. 5.
     #[arg(long)]
     cell_plots: bool,
+    /// The most cells the study may have (refused before anything runs when it has more;
+    /// raise it to run a bigger study).
+    #[arg(long, value_name = "N", default_value_t = crate::study::MAX_POINTS)]
+    max_cells: u64,
 }
+
+/// The largest study file read: a study is a page of keys, as a config is.
+const STUDY_MAX_BYTES: u64 = crate::config::layers::MAX_CONFIG_BYTES;
 
 /// `smfel compare`: the study from the defaults, the study file and the flags, then the table.
 pub(super) fn compare(args: CompareArgs) -> u8 {
@@ -68,6 +75,10 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         Err(e) => return fail(&e),
     };
     if let Some(path) = &args.study {
+        // Checked before it is opened: a FIFO would block, a device never end.
+        if let Err(e) = crate::output::check_regular_file(path, STUDY_MAX_BYTES) {
+            return bad_input(format!("{}: cannot read the study: {e}", path.display()));
+        }
         study = match compare::read_study(path, &model, &config, study) {
             Ok(s) => s,
             Err(e) => return fail(&e),
@@ -123,6 +134,13 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         }
     }
     let total = study.controllers.len() * study.scenarios.len() * study.seeds.len();
+    if total as u64 > args.max_cells {
+        return bad_input(format!(
+            "compare: the study has {total} cells, more than --max-cells {} (at a second a \
+             cell, about a day on two cores); pass --max-cells N to run it anyway",
+            args.max_cells
+        ));
+    }
     let bar = progress_bar(total as u64, "cells {bar:40} {pos}/{len} eta {eta}");
     let opts = CompareOptions {
         model,
@@ -162,12 +180,38 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     for e in &report.figure_errors {
         error(format!("figure not drawn: {e}"));
     }
+    let failed: Vec<&compare::Cell> = report
+        .cells
+        .iter()
+        .filter(|c| c.status == "failed")
+        .collect();
+    // The reason of a failing exit is on stderr too, not only in the report on stdout.
+    let first_failure = |cells: &[&compare::Cell]| {
+        if let Some(c) = cells.first() {
+            error(format!(
+                "cell {} / {} / seed {}: {}; {} of {} cells failed, every row is in {}",
+                c.scenario,
+                compare::controller_name(c.controller),
+                c.seed,
+                c.reason.as_deref().unwrap_or("failed"),
+                failed.len(),
+                report.cells.len(),
+                report.out_dir.join(compare::COMPARE_CSV).display()
+            ));
+        }
+    };
     let code = if report.interrupted {
+        error(format!(
+            "study interrupted; finished cells are in {}",
+            report.out_dir.join(compare::COMPARE_CSV).display()
+        ));
         exit::INTERRUPTED
     } else if report.cells.iter().any(|c| c.input_error) {
+        let input: Vec<&compare::Cell> = failed.iter().copied().filter(|c| c.input_error).collect();
+        first_failure(&input);
         exit::INPUT
-    } else if report.cells.iter().any(|c| c.status == "failed") || !report.figure_errors.is_empty()
-    {
+    } else if !failed.is_empty() || !report.figure_errors.is_empty() {
+        first_failure(&failed);
         exit::OUTPUT
     } else {
         exit::OK

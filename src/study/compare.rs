@@ -144,6 +144,17 @@ pub enum CompareError {
     /// The model or the config cannot be used.
     #[error(transparent)]
     Run(#[from] RunError),
+    /// A signal came while the cells were being checked, before any ran: nothing written.
+    #[error("study interrupted while its cells were checked; nothing ran or was written")]
+    Interrupted,
+    /// A cell's run could not start (found before any cell runs).
+    #[error("{cell}: {source}")]
+    Cell {
+        /// The cell.
+        cell: String,
+        /// Why its run could not start.
+        source: RunError,
+    },
     /// The study folder cannot be used.
     #[error(transparent)]
     OutputDir(#[from] OutputError),
@@ -373,6 +384,9 @@ pub fn compare_with(
     for named in &study.scenarios {
         for &controller in &study.controllers {
             for &seed in &study.seeds {
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Err(CompareError::Interrupted);
+                }
                 let label = format!(
                     "cell {} / {} / seed {seed}",
                     named.name,
@@ -414,25 +428,49 @@ pub fn compare_with(
                     folder_safe(&named.name),
                     controller_name(controller)
                 ));
-                cells.push((named.name.clone(), controller, seed, config, preset, folder));
+                // Built up to its loop before anything runs: a cell that could not start
+                // (no [pd] for a model without a preset, a scenario the plant cannot model)
+                // refuses the study here, on stderr, not as a failed row after the others.
+                let run = RunOptions {
+                    model: opts.model.clone(),
+                    config,
+                    preset,
+                    out_dir: folder,
+                    force: opts.force,
+                    plant: opts.plant,
+                    plots: opts.cell_plots,
+                };
+                engine::preflight(&run).map_err(|source| CompareError::Cell {
+                    cell: label.clone(),
+                    source,
+                })?;
+                cells.push((named.name.clone(), controller, seed, run));
             }
         }
     }
     plot::ensure_font()?;
     let m = Model::from_xml(&opts.model).map_err(|e| RunError::Model(e.into()))?;
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
+    // Held for as long as the tables may be written: a run into a cell's folder, or another
+    // study into this folder, is refused meanwhile, naming the holder.
+    let _study = crate::output::lock_study(&opts.out_dir, false)?;
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
     engine::refuse_existing_results(
-        cells.iter().map(|(.., folder)| folder.as_path()),
+        cells.iter().map(|(.., run)| run.out_dir.as_path()),
         opts.force,
     )?;
+    if opts.force {
+        // The previous table's cells that this study will not run.
+        let keep: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
+        engine::remove_unlisted_runs(&out.path(COMPARE_CSV), &opts.out_dir.join("cells"), &keep)?;
+    }
     let labels: Vec<Cell> = cells
         .iter()
-        .map(|(scenario, controller, seed, .., folder)| Cell {
+        .map(|(scenario, controller, seed, run)| Cell {
             controller: *controller,
             scenario: scenario.clone(),
             seed: *seed,
-            folder: folder.clone(),
+            folder: run.out_dir.clone(),
             status: CellStatus::Skipped,
             reason: None,
             joints: Vec::new(),
@@ -441,25 +479,10 @@ pub fn compare_with(
             input_error: false,
         })
         .collect();
-    let outcomes = engine::run_cells(
-        cells,
-        stop,
-        OnStop::Skip,
-        &|_, _| tick(),
-        |(.., config, preset, folder)| {
-            let run = RunOptions {
-                model: opts.model.clone(),
-                config,
-                preset,
-                out_dir: folder,
-                force: opts.force,
-                plant: opts.plant,
-                plots: opts.cell_plots,
-            };
-            let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
-            run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
-        },
-    );
+    let outcomes = engine::run_cells(cells, stop, OnStop::Skip, &|_, _| tick(), |(.., run)| {
+        let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
+        run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
+    });
     let results: Vec<Cell> = labels
         .into_iter()
         .zip(outcomes)

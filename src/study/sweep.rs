@@ -18,8 +18,13 @@
 //!   after the transient, on a log colour scale.
 //! * A point that fails, or panics, is a `failed` row with its message in `error`; the other
 //!   points run and `sweep.csv` holds every row.
+//! * A signal stops the running points (each keeps its folder, marked interrupted); the
+//!   points that had not started are `skipped` rows without a folder. A signal while the
+//!   points are being checked ends the sweep before anything is written.
 //! * The sweep folder is an [`OutputDir`]: locked for the whole sweep (a second sweep into it
 //!   is refused), `sweep.csv` protected by `force` and staged, renamed into place at the end.
+//!   With `force`, the point folders the previous `sweep.csv` listed and this sweep does not
+//!   run are removed first (only folders of a run's files: [`engine::remove_unlisted_runs`]).
 //! * The PD-alone baseline is computed once per sweep (per shard) for all the points that share
 //!   it (same model, plant, gains, reference, duration and metric definitions:
 //!   [`experiment::baseline_key`]): by the first point that needs it, after its own loop.
@@ -28,7 +33,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
 use super::engine::{self, CellStatus, OnStop, Outcome};
@@ -49,6 +54,13 @@ pub const SWEEP_CSV: &str = "sweep.csv";
 
 /// The heat map of a two-key grid, in the sweep folder.
 pub const SWEEP_HEATMAP_PNG: &str = "sweep_heatmap.png";
+
+/// The `error` cell of a point that a signal skipped before it started (it has no folder).
+pub const SKIPPED: &str = "interrupted before it started";
+
+/// The most points `smfel sweep` runs unless `--max-points` lifts it (at a second a point,
+/// about a day of runs on two cores): a bigger grid is refused before it is enumerated.
+pub const MAX_POINTS: u64 = 100_000;
 
 /// The key that `--seeds` sweeps; it is not a heat-map axis (the map averages over it).
 pub const SEED_KEY: &str = "nn.seed";
@@ -226,6 +238,19 @@ pub enum SweepError {
         /// The config error, naming the key.
         source: ConfigError,
     },
+    /// A point's run could not start: its model, or its config against the model (a
+    /// per-joint list of the wrong length, a control period that is no multiple of the
+    /// timestep, a payload that leaves the link no mass). Found before anything runs.
+    #[error("sweep value {value}: {source}")]
+    Point {
+        /// The value (cut to a sane length).
+        value: String,
+        /// Why its run could not start.
+        source: RunError,
+    },
+    /// A signal came while the points were being checked, before any ran: nothing written.
+    #[error("sweep interrupted while its points were checked; nothing ran or was written")]
+    Interrupted,
     /// The sweep folder cannot be used: `sweep.csv` exists (and no `force`), another sweep
     /// holds the folder, or it cannot be created.
     #[error(transparent)]
@@ -417,6 +442,44 @@ fn fingerprint(opts: &SweepOptions) -> String {
     .to_string()
 }
 
+/// What the paths of a shard held: the SHA-256 (hex) of the model file's bytes, then of the
+/// resolved config of the sweep's first point (the same in every shard; it holds the preset,
+/// `--config` and `--set` as they were read). Files the model includes are not hashed.
+fn contents_sha256(opts: &SweepOptions, all_points: &[Point]) -> Result<String, SweepError> {
+    use sha2::{Digest, Sha256};
+    let model = crate::output::read_regular_file(&opts.model, MAX_MODEL_BYTES).map_err(|e| {
+        SweepError::Usage(format!(
+            "{}: cannot read the model: {e}",
+            opts.model.display()
+        ))
+    })?;
+    let mut sets = opts.sets.clone();
+    if let Some(point) = all_points.first() {
+        sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
+    }
+    let (config, _) =
+        Config::load_for_model(&opts.model, opts.config.as_deref(), &sets).map_err(|source| {
+            SweepError::Config {
+                value: all_points
+                    .first()
+                    .map(|p| clip(&point_label(p)))
+                    .unwrap_or_default(),
+                source,
+            }
+        })?;
+    let config = serde_json::to_vec(&config)
+        .map_err(|e| SweepError::Usage(format!("the resolved config: {e}")))?;
+    let mut hash = Sha256::new();
+    for part in [&model, &config] {
+        hash.update((part.len() as u64).to_le_bytes());
+        hash.update(part);
+    }
+    Ok(hash.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The largest model file hashed for a shard's `contents_sha256` (256 MiB).
+const MAX_MODEL_BYTES: u64 = 256 << 20;
+
 /// [`sweep`] with `run_point` running each point with its baseline plan (tests use it to make
 /// a point fail), and `progress` told after each point.
 pub fn sweep_with(
@@ -434,8 +497,17 @@ pub fn sweep_with(
     let all_names = point_folder_names(&all_points);
     let points: Vec<Point> = mine.iter().map(|&i| all_points[i].clone()).collect();
     let names: Vec<String> = mine.iter().map(|&i| all_names[i].clone()).collect();
-    let mut configs = Vec::with_capacity(points.len());
-    for point in &points {
+    let folders: Vec<PathBuf> = names.iter().map(|n| opts.out_dir.join(n)).collect();
+    // Every point's config resolved, and everything its run builds before its loop built
+    // once (the model, the config bound to the arm, the plant, the controller, the
+    // scenarios), before anything is written or runs: a point that could not start is
+    // refused here, naming its value and the key, not after the others ran.
+    let mut runs: Vec<(Point, RunOptions)> = Vec::with_capacity(points.len());
+    for (point, out_dir) in points.iter().zip(folders) {
+        // Answered within one point's check (milliseconds), however large the grid.
+        if stop.load(Ordering::Relaxed) {
+            return Err(SweepError::Interrupted);
+        }
         let mut sets = opts.sets.clone();
         sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
         let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)
@@ -443,8 +515,26 @@ pub fn sweep_with(
             value: clip(&point_label(point)),
             source,
         })?;
-        configs.push((point.clone(), config, preset));
+        let run = RunOptions {
+            model: opts.model.clone(),
+            config,
+            preset,
+            out_dir,
+            force: opts.force,
+            plant: opts.plant,
+            plots: opts.plots,
+        };
+        engine::preflight(&run).map_err(|source| SweepError::Point {
+            value: clip(&point_label(point)),
+            source,
+        })?;
+        runs.push((point.clone(), run));
     }
+    // A shard records what its model and config files held before its points read them.
+    let contents = match opts.shard {
+        Some(_) => Some(contents_sha256(opts, &all_points)?),
+        None => None,
+    };
     let heatmap = if opts.random.is_some() || opts.shard.is_some() {
         None
     } else {
@@ -460,35 +550,30 @@ pub fn sweep_with(
         Some(s) => opts.out_dir.join(s.folder_name()),
         None => opts.out_dir.clone(),
     };
+    // The whole sweep folder is held for as long as the table may be written: exclusively
+    // by a sweep, shared by the shards of one (a run, shard or sweep of another process into
+    // it is refused meanwhile, naming the holder).
+    let _study = crate::output::lock_study(&opts.out_dir, opts.shard.is_some())?;
     let mut out = OutputDir::open(
         &table_dir,
         &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
         opts.force,
     )?;
-    let folders: Vec<PathBuf> = names.iter().map(|n| opts.out_dir.join(n)).collect();
-    engine::refuse_existing_results(folders.iter().map(PathBuf::as_path), opts.force)?;
-    let runs: Vec<(Point, RunOptions)> = configs
-        .into_iter()
-        .zip(folders)
-        .map(|((point, config, preset), out_dir)| {
-            let run = RunOptions {
-                model: opts.model.clone(),
-                config,
-                preset,
-                out_dir,
-                force: opts.force,
-                plant: opts.plant,
-                plots: opts.plots,
-            };
-            (point, run)
-        })
-        .collect();
+    engine::refuse_existing_results(
+        runs.iter().map(|(_, run)| run.out_dir.as_path()),
+        opts.force,
+    )?;
+    if opts.force {
+        // The previous table's points that this sweep (all its shards) will not run.
+        let every: Vec<PathBuf> = all_names.iter().map(|n| opts.out_dir.join(n)).collect();
+        engine::remove_unlisted_runs(&out.path(SWEEP_CSV), &opts.out_dir, &every)?;
+    }
     let baselines = shared_baselines(&runs);
     let labels: Vec<(Point, PathBuf)> = runs
         .iter()
         .map(|(point, run)| (point.clone(), run.out_dir.clone()))
         .collect();
-    let outcomes = engine::run_cells(runs, stop, OnStop::Run, progress, |(_, run)| {
+    let outcomes = engine::run_cells(runs, stop, OnStop::Skip, progress, |(_, run)| {
         let plan = experiment::baseline_key(&run)
             .and_then(|key| baselines.get(&key).cloned())
             .map_or(BaselinePlan::Run, BaselinePlan::Once);
@@ -504,7 +589,13 @@ pub fn sweep_with(
             }
             Outcome::Failed(e) => PointError::Run(e),
             Outcome::Panicked(message) => PointError::Panic(message),
-            Outcome::Skipped => unreachable!("a sweep runs every point (OnStop::Run)"),
+            Outcome::Skipped => {
+                // A signal came before it started: a row that says so, and no folder.
+                let mut row = SweepRow::failed(&point, &folder, SKIPPED.into());
+                row.status = CellStatus::Skipped;
+                rows.push(row);
+                continue;
+            }
         };
         rows.push(SweepRow::failed(&point, &folder, error.to_string()));
         failures.push(PointFailure {
@@ -543,6 +634,7 @@ pub fn sweep_with(
             random: opts.random.is_some(),
             key_columns,
             out_dir: opts.out_dir.clone(),
+            contents_sha256: contents.clone(),
         };
         let text = serde_json::to_string_pretty(&info).map_err(|e| WriteError {
             path: out.path(scale::SHARD_JSON),
@@ -556,7 +648,9 @@ pub fn sweep_with(
         })
     });
     out.finish()?;
-    let interrupted = rows.iter().any(|r| r.status == CellStatus::Interrupted);
+    let interrupted = rows
+        .iter()
+        .any(|r| matches!(r.status, CellStatus::Interrupted | CellStatus::Skipped));
     Ok(SweepReport {
         rows,
         csv: csv_path,
