@@ -18,8 +18,9 @@ pub(super) struct CompareArgs {
     /// Controllers, comma-separated (default: all), e.g. pd,smfel,computed_torque.
     #[arg(long, value_name = "C1,C2,...")]
     controllers: Option<String>,
-    /// Scenario kinds with their default magnitudes, comma-separated (default: all), from
-    /// nominal, payload, friction, disturbance, sensor_noise, actuator, model_error.
+    /// Scenario kinds with their default magnitudes, comma-separated (default: all): nominal
+    /// and every scenario kind, registered ones included (an unknown one is refused with the
+    /// list), e.g. nominal,payload,sensor_noise.
     #[arg(long, value_name = "S1,S2,...")]
     scenarios: Option<String>,
     /// Seeds: a range (1..3, inclusive) or a list (1,2,3) (default 1..3).
