@@ -227,6 +227,11 @@ impl Config {
         sets: &[String],
     ) -> Result<Self, ConfigError> {
         let mut table = parse_table("built-in default preset", DEFAULT_TOML)?;
+        // With [[phases]], the run lasts their sum unless a user's layer gives sim.duration_s.
+        let default_duration = match table.get_mut("sim") {
+            Some(toml::Value::Table(sim)) => sim.remove("duration_s"),
+            _ => None,
+        };
         let mut origin = String::from("config");
         for path in preset.into_iter().chain(path) {
             let layer = read_table(path)?;
@@ -247,6 +252,7 @@ impl Config {
         if !sets.is_empty() {
             origin = format!("{origin} with --set");
         }
+        super::phases::fill_duration(&mut table, default_duration);
         Self::from_table(table, &origin)
     }
 

@@ -22,6 +22,7 @@ pub mod ablations;
 pub mod bind;
 pub mod controllers;
 pub mod layers;
+pub mod phases;
 pub mod registry;
 pub mod robust;
 pub mod scenario;
@@ -36,6 +37,7 @@ pub use crate::trajectory::TrajectoryConfig;
 
 pub use self::bind::Bound;
 pub use self::layers::preset_for;
+pub use self::phases::{BoundPhase, PhaseConfig};
 pub use self::scenario::ScenarioConfig;
 pub use self::value::{
     check_each, check_range, clip, clip_message, show, ConfigError, Joints, PerJoint, Range, Table,
@@ -142,6 +144,10 @@ pub struct Config {
     /// Scenarios acting on the plant or the signals (`[scenario.*]`, all off by default).
     #[serde(default, skip_serializing_if = "ScenarioConfig::is_off")]
     pub scenario: ScenarioConfig,
+    /// `[[phases]]`: the run as a sequence of phases, each with its length, `learn` and its
+    /// own reference ([`phases`]). Absent (the default): one phase, the run as it always was.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<PhaseConfig>,
     /// Where the values came from (the last layer: a file, "… with --set"), for messages.
     #[serde(skip)]
     pub origin: String,
@@ -304,6 +310,7 @@ impl Config {
         if let Some(t) = &self.trajectory {
             t.check(origin)?;
         }
+        self.check_phases(origin)?;
         non_negative("metrics.transient_s", self.metrics.transient_s)?;
         positive("metrics.window_s", self.metrics.window_s)?;
         let window_steps = self.metrics.window_s / self.sim.dt_s;

@@ -10,6 +10,7 @@
 use nalgebra::DVector;
 
 use super::fel::law::smooth_sign;
+use super::fel::LearnSchedule;
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
 
@@ -31,7 +32,7 @@ pub struct Integrator {
     /// δ per joint (N m), `nn.delta`.
     pub delta: DVector<f64>,
     tau_n: DVector<f64>,
-    freeze_after_s: f64,
+    schedule: LearnSchedule,
 }
 
 impl Integrator {
@@ -50,14 +51,21 @@ impl Integrator {
             alpha,
             delta,
             tau_n: DVector::zeros(n),
-            freeze_after_s: f64::INFINITY,
+            schedule: LearnSchedule::always(),
         }
     }
 
     /// The same controller whose τn stops integrating from the first step that starts at
     /// t ≥ `t_s` (s), as `nn.freeze_after_s` freezes a network's weights.
     pub fn frozen_after(mut self, t_s: f64) -> Self {
-        self.freeze_after_s = t_s;
+        self.schedule = self.schedule.frozen(t_s, f64::INFINITY);
+        self
+    }
+
+    /// The same controller integrating by `schedule` (replacing any freeze given before): τn
+    /// holds over its frozen intervals and integrates again after them.
+    pub fn with_schedule(mut self, schedule: LearnSchedule) -> Self {
+        self.schedule = schedule;
         self
     }
 }
@@ -73,7 +81,7 @@ impl Controller for Integrator {
         FEL_CHANNELS
     }
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
-        let learning = input.t_s < self.freeze_after_s;
+        let learning = self.schedule.learns_at(input.t_s);
         let (alpha, delta, state) = (&self.alpha, &self.delta, &mut self.tau_n);
         self.pd.update_with(input, out, |j, tau_c| {
             let tau_n = state[j];

@@ -5,10 +5,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use super::setup::{metrics_params, start_scenarios};
-use super::{RunError, RunOptions};
+use super::{PhasedReference, RunError, RunOptions};
 use crate::config::{Bound, Config, ControllerKind, PerJoint};
 use crate::control::pd::Pd;
 use crate::control::ControlOutput;
+use crate::log::phases::PhaseMetrics;
 use crate::log::Metrics;
 use crate::mujoco::Model;
 use crate::plant::any::{AnalyticModel, AnyPlant, PlantKind};
@@ -59,6 +60,10 @@ pub(super) struct BaselineRun<'a> {
     pub config: &'a Config,
     /// The loop parameters.
     pub params: &'a SimParams,
+    /// The run's reference (its phases').
+    pub reference: &'a PhasedReference,
+    /// The first control step of each phase (empty without `[[phases]]`).
+    pub phase_starts: Vec<u64>,
 }
 
 impl<'a> BaselineRun<'a> {
@@ -68,7 +73,10 @@ impl<'a> BaselineRun<'a> {
         let (robot, bound, config) = (self.robot, self.bound, self.config);
         let mut controller: Pd = bound.pd.clone();
         let mut plant = AnyPlant::new(self.kind, self.model, robot)?;
-        plant.reset(bound.reference.start().as_slice(), &vec![0.0; robot.dof()]);
+        plant.reset(
+            self.reference.first().start().as_slice(),
+            &vec![0.0; robot.dof()],
+        );
         // The same scenarios (their seeds too) as the run it is compared with.
         let mut scenarios =
             config
@@ -85,13 +93,24 @@ impl<'a> BaselineRun<'a> {
         if let Some(model) = self.ideal {
             metrics = metrics.with_ideal_torque(model.clone());
         }
+        // PD alone runs the same phases (its RMS e per phase; τ* is not needed for it).
+        let mut phase_metrics = (!self.phase_starts.is_empty()).then(|| {
+            PhaseMetrics::new(
+                self.phase_starts.clone(),
+                config.sim.dt_s,
+                config.metrics.transient_s,
+                robot.dof(),
+                tau_c,
+                None,
+            )
+        });
         let outcome = sim::run(
             &mut plant,
             &mut controller,
-            &bound.reference,
+            self.reference,
             &mut scenarios,
             self.params,
-            &mut (&mut metrics, Abandon(abandon)),
+            &mut ((&mut metrics, &mut phase_metrics), Abandon(abandon)),
             stop,
         );
         Ok(match outcome {
@@ -99,6 +118,12 @@ impl<'a> BaselineRun<'a> {
                 Status::Completed => BaselineEnd::Done(Some(Baseline {
                     controller: "pd".into(),
                     metrics: metrics.finish(),
+                    phases_rms_e_rad: phase_metrics.map(|m| {
+                        m.finish()
+                            .iter()
+                            .map(|p| p.iter().map(|j| j.rms_e_rad).collect())
+                            .collect()
+                    }),
                 })),
                 Status::Interrupted { .. } => BaselineEnd::Interrupted,
                 Status::Diverged { .. } | Status::OutputFailed { .. } => BaselineEnd::Done(None),

@@ -4,6 +4,7 @@
 mod baseline;
 mod observers;
 mod outputs;
+mod phases;
 mod setup;
 
 use std::path::{Path, PathBuf};
@@ -16,8 +17,9 @@ use self::outputs::{
     draw_figures, draw_network_figure, interrupted, log_states, output_failed, save,
     status_allows_figures,
 };
+pub use self::phases::PhasedReference;
 pub use self::setup::{metrics_params, skip_idle_solver, Setup};
-use crate::config::{Bound, Config, ConfigError, ControllerKind};
+use crate::config::{Config, ConfigError, ControllerKind};
 pub use crate::control::any::AnyController;
 use crate::control::{ControlInput, ControlOutput, Controller};
 use crate::log::binary::TRAJECTORY_ARROW;
@@ -307,7 +309,7 @@ fn run_loop<X: Observer>(
     let result = sim::run(
         setup.plant,
         probe,
-        &setup.bound.reference,
+        setup.reference,
         setup.scenarios,
         setup.params,
         observers,
@@ -328,7 +330,7 @@ fn run_loop<X: Observer>(
 /// What the loop drives, borrowed from the [`Setup`].
 struct LoopParts<'a> {
     plant: &'a mut AnyPlant,
-    bound: &'a Bound,
+    reference: &'a PhasedReference,
     scenarios: &'a mut ScenarioSet,
     params: &'a SimParams,
 }
@@ -396,6 +398,16 @@ fn execute(
     let initial_weights = controller.weights();
     let dof = robot.dof();
     let ideal = analytic_model(&model);
+    // [[phases]]: each phase's reference from its start; the arm starts on the first one's.
+    let phases = config.bind_phases(&opts.model, &robot.joint_names())?;
+    let reference = PhasedReference::new(&bound.reference, &phases);
+    if reference.first() != &bound.reference {
+        crate::plant::Plant::reset(
+            &mut plant,
+            reference.first().start().as_slice(),
+            &vec![0.0; dof],
+        );
+    }
     let (mut observers, staged) = Observers::open(
         opts,
         &mut out,
@@ -404,6 +416,7 @@ fn execute(
         &scenarios,
         &params,
         ideal.as_ref().ok(),
+        &phases::starts(&phases),
         extra,
     )?;
     // Every controller but PD alone itself is compared with PD alone.
@@ -416,6 +429,8 @@ fn execute(
         bound: &bound,
         config,
         params: &params,
+        reference: &reference,
+        phase_starts: phases::starts(&phases),
     };
     let mut probe = NormProbe {
         inner: &mut controller,
@@ -425,7 +440,7 @@ fn execute(
     };
     let mut parts = LoopParts {
         plant: &mut plant,
-        bound: &bound,
+        reference: &reference,
         scenarios: &mut scenarios,
         params: &params,
     };
@@ -455,6 +470,7 @@ fn execute(
         network_stats,
         seconds_log: _seconds_log,
         plot_data,
+        phase_metrics,
         ..
     } = observers;
     drop(csv);
@@ -557,6 +573,16 @@ fn execute(
         &evidence,
         &status,
     );
+    let phase_reports = phase_metrics.map(|m| {
+        let base = baseline
+            .as_ref()
+            .and_then(|b| b.phases_rms_e_rad.as_deref());
+        phases::reports(&phases, m.finish(), base)
+    });
+    let mut claims = claims;
+    if let Some(reports) = &phase_reports {
+        claims.extend(report::phases::claims(reports, dof, &status));
+    }
     let summary = Summary {
         smfel_version: env!("CARGO_PKG_VERSION").to_string(),
         mujoco_version: crate::mujoco::version(),
@@ -584,6 +610,7 @@ fn execute(
                 .collect(),
             ..scenarios.report()
         }),
+        phases: phase_reports,
     };
     save(opts, summary, network, out, failure)
 }

@@ -7,7 +7,10 @@ use std::path::PathBuf;
 use super::{output_error, RunError, RunOptions, NETWORK_CSV, SECONDS_CSV, TRAJECTORY_CSV};
 use crate::control::fel::SATURATION_THRESHOLD;
 use crate::control::{ControlOutput, Controller};
+use crate::log::csv::CsvLog;
 use crate::log::network::NetworkParams;
+use crate::log::phases::PhaseMetrics;
+use crate::log::TrajectoryFormat;
 use crate::log::{Every, Metrics, NetworkLog, NetworkStats, SecondsLog, TrajectoryLog};
 use crate::output::OutputDir;
 use crate::plant::any::AnalyticModel;
@@ -32,6 +35,8 @@ pub(super) struct Observers<'x, X: Observer> {
     pub seconds_log: Option<SecondsLog>,
     /// The figures' curves, kept in memory while the loop runs (no log is read back).
     pub plot_data: Option<PlotRecorder>,
+    /// The per-phase metrics, for a run with `[[phases]]`.
+    pub phase_metrics: Option<PhaseMetrics>,
     /// The caller's (the CLI's progress bar).
     pub extra: &'x mut X,
 }
@@ -63,6 +68,7 @@ impl<'x, X: Observer> Observers<'x, X> {
         scenarios: &ScenarioSet,
         params: &SimParams,
         ideal: Option<&AnalyticModel>,
+        phase_starts: &[u64],
         extra: &'x mut X,
     ) -> Result<(Self, Staged), RunError> {
         let config = &opts.config;
@@ -74,15 +80,30 @@ impl<'x, X: Observer> Observers<'x, X> {
             Some(name) => {
                 let (file, tmp) = out.create(name).map_err(output_error)?;
                 csv_tmp = Some(tmp);
-                TrajectoryLog::from_file(
-                    config.log.trajectory,
-                    file,
-                    &csv_path,
-                    dof,
-                    controller.channels(),
-                    scenarios.changes_measurement(),
-                )
-                .map_err(output_error)?
+                if config.log.trajectory == TrajectoryFormat::Csv && !phase_starts.is_empty() {
+                    // The `phase` column, only with [[phases]].
+                    TrajectoryLog::Csv(
+                        CsvLog::from_file_phased(
+                            file,
+                            &csv_path,
+                            dof,
+                            controller.channels(),
+                            scenarios.changes_measurement(),
+                            phase_starts.to_vec(),
+                        )
+                        .map_err(output_error)?,
+                    )
+                } else {
+                    TrajectoryLog::from_file(
+                        config.log.trajectory,
+                        file,
+                        &csv_path,
+                        dof,
+                        controller.channels(),
+                        scenarios.changes_measurement(),
+                    )
+                    .map_err(output_error)?
+                }
             }
             None => TrajectoryLog::Off,
         };
@@ -136,6 +157,21 @@ impl<'x, X: Observer> Observers<'x, X> {
         } else {
             None
         };
+        let out_channels = ControlOutput::for_controller(controller);
+        let phase_metrics = (!phase_starts.is_empty()).then(|| {
+            let m = PhaseMetrics::new(
+                phase_starts.to_vec(),
+                config.sim.dt_s,
+                config.metrics.transient_s,
+                dof,
+                tau_c,
+                out_channels.channel_index("tau_n"),
+            );
+            match ideal {
+                Some(chain) => m.with_ideal_torque(chain.clone()),
+                None => m,
+            }
+        });
         let observers = Observers {
             csv,
             network_log,
@@ -143,6 +179,7 @@ impl<'x, X: Observer> Observers<'x, X> {
             network_stats,
             seconds_log,
             plot_data,
+            phase_metrics,
             extra,
         };
         let staged = Staged {
@@ -174,6 +211,7 @@ impl<X: Observer> Observer for Observers<'_, X> {
         self.network_stats.observe(step)?;
         self.seconds_log.observe(step)?;
         self.plot_data.observe(step)?;
+        self.phase_metrics.observe(step)?;
         self.extra.observe(step)
     }
 }

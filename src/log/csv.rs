@@ -96,6 +96,9 @@ pub struct CsvLog {
     dof: usize,
     channels: usize,
     measured: bool,
+    /// The first control step of each phase (empty: no `phase` column).
+    phase_starts: Vec<u64>,
+    phase: usize,
 }
 
 impl CsvLog {
@@ -127,6 +130,20 @@ impl CsvLog {
         channels: &[&str],
         measured: bool,
     ) -> Result<Self, WriteError> {
+        Self::from_file_phased(file, path, dof, channels, measured, Vec::new())
+    }
+
+    /// Like [`CsvLog::from_file_measured`], with a last column `phase`: the index (from 0) of
+    /// the phase each step belongs to, phase i starting at control step `phase_starts[i]`
+    /// (the first 0, increasing). An empty `phase_starts` writes no such column.
+    pub fn from_file_phased(
+        file: File,
+        path: &Path,
+        dof: usize,
+        channels: &[&str],
+        measured: bool,
+        phase_starts: Vec<u64>,
+    ) -> Result<Self, WriteError> {
         let mut writer = csv::WriterBuilder::new()
             .buffer_capacity(1 << 16)
             .from_writer(file);
@@ -136,12 +153,17 @@ impl CsvLog {
             dof,
             channels: channels.len(),
             measured,
+            phase: 0,
+            phase_starts,
         };
-        let header = if measured {
+        let mut header = if measured {
             columns_with_measured(dof, channels)
         } else {
             columns(dof, channels)
         };
+        if !log.phase_starts.is_empty() {
+            header.push("phase".into());
+        }
         writer.write_record(header).map_err(|e| log.csv_err(e))?;
         log.writer = Some(writer);
         Ok(log)
@@ -169,6 +191,7 @@ impl CsvLog {
         step: &Step<'_>,
         channels: usize,
         measured: bool,
+        phase: Option<usize>,
     ) -> csv::Result<()> {
         let mut buf = ryu::Buffer::new();
         let mut field = |w: &mut csv::Writer<File>, v: f64| w.write_field(buf.format(v));
@@ -218,8 +241,26 @@ impl CsvLog {
                 field(w, v)?;
             }
         }
+        if let Some(p) = phase {
+            let mut digits = [0u8; 20];
+            w.write_field(decimal(p, &mut digits))?;
+        }
         w.write_record(None::<&[u8]>)
     }
+}
+
+/// `v` in decimal, written into `buf` without allocating.
+fn decimal(mut v: usize, buf: &mut [u8; 20]) -> &[u8] {
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    &buf[i..]
 }
 
 /// A CSV error as a [`WriteError`] on `path` (the I/O error when there is one). Every CSV the
@@ -261,8 +302,17 @@ impl Observer for CsvLog {
     fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
         debug_assert_eq!(step.applied.len(), self.dof);
         let (channels, measured) = (self.channels, self.measured);
+        let phase = if self.phase_starts.is_empty() {
+            None
+        } else {
+            let starts = &self.phase_starts;
+            while self.phase + 1 < starts.len() && step.k >= starts[self.phase + 1] {
+                self.phase += 1;
+            }
+            Some(self.phase)
+        };
         let result = match self.writer.as_mut() {
-            Some(w) => Self::write_step(w, step, channels, measured),
+            Some(w) => Self::write_step(w, step, channels, measured, phase),
             None => return Ok(()),
         };
         result.map_err(|e| self.csv_err(e))
@@ -273,5 +323,19 @@ impl Drop for CsvLog {
     fn drop(&mut self) {
         // Every exit path flushes; errors were already reported by `finish` where it mattered.
         let _ = self.finish();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn phase_indices_are_written_in_decimal() {
+        let mut buf = [0u8; 20];
+        assert_eq!(super::decimal(0, &mut buf), b"0");
+        assert_eq!(super::decimal(1203, &mut buf), b"1203");
+        assert_eq!(
+            super::decimal(usize::MAX, &mut buf),
+            usize::MAX.to_string().as_bytes()
+        );
     }
 }

@@ -9,6 +9,7 @@ pub mod decimate;
 pub mod ideal;
 pub mod metrics;
 pub mod network;
+pub mod phases;
 pub mod robustness;
 pub mod seconds;
 

@@ -12,4 +12,7 @@ pub struct Baseline {
     pub controller: String,
     /// Its per-joint metrics.
     pub metrics: Vec<JointMetrics>,
+    /// Its RMS e per phase, then per joint (rad), for a run with `[[phases]]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phases_rms_e_rad: Option<Vec<Vec<Option<f64>>>>,
 }

@@ -34,10 +34,19 @@ pub enum ClaimId {
     WeightsSettle,
     /// End of run: RMS e over the end window no worse than PD alone's.
     EndOfRun,
+    /// A frozen phase after a learning one tracks within 1.5 × the learning phase's RMS e and
+    /// 0.1 × PD alone's ([`super::phases`], runs with `[[phases]]` only).
+    ModelLearned,
+    /// The frozen network's −τn predicts τ*: SMSE ≤ 0.05 ([`super::phases`]).
+    ModelPredicts,
 }
 
 impl ClaimId {
-    /// Every claim, in the order of the table.
+    /// The claims of a run with `[[phases]]` that has a frozen phase after a learning one,
+    /// after those of [`ClaimId::ALL`].
+    pub const PHASES: [ClaimId; 2] = [ClaimId::ModelLearned, ClaimId::ModelPredicts];
+
+    /// Every claim of a run without phases, in the order of the table.
     pub const ALL: [ClaimId; 9] = [
         ClaimId::TauCEliminated,
         ClaimId::TauCShare,
@@ -62,6 +71,8 @@ impl ClaimId {
             ClaimId::NoChattering => "no chattering",
             ClaimId::WeightsSettle => "weights settle",
             ClaimId::EndOfRun => "end of run",
+            ClaimId::ModelLearned => "a model was learned",
+            ClaimId::ModelPredicts => "the network predicts the inverse dynamics",
         }
     }
 
@@ -70,6 +81,7 @@ impl ClaimId {
     pub fn of_text(text: &str) -> Option<ClaimId> {
         ClaimId::ALL
             .into_iter()
+            .chain(ClaimId::PHASES)
             .find(|id| text.starts_with(id.lead()))
     }
 

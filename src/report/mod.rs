@@ -6,6 +6,7 @@
 pub mod baseline;
 pub mod claims;
 pub mod long_horizon;
+pub mod phases;
 pub mod summary;
 pub(crate) mod text;
 pub mod theorem;

@@ -61,6 +61,9 @@ pub struct Summary {
     /// What the scenarios (`[scenario.*]`) did, when any was on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenarios: Option<crate::scenario::ScenarioReport>,
+    /// The run's phases, when `[[phases]]` gave any ([`super::phases::PhaseReport`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Vec<super::phases::PhaseReport>>,
 }
 
 /// One output file of a run and what became of it.

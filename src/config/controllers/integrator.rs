@@ -12,10 +12,9 @@ pub fn entry() -> Entry {
         "PD + the bias-only sliding-mode integrator (nn.alpha, nn.delta)",
         |c, b, _| {
             let i = Integrator::new(b.pd.clone(), b.alpha.clone(), b.delta.clone());
-            Ok(AnyController::integrator(match c.nn.freeze_after_s {
-                Some(t) => i.frozen_after(t),
-                None => i,
-            }))
+            Ok(AnyController::integrator(
+                i.with_schedule(c.learning_schedule()),
+            ))
         },
     )
     .alpha_in_titles()

@@ -40,8 +40,9 @@ builtins![
 
 /// A feedback-error-learning controller of `config` with one law per joint: the `[pd]` gains,
 /// the networks of `[nn]` (initial weights drawn from `nn.seed`, joint 1 first), diagnostics
-/// when `[log]` asks for them, frozen after `nn.freeze_after_s` if given. What a learning law's
-/// entry builds around its laws.
+/// when `[log]` asks for them, frozen after `nn.freeze_after_s` if given and over the phases
+/// with `learn = false` ([`Config::learning_schedule`]). What a learning law's entry builds
+/// around its laws.
 pub fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
     let nn = &config.nn;
     let mut rng = ChaCha8Rng::seed_from_u64(nn.seed);
@@ -62,8 +63,6 @@ pub fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
     if config.log.network || config.log.seconds {
         fel = fel.with_diagnostics();
     }
-    match nn.freeze_after_s {
-        Some(t) => fel.frozen_after(t),
-        None => fel,
-    }
+    // Frozen from nn.freeze_after_s and over the phases with learn = false.
+    fel.with_schedule(config.learning_schedule())
 }

@@ -64,6 +64,54 @@ pub const NETWORK_DIAGNOSTICS: &[&str] = &[
     "alpha",
 ];
 
+/// When a learning controller learns: every step, except those that start inside one of its
+/// frozen intervals [from, until) (s). `nn.freeze_after_s` is the interval [t, ∞); a run's
+/// phases with `learn = false` add one each. Built once; [`LearnSchedule::learns_at`] allocates
+/// nothing.
+///
+/// ```
+/// use smfel::control::fel::LearnSchedule;
+///
+/// let s = LearnSchedule::always().frozen(1.0, 2.0).frozen(3.0, f64::INFINITY);
+/// assert!(s.learns_at(0.999) && !s.learns_at(1.0) && s.learns_at(2.0) && !s.learns_at(7.0));
+/// ```
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LearnSchedule {
+    frozen: Vec<(f64, f64)>,
+}
+
+impl LearnSchedule {
+    /// Learning at every step.
+    pub fn always() -> Self {
+        LearnSchedule::default()
+    }
+
+    /// The same schedule, also frozen over the steps that start at t in [`from_s`, `until_s`).
+    pub fn frozen(mut self, from_s: f64, until_s: f64) -> Self {
+        self.frozen.push((from_s, until_s));
+        self
+    }
+
+    /// The frozen intervals [from, until) (s), in the order given.
+    pub fn frozen_intervals(&self) -> &[(f64, f64)] {
+        &self.frozen
+    }
+
+    /// Whether the step that starts at `t_s` learns.
+    #[inline]
+    pub fn learns_at(&self, t_s: f64) -> bool {
+        !self.frozen.iter().any(|&(a, b)| t_s >= a && t_s < b)
+    }
+
+    /// The start of the first interval that never ends (what `nn.freeze_after_s` gives), or ∞.
+    pub fn frozen_for_good_from(&self) -> f64 {
+        self.frozen
+            .iter()
+            .filter(|(_, b)| *b == f64::INFINITY)
+            .fold(f64::INFINITY, |m, (a, _)| m.min(*a))
+    }
+}
+
 /// The bounds of Theorem 2.2, (5) to (7), measured along a run: the largest value seen.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TheoremBounds {
@@ -99,7 +147,7 @@ pub struct Fel<L> {
     prev_x: Vec<DVector<f64>>,
     prev_tau: DVector<f64>,
     prev_tau_n: DVector<f64>,
-    freeze_after_s: f64,
+    schedule: LearnSchedule,
     diagnostics: bool,
     first: bool,
 }
@@ -157,7 +205,7 @@ impl<L: LearningLaw> Fel<L> {
             prev_x,
             prev_tau: DVector::zeros(dof),
             prev_tau_n: DVector::zeros(dof),
-            freeze_after_s: f64::INFINITY,
+            schedule: LearnSchedule::always(),
             diagnostics: false,
             first: true,
         }
@@ -191,13 +239,25 @@ impl<L: LearningLaw> Fel<L> {
     /// The same controller with its weights frozen (no learning) from the first step that
     /// starts at t ≥ `t_s` (s): from then on it is a fixed map from its inputs to τn.
     pub fn frozen_after(mut self, t_s: f64) -> Self {
-        self.freeze_after_s = t_s;
+        self.schedule = self.schedule.frozen(t_s, f64::INFINITY);
         self
     }
 
-    /// When the weights freeze (s); infinite when they never do.
+    /// The same controller learning by `schedule` (which generalises [`Fel::frozen_after`]:
+    /// it replaces any freeze given before).
+    pub fn with_schedule(mut self, schedule: LearnSchedule) -> Self {
+        self.schedule = schedule;
+        self
+    }
+
+    /// When it learns.
+    pub fn schedule(&self) -> &LearnSchedule {
+        &self.schedule
+    }
+
+    /// When the weights freeze for good (s); infinite when they never do.
     pub fn freeze_after_s(&self) -> f64 {
-        self.freeze_after_s
+        self.schedule.frozen_for_good_from()
     }
 
     /// The networks, joint 1 first.
@@ -244,7 +304,7 @@ impl<L: LearningLaw> Controller for Fel<L> {
 
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
         let dt_s = input.dt_s;
-        let learning = input.t_s < self.freeze_after_s;
+        let learning = self.schedule.learns_at(input.t_s);
         let (tau, ch, diag) = out.all_mut();
         let [tau_c, tau_n] = ch else {
             panic!("Fel writes exactly the FEL channels")

@@ -1,0 +1,196 @@
+//! Per-phase metrics of a run with `[[phases]]`: per phase and joint, after that phase's own
+//! first `metrics.transient_s`, the RMS and max |e| (true error), max |τ| (applied), the τc
+//! share RMS(τc)/RMS(τ), and how well −τn predicts τ* ([`ModelFit`]: SMSE and variance
+//! explained). Streaming, sized once, allocation-free per step.
+
+use serde::{Deserialize, Serialize};
+
+use super::ideal::{IdealTorque, ModelFit};
+use crate::dynamics::Chain;
+use crate::sim::{Observer, Step, WriteError};
+
+/// One joint's metrics over one phase (after its transient); `None` where the phase has no
+/// step after its transient (or, for the τc share and the fit, no τc / τn / τ*).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PhaseJoint {
+    /// RMS of the true tracking error e (rad).
+    pub rms_e_rad: Option<f64>,
+    /// max |e| (rad).
+    pub max_abs_e_rad: Option<f64>,
+    /// max |τ| applied (N m).
+    pub max_abs_tau_nm: Option<f64>,
+    /// RMS(τc)/RMS(τ).
+    pub tau_c_share: Option<f64>,
+    /// SMSE of −τn against τ* (τ = τc − τn; PD alone scores 1 + mean(τ*)²/var(τ*)).
+    pub model_smse: Option<f64>,
+    /// 1 − SMSE.
+    pub model_variance_explained: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    n: u64,
+    sum_e2: f64,
+    max_e: f64,
+    max_tau: f64,
+    sum_tc2: f64,
+    sum_t2: f64,
+    fit: ModelFit,
+}
+
+/// The observer: phase i runs from control step `starts[i]` to the next start.
+#[derive(Debug, Clone)]
+pub struct PhaseMetrics {
+    starts: Vec<u64>,
+    /// Measured from t ≥ start_s + transient_s of each phase.
+    from_s: Vec<f64>,
+    acc: Vec<Vec<Acc>>,
+    current: usize,
+    ideal: Option<IdealTorque>,
+    tau_c: Option<usize>,
+    tau_n: Option<usize>,
+}
+
+impl PhaseMetrics {
+    /// Metrics of the phases starting at control steps `starts` (the first 0, increasing) of a
+    /// run with control period `dt_s`, each measured after its own first `transient_s`, for
+    /// `dof` joints; `tau_c`, `tau_n` are the channels' indices in the controller's output.
+    ///
+    /// # Panics
+    /// If `starts` is empty.
+    pub fn new(
+        starts: Vec<u64>,
+        dt_s: f64,
+        transient_s: f64,
+        dof: usize,
+        tau_c: Option<usize>,
+        tau_n: Option<usize>,
+    ) -> Self {
+        assert!(!starts.is_empty(), "PhaseMetrics: at least one phase");
+        let from_s = starts
+            .iter()
+            .map(|&k| k as f64 * dt_s + transient_s - 1e-12)
+            .collect();
+        PhaseMetrics {
+            acc: vec![vec![Acc::default(); dof]; starts.len()],
+            starts,
+            from_s,
+            current: 0,
+            ideal: None,
+            tau_c,
+            tau_n,
+        }
+    }
+
+    /// The same metrics, also scoring −τn against τ* on `model`.
+    pub fn with_ideal_torque(mut self, model: Chain) -> Self {
+        self.ideal = Some(IdealTorque::new(model));
+        self
+    }
+
+    /// The metrics, per phase then per joint.
+    pub fn finish(&self) -> Vec<Vec<PhaseJoint>> {
+        self.acc
+            .iter()
+            .map(|joints| {
+                joints
+                    .iter()
+                    .map(|a| {
+                        let some = a.n > 0;
+                        let n = a.n as f64;
+                        PhaseJoint {
+                            rms_e_rad: some.then(|| (a.sum_e2 / n).sqrt()),
+                            max_abs_e_rad: some.then_some(a.max_e),
+                            max_abs_tau_nm: some.then_some(a.max_tau),
+                            tau_c_share: (some && self.tau_c.is_some() && a.sum_t2 > 0.0)
+                                .then(|| (a.sum_tc2 / a.sum_t2).sqrt()),
+                            model_smse: a.fit.smse(),
+                            model_variance_explained: a.fit.variance_explained(),
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+impl Observer for PhaseMetrics {
+    fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
+        while self.current + 1 < self.starts.len() && step.k >= self.starts[self.current + 1] {
+            self.current += 1;
+        }
+        let p = self.current;
+        if step.input.t_s < self.from_s[p] {
+            return Ok(());
+        }
+        let input = step.input;
+        let tau_star = self.ideal.as_mut().map(|ideal| {
+            ideal.of(
+                input.q_des.as_slice(),
+                input.dq_des.as_slice(),
+                input.ddq_des.as_slice(),
+            )
+        });
+        let tau_c = self.tau_c.map(|k| step.output.channel(k));
+        let tau_n = self.tau_n.map(|k| step.output.channel(k));
+        for (j, a) in self.acc[p].iter_mut().enumerate() {
+            let e = step.e_true(j);
+            let tau = step.applied[j];
+            a.n += 1;
+            a.sum_e2 += e * e;
+            a.max_e = a.max_e.max(e.abs());
+            a.max_tau = a.max_tau.max(tau.abs());
+            let tc = tau_c.map_or(0.0, |c| c[j]);
+            a.sum_tc2 += tc * tc;
+            a.sum_t2 += tau * tau;
+            if let Some(ts) = tau_star {
+                a.fit.push(ts[j], -tau_n.map_or(0.0, |c| c[j]));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{ControlInput, ControlOutput, FEL_CHANNELS};
+    use nalgebra::DVector;
+
+    /// Two phases of one joint, by hand: steps 0..4 and 4..8 at dt = 0.5 s, transient 1 s, so
+    /// phase 0 measures steps 2, 3 and phase 1 steps 6, 7.
+    #[test]
+    fn each_phase_skips_its_own_transient() {
+        let mut m = PhaseMetrics::new(vec![0, 4], 0.5, 1.0, 1, Some(0), Some(1));
+        let mut input = ControlInput::new(1, 0.5);
+        let mut out = ControlOutput::new(1, FEL_CHANNELS);
+        let s_p = DVector::zeros(1);
+        for k in 0..8u64 {
+            input.t_s = k as f64 * 0.5;
+            input.q_des[0] = k as f64 * 0.1;
+            input.update_errors();
+            out.tau[0] = if k < 4 { 2.0 } else { -4.0 };
+            out.channel_mut(0)[0] = 1.0;
+            let step = Step {
+                k,
+                input: &input,
+                output: &out,
+                applied: out.tau.as_slice(),
+                s_p: &s_p,
+                q_true: input.q.as_slice(),
+                dq_true: input.dq.as_slice(),
+            };
+            m.observe(&step).unwrap();
+        }
+        let r = m.finish();
+        let rms = |a: f64, b: f64| ((a * a + b * b) / 2.0).sqrt();
+        assert!((r[0][0].rms_e_rad.unwrap() - rms(0.2, 0.3)).abs() < 1e-15);
+        assert!((r[1][0].rms_e_rad.unwrap() - rms(0.6, 0.7)).abs() < 1e-15);
+        assert_eq!(r[1][0].max_abs_e_rad, Some(0.7));
+        assert_eq!(r[0][0].max_abs_tau_nm, Some(2.0));
+        assert_eq!(r[1][0].max_abs_tau_nm, Some(4.0));
+        assert_eq!(r[0][0].tau_c_share, Some(0.5));
+        assert_eq!(r[1][0].tau_c_share, Some(0.25));
+        assert_eq!(r[0][0].model_smse, None, "no τ* without a model");
+    }
+}
