@@ -411,3 +411,75 @@ fn the_new_references_inputs_and_model_scores_allocate_nothing_per_step() {
         }
     }
 }
+
+/// Allocations during `steps` control steps of a run with `[[phases]]` (`sets`): the phased
+/// reference, the learning schedule, the CSV's `phase` column and the per-phase metrics.
+fn measure_phases(sets: &[&str], steps: u64) -> u64 {
+    use smfel::experiment::PhasedReference;
+    use smfel::log::phases::PhaseMetrics;
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml");
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (config, _) = Config::load_for_model(&model, None, &sets).unwrap();
+    let mut setup = Setup::new(&model, &config, PlantKind::Mujoco).unwrap();
+    let phases = config
+        .bind_phases(&model, &setup.robot.joint_names())
+        .unwrap();
+    let reference = PhasedReference::new(&setup.bound.reference, &phases);
+    let starts: Vec<u64> = phases.iter().map(|p| p.start_step).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let out = smfel::control::ControlOutput::for_controller(&setup.controller);
+    let channels = smfel::control::Controller::channels(&setup.controller);
+    let path = dir.path().join("t.csv");
+    let file = std::fs::File::create(&path).unwrap();
+    let mut csv =
+        CsvLog::from_file_phased(file, &path, 2, channels, false, starts.clone()).unwrap();
+    let chain = smfel::experiment::analytic_model(&setup.model).unwrap();
+    let mut per_phase = PhaseMetrics::new(
+        starts,
+        config.sim.dt_s,
+        config.metrics.transient_s,
+        2,
+        out.channel_index("tau_c"),
+        out.channel_index("tau_n"),
+    )
+    .with_ideal_torque(chain);
+    let stop = AtomicBool::new(false);
+    let mut params = setup.params.clone();
+    params.steps = 50;
+    let mut run = |setup: &mut Setup, params: &smfel::sim::SimParams| {
+        sim::run(
+            &mut setup.plant,
+            &mut setup.controller,
+            &reference,
+            &mut (),
+            params,
+            &mut (&mut csv, &mut per_phase),
+            &stop,
+        )
+        .unwrap()
+        .status
+    };
+    run(&mut setup, &params);
+    params.steps = steps;
+    let mut status = None;
+    let n = count_allocations(|| status = Some(run(&mut setup, &params)));
+    assert_eq!(status.unwrap(), Status::Completed);
+    n
+}
+
+#[test]
+fn phases_allocate_nothing_per_step() {
+    let phases = "phases=[{duration_s=0.1}, {duration_s=0.1, learn=false, \
+                  trajectory={period_s=1.1}}, {duration_s=0.1}, {duration_s=3.7, learn=false}]";
+    for controller in ["smfel", "fel_gradient", "integrator"] {
+        let sets = [
+            phases,
+            &format!("sim.controller={controller}")[..],
+            "metrics.transient_s=0.05",
+        ];
+        // Both cross every phase switch (the loop restarts from t = 0 each call).
+        let short = measure_phases(&sets, 400);
+        let long = measure_phases(&sets, 3400);
+        assert_eq!(short, long, "{controller}: {short} vs {long}");
+    }
+}

@@ -246,8 +246,13 @@ impl Config {
         let non_negative =
             |key: &str, v: f64| check_range(origin, key, v, Range::NonNegative, None);
         let each = |key: &str, values: &PerJoint, range| check_each(origin, key, values, range);
-        positive("sim.duration_s", self.sim.duration_s)?;
         positive("sim.dt_s", self.sim.dt_s)?;
+        if let Some(t) = &self.trajectory {
+            t.check(origin)?;
+        }
+        // Before sim.duration_s: with phases it is their sum, and a bad phase is named.
+        self.check_phases(origin)?;
+        positive("sim.duration_s", self.sim.duration_s)?;
         positive("sim.max_abs_dq_rad_s", self.sim.max_abs_dq_rad_s)?;
         let steps = self.sim.duration_s / self.sim.dt_s;
         if steps.round() < 1.0 {
@@ -307,10 +312,6 @@ impl Config {
                 positive(&format!("nn.input_scale[{i}]"), *f)?;
             }
         }
-        if let Some(t) = &self.trajectory {
-            t.check(origin)?;
-        }
-        self.check_phases(origin)?;
         non_negative("metrics.transient_s", self.metrics.transient_s)?;
         positive("metrics.window_s", self.metrics.window_s)?;
         let window_steps = self.metrics.window_s / self.sim.dt_s;

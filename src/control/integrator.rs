@@ -127,4 +127,29 @@ mod tests {
         c.update(&input, &mut out);
         assert_eq!(out.channel(1)[0], 2.0 * n1);
     }
+
+    #[test]
+    fn a_schedule_holds_tau_n_over_its_frozen_interval_and_integrates_after_it() {
+        let pd = Pd {
+            kp: dvector![100.0],
+            kd: dvector![10.0],
+        };
+        let schedule = LearnSchedule::always().frozen(2e-3, 4e-3);
+        let mut c = Integrator::new(pd, dvector![300.0], dvector![0.05]).with_schedule(schedule);
+        let mut input = ControlInput::new(1, 1e-3);
+        input.q_des[0] = 0.1;
+        input.update_errors();
+        let mut out = ControlOutput::for_controller(&c);
+        let mut tau_n = Vec::new();
+        for k in 0..7 {
+            input.t_s = k as f64 * 1e-3;
+            c.update(&input, &mut out);
+            tau_n.push(out.channel(1)[0]);
+        }
+        // Steps 0, 1 learn; 2, 3 (t in [2 ms, 4 ms)) hold; 4, 5 learn again.
+        let d: Vec<f64> = tau_n.windows(2).map(|w| w[1] - w[0]).collect();
+        assert!(d[0] < 0.0 && d[1] < 0.0, "{d:?}");
+        assert_eq!((d[2], d[3]), (0.0, 0.0), "{d:?}");
+        assert!(d[4] < 0.0 && d[5] < 0.0, "{d:?}");
+    }
 }

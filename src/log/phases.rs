@@ -186,7 +186,7 @@ mod tests {
         let rms = |a: f64, b: f64| ((a * a + b * b) / 2.0).sqrt();
         assert!((r[0][0].rms_e_rad.unwrap() - rms(0.2, 0.3)).abs() < 1e-15);
         assert!((r[1][0].rms_e_rad.unwrap() - rms(0.6, 0.7)).abs() < 1e-15);
-        assert_eq!(r[1][0].max_abs_e_rad, Some(0.7));
+        assert!((r[1][0].max_abs_e_rad.unwrap() - 0.7).abs() < 1e-15);
         assert_eq!(r[0][0].max_abs_tau_nm, Some(2.0));
         assert_eq!(r[1][0].max_abs_tau_nm, Some(4.0));
         assert_eq!(r[0][0].tau_c_share, Some(0.5));

@@ -487,6 +487,7 @@ mod tests {
         Baseline {
             controller: "pd".into(),
             metrics: vec![pd],
+            phases_rms_e_rad: None,
         }
     }
 
@@ -597,6 +598,7 @@ mod tests {
                 rms_e_end_rad: Some(1e-3),
                 ..good()
             }],
+            phases_rms_e_rad: None,
         };
         let c = judge(ours.clone(), Some(&worse), &Evidence::default());
         let end = find(&c, ClaimId::EndOfRun);

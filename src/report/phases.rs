@@ -110,8 +110,10 @@ pub fn claims(phases: &[PhaseReport], dof: usize, status: &Status) -> Vec<Claim>
                     ),
                     Some(ef <= FROZEN_VS_LEARNING * el && ef <= FROZEN_VS_PD * pd),
                 ),
-                (_, _, None) => ("n/a (no PD-alone baseline)".into(), None),
-                _ => ("n/a (a phase shorter than its transient)".into(), None),
+                (None, _, _) | (_, None, _) => {
+                    ("n/a (a phase shorter than its transient)".into(), None)
+                }
+                _ => ("n/a (no PD-alone baseline)".into(), None),
             };
             out.push(Claim {
                 id: ClaimId::ModelLearned,
