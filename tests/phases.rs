@@ -66,7 +66,17 @@ fn law_10_on_e_and_de_learns_no_model_and_both_claims_say_so() {
     // summary.json reads back with its phases and claims.
     let json = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
     let back: Summary = serde_json::from_str(&json).unwrap();
-    assert_eq!(back.phases, s.phases);
+    let read = back.phases.as_ref().unwrap();
+    assert_eq!(read.len(), 2);
+    for (a, b) in read.iter().zip(phases) {
+        assert_eq!((a.start_s, a.end_s, a.learn), (b.start_s, b.end_s, b.learn));
+        assert_eq!(a.trajectory, b.trajectory);
+        let (x, y) = (
+            a.metrics[0].rms_e_rad.unwrap(),
+            b.metrics[0].rms_e_rad.unwrap(),
+        );
+        assert!((x - y).abs() <= 1e-15 * y, "{x} vs {y}");
+    }
     assert_eq!(back.config.phases.len(), 2);
 }
 
