@@ -40,10 +40,10 @@ fn law_10_on_e_and_de_learns_no_model_and_both_claims_say_so() {
         .baseline_rms_e_rad
         .as_ref()
         .expect("PD alone per phase");
-    for j in 0..2 {
+    for (j, pd) in base.iter().enumerate() {
         let frozen = phases[1].metrics[j].rms_e_rad.unwrap();
         let learning = phases[0].metrics[j].rms_e_rad.unwrap();
-        assert!(base[j].unwrap() > 0.0);
+        assert!(pd.unwrap() > 0.0);
         // Frozen, law (10)'s networks on (e, ė) hold no map: the error grows many-fold.
         assert!(frozen > 3.0 * learning, "joint {j}: {frozen} vs {learning}");
     }
