@@ -22,6 +22,7 @@ pub mod ablations;
 pub mod bind;
 pub mod controllers;
 pub mod layers;
+pub mod phases;
 pub mod registry;
 pub mod robust;
 pub mod scenario;
@@ -36,6 +37,7 @@ pub use crate::trajectory::TrajectoryConfig;
 
 pub use self::bind::Bound;
 pub use self::layers::preset_for;
+pub use self::phases::{BoundPhase, PhaseConfig};
 pub use self::scenario::ScenarioConfig;
 pub use self::value::{
     check_each, check_range, clip, clip_message, show, ConfigError, Joints, PerJoint, Range, Table,
@@ -142,6 +144,10 @@ pub struct Config {
     /// Scenarios acting on the plant or the signals (`[scenario.*]`, all off by default).
     #[serde(default, skip_serializing_if = "ScenarioConfig::is_off")]
     pub scenario: ScenarioConfig,
+    /// `[[phases]]`: the run as a sequence of phases, each with its length, `learn` and its
+    /// own reference ([`phases`]). Absent (the default): one phase, the run as it always was.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<PhaseConfig>,
     /// Where the values came from (the last layer: a file, "… with --set"), for messages.
     #[serde(skip)]
     pub origin: String,
@@ -240,8 +246,13 @@ impl Config {
         let non_negative =
             |key: &str, v: f64| check_range(origin, key, v, Range::NonNegative, None);
         let each = |key: &str, values: &PerJoint, range| check_each(origin, key, values, range);
-        positive("sim.duration_s", self.sim.duration_s)?;
         positive("sim.dt_s", self.sim.dt_s)?;
+        if let Some(t) = &self.trajectory {
+            t.check(origin)?;
+        }
+        // Before sim.duration_s: with phases it is their sum, and a bad phase is named.
+        self.check_phases(origin)?;
+        positive("sim.duration_s", self.sim.duration_s)?;
         positive("sim.max_abs_dq_rad_s", self.sim.max_abs_dq_rad_s)?;
         let steps = self.sim.duration_s / self.sim.dt_s;
         if steps.round() < 1.0 {
@@ -300,9 +311,6 @@ impl Config {
             for (i, f) in factors.iter().enumerate() {
                 positive(&format!("nn.input_scale[{i}]"), *f)?;
             }
-        }
-        if let Some(t) = &self.trajectory {
-            t.check(origin)?;
         }
         non_negative("metrics.transient_s", self.metrics.transient_s)?;
         positive("metrics.window_s", self.metrics.window_s)?;

@@ -10,6 +10,7 @@
 use nalgebra::DVector;
 
 use super::fel::law::smooth_sign;
+use super::fel::LearnSchedule;
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
 
@@ -31,7 +32,7 @@ pub struct Integrator {
     /// δ per joint (N m), `nn.delta`.
     pub delta: DVector<f64>,
     tau_n: DVector<f64>,
-    freeze_after_s: f64,
+    schedule: LearnSchedule,
 }
 
 impl Integrator {
@@ -50,14 +51,21 @@ impl Integrator {
             alpha,
             delta,
             tau_n: DVector::zeros(n),
-            freeze_after_s: f64::INFINITY,
+            schedule: LearnSchedule::always(),
         }
     }
 
     /// The same controller whose τn stops integrating from the first step that starts at
     /// t ≥ `t_s` (s), as `nn.freeze_after_s` freezes a network's weights.
     pub fn frozen_after(mut self, t_s: f64) -> Self {
-        self.freeze_after_s = t_s;
+        self.schedule = self.schedule.frozen(t_s, f64::INFINITY);
+        self
+    }
+
+    /// The same controller integrating by `schedule` (replacing any freeze given before): τn
+    /// holds over its frozen intervals and integrates again after them.
+    pub fn with_schedule(mut self, schedule: LearnSchedule) -> Self {
+        self.schedule = schedule;
         self
     }
 }
@@ -73,7 +81,7 @@ impl Controller for Integrator {
         FEL_CHANNELS
     }
     fn update(&mut self, input: &ControlInput, out: &mut ControlOutput) {
-        let learning = input.t_s < self.freeze_after_s;
+        let learning = self.schedule.learns_at(input.t_s);
         let (alpha, delta, state) = (&self.alpha, &self.delta, &mut self.tau_n);
         self.pd.update_with(input, out, |j, tau_c| {
             let tau_n = state[j];
@@ -118,5 +126,30 @@ mod tests {
         c.update(&input, &mut out);
         c.update(&input, &mut out);
         assert_eq!(out.channel(1)[0], 2.0 * n1);
+    }
+
+    #[test]
+    fn a_schedule_holds_tau_n_over_its_frozen_interval_and_integrates_after_it() {
+        let pd = Pd {
+            kp: dvector![100.0],
+            kd: dvector![10.0],
+        };
+        let schedule = LearnSchedule::always().frozen(2e-3, 4e-3);
+        let mut c = Integrator::new(pd, dvector![300.0], dvector![0.05]).with_schedule(schedule);
+        let mut input = ControlInput::new(1, 1e-3);
+        input.q_des[0] = 0.1;
+        input.update_errors();
+        let mut out = ControlOutput::for_controller(&c);
+        let mut tau_n = Vec::new();
+        for k in 0..7 {
+            input.t_s = k as f64 * 1e-3;
+            c.update(&input, &mut out);
+            tau_n.push(out.channel(1)[0]);
+        }
+        // Steps 0, 1 learn; 2, 3 (t in [2 ms, 4 ms)) hold; 4, 5 learn again.
+        let d: Vec<f64> = tau_n.windows(2).map(|w| w[1] - w[0]).collect();
+        assert!(d[0] < 0.0 && d[1] < 0.0, "{d:?}");
+        assert_eq!((d[2], d[3]), (0.0, 0.0), "{d:?}");
+        assert!(d[4] < 0.0 && d[5] < 0.0, "{d:?}");
     }
 }
