@@ -5,7 +5,7 @@
 //! schema of [`Config`].
 //!
 //! The loader takes each registered table out of the merged TOML before the schema reads the
-//! rest ([`take`]): deserialised into its type (unknown keys denied, defaults filled), range
+//! rest (`take`): deserialised into its type (unknown keys denied, defaults filled), range
 //! checked, and kept as TOML in [`Tables`], which the config echoes where the schema's tables
 //! are. A factory reads its table back with [`Config::table`] (or from the value it is given).
 
