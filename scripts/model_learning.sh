@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Learn, freeze, new reference (issue 17): the preset configs/model_learning_two_link.toml
+# (240 s of learning on a multisine, then frozen 20 s on it and 20 s on the paper's (24)) with
+# the gradient law on whole-arm inputs, and the same phases with law (10) on its own inputs
+# (e, de) and on the whole-arm inputs. Writes docs/figures/model_learning/NAME/ (summary.json,
+# the claims table in run.txt) and prints the per-phase table. About a minute on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo build --release --quiet
+bin=target/release/smfel
+out=docs/figures/model_learning
+mkdir -p "$out"
+run() {
+    local name=$1
+    shift
+    mkdir -p "$out/$name"
+    "$bin" run models/two_link.xml --config configs/model_learning_two_link.toml \
+        --log-format none --no-plots --force --out "$out/$name" "$@" > "$out/$name/run.txt" 2>&1
+}
+run gradient_arm
+run law10_e_de --set sim.controller=smfel --set 'nn.inputs=["e","de"]' --set nn.hidden=5 \
+    --set nn.init_range=0.1
+run law10_arm --set sim.controller=smfel
+for name in gradient_arm law10_e_de law10_arm; do
+    echo "== $name"
+    grep -E "model was learned|predicts the inverse" "$out/$name/run.txt" || true
+done
