@@ -40,6 +40,16 @@ const KEYS: &[&str] = &[
     "trajectory.amplitude_rad",
     "trajectory.period_s",
     "trajectory.phase_rad",
+    "trajectory.kind",
+    "trajectory.amplitudes_rad",
+    "trajectory.periods_s",
+    "trajectory.phases_rad",
+    "trajectory.random_phases_seed",
+    "trajectory.waypoints_rad",
+    "trajectory.move_s",
+    "trajectory.hold_s",
+    "nn.input_scale",
+    "phases",
     "metrics.transient_s",
     "metrics.elim_fraction",
     "metrics.window_s",
@@ -275,8 +285,23 @@ fn the_key_list_is_every_key_of_the_schema() {
         "nn.robust.alpha_min=10",
         "nn.robust.alpha_max=1000",
     ]);
+    // The other reference kinds, the inputs' scales and phases (an array: one leaf).
+    let multisine = on(&[
+        "trajectory={kind=\"multisine\", offset_rad=0, amplitudes_rad=[0.1, 0.2], \
+         periods_s=[2, 0.7], phases_rad=[0, 1]}",
+        "nn.input_scale=[1, 2]",
+        "phases=[{duration_s=2}, {duration_s=2, learn=false}]",
+    ]);
+    let seeded = on(&[
+        "trajectory={kind=\"multisine\", offset_rad=0, amplitudes_rad=[0.1], periods_s=[2], \
+         random_phases_seed=3}",
+    ]);
+    let min_jerk =
+        on(&["trajectory={kind=\"min_jerk\", waypoints_rad=[0, 0.5], move_s=1, hold_s=0.5}"]);
     let mut all = Vec::new();
-    for t in [&scenarios, &sigma, &adaptive] {
+    for t in [
+        &scenarios, &sigma, &adaptive, &multisine, &seeded, &min_jerk,
+    ] {
         leaves(t, "", &mut all);
     }
     // trajectory and pd are the preset's; both serialized.
