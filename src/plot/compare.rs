@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::style::{figure, legend_swatch, range};
+use super::style::{draw_legend, figure, legend_swatch, range};
 use super::PlotError;
 
 /// One controller's curve in a [`CompareErrors`] panel.
@@ -94,14 +94,7 @@ pub fn compare_errors(png: &Path, fig: &CompareErrors<'_>) -> Result<(), PlotErr
                     .label(c.label.clone())
                     .legend(legend_swatch(color));
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .label_font(("sans-serif", 13))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .draw()
-                .map_err(|e| e.to_string())?;
+            draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 13)?;
         }
         Ok(())
     })

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::style::{figure, legend_swatch};
+use super::style::{draw_legend, figure, legend_swatch};
 use super::PlotError;
 
 /// One run of a long-horizon study for [`long_horizon`]: a label and its `seconds.csv` rows.
@@ -104,14 +104,7 @@ pub fn long_horizon(
                         .legend(legend_swatch(color));
                 }
                 if k == 0 && j == 0 {
-                    chart
-                        .configure_series_labels()
-                        .position(SeriesLabelPosition::UpperLeft)
-                        .label_font(("sans-serif", 14))
-                        .background_style(WHITE.mix(0.85))
-                        .border_style(BLACK.mix(0.4))
-                        .draw()
-                        .map_err(|e| e.to_string())?;
+                    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 14)?;
                 }
             }
         }

@@ -162,10 +162,24 @@ pub(super) fn panel(
         let color = s.color;
         drawn.label(s.label.clone()).legend(legend_swatch(color));
     }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 15)
+}
+
+/// The legend of a chart's labelled series at `position`, in the house style: a white box,
+/// half-transparent, with a grey border, its text `font_px` high.
+pub(super) fn draw_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_px: u32,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 15))
+        .position(position)
+        .label_font(("sans-serif", font_px))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))
         .draw()
