@@ -10,7 +10,7 @@
 //! [`Plant`], [`Controller`], [`Reference`], [`Scenario`] and [`Observer`] traits, never MuJoCo
 //! itself; it allocates nothing per step.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use nalgebra::DVector;
@@ -116,6 +116,17 @@ pub struct WriteError {
     pub source: std::io::Error,
 }
 
+impl WriteError {
+    /// The map from an I/O error on `path` to a [`WriteError`] naming it:
+    /// `File::create(path).map_err(WriteError::at(path))`.
+    pub fn at(path: &Path) -> impl Fn(std::io::Error) -> WriteError + Copy + '_ {
+        move |source| WriteError {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
 /// One control step as the observers see it.
 #[derive(Debug, Clone, Copy)]
 pub struct Step<'a> {
@@ -137,7 +148,27 @@ pub struct Step<'a> {
     pub dq_true: &'a [f64],
 }
 
-impl Step<'_> {
+impl<'a> Step<'a> {
+    /// Step `k` as a plant without a scenario shows it: the motors apply the command
+    /// (`applied` = `output.tau`) and the measured state is the true one (`q_true` = `input.q`,
+    /// `dq_true` = `input.dq`). For observers fed by hand (tests, examples, replays).
+    pub fn unperturbed(
+        k: u64,
+        input: &'a ControlInput,
+        output: &'a ControlOutput,
+        s_p: &'a DVector<f64>,
+    ) -> Self {
+        Step {
+            k,
+            input,
+            output,
+            applied: output.tau.as_slice(),
+            s_p,
+            q_true: input.q.as_slice(),
+            dq_true: input.dq.as_slice(),
+        }
+    }
+
     /// The true tracking error e_j = q_des,j − q_j of joint `j` (rad), from the plant's true
     /// angle: the error the controller saw (`input.e`) unless a scenario changed what is
     /// measured (sensor noise). The one definition every log, metric and figure reads.

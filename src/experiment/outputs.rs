@@ -42,10 +42,7 @@ pub(super) fn write_summary(
     let Some(network) = network else {
         return summary.write_to(file, path);
     };
-    let err = |source| WriteError {
-        path: path.to_path_buf(),
-        source,
-    };
+    let err = WriteError::at(path);
     let value = WithNetwork {
         summary,
         network: Some(network),

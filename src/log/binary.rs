@@ -162,10 +162,7 @@ impl std::fmt::Debug for ArrowLog {
 impl ArrowLog {
     /// Creates (truncates) `path` and writes the schema.
     pub fn create(path: &Path, dof: usize, channels: &[&str]) -> Result<Self, WriteError> {
-        let file = File::create(path).map_err(|source| WriteError {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file = File::create(path).map_err(WriteError::at(path))?;
         Self::from_file(file, path, dof, channels)
     }
 
@@ -239,10 +236,7 @@ impl ArrowLog {
                 })?;
             file.sync_all()
                 .or_else(ignore_unsupported)
-                .map_err(|source| WriteError {
-                    path: self.path.clone(),
-                    source,
-                })?;
+                .map_err(WriteError::at(&self.path))?;
         }
         Ok(())
     }

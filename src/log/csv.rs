@@ -73,15 +73,7 @@ pub fn columns_with_measured(dof: usize, channels: &[&str]) -> Vec<String> {
 /// output.tau[0] = 2.5;
 /// output.channel_mut(0)[0] = 2.5;
 /// let s_p = DVector::from_element(1, 0.5);
-/// let step = Step {
-///     k: 0,
-///     input: &input,
-///     output: &output,
-///     applied: output.tau.as_slice(),
-///     s_p: &s_p,
-///     q_true: input.q.as_slice(),
-///     dq_true: input.dq.as_slice(),
-/// };
+/// let step = Step::unperturbed(0, &input, &output, &s_p);
 /// log.observe(&step)?;
 /// log.finish()?;
 /// let text = std::fs::read_to_string(&path).unwrap();
@@ -104,10 +96,7 @@ pub struct CsvLog {
 impl CsvLog {
     /// Creates (truncates) `path` and writes the header.
     pub fn create(path: &Path, dof: usize, channels: &[&str]) -> Result<Self, WriteError> {
-        let file = File::create(path).map_err(|source| WriteError {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let file = File::create(path).map_err(WriteError::at(path))?;
         Self::from_file(file, path, dof, channels)
     }
 
@@ -279,10 +268,7 @@ pub(crate) fn error(path: &Path, e: csv::Error) -> WriteError {
 /// Flushes `writer`, syncs its file to disk and closes it; errors name `path`. Every per-step
 /// CSV of a run (`trajectory.csv`, `network.csv`, `seconds.csv`) ends this way.
 pub(crate) fn close(writer: csv::Writer<File>, path: &Path) -> Result<(), WriteError> {
-    let err = |source| WriteError {
-        path: path.to_path_buf(),
-        source,
-    };
+    let err = WriteError::at(path);
     let file = writer
         .into_inner()
         .map_err(|e| err(std::io::Error::new(e.error().kind(), e.error().to_string())))?;

@@ -251,15 +251,7 @@ pub struct MetricsParams {
 ///     input.t_s = k as f64 * 1e-3;
 ///     input.q_des[0] = if input.t_s < 1.0 { 0.5 } else { 2e-3 };
 ///     input.update_errors(); // the arm stays at q = 0: e = q_des
-///     let step = Step {
-///         k,
-///         input: &input,
-///         output: &output,
-///         applied: output.tau.as_slice(),
-///         s_p: &s_p,
-///         q_true: input.q.as_slice(),
-///         dq_true: input.dq.as_slice(),
-///     };
+///     let step = Step::unperturbed(k, &input, &output, &s_p);
 ///     metrics.observe(&step)?;
 /// }
 /// let m = &metrics.finish()[0];

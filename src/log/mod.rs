@@ -12,6 +12,7 @@ pub mod network;
 pub mod phases;
 pub mod robustness;
 pub mod seconds;
+mod window;
 
 pub use self::binary::{TrajectoryFormat, TrajectoryLog};
 pub use self::csv::{columns, CsvLog};

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::window::Window;
 use crate::sim::{Observer, Step, WriteError};
 
 /// The header of `network.csv`: `t`, then each diagnostic for joints 1..N (`name_j`).
@@ -150,23 +151,6 @@ pub struct NetworkJoint {
 }
 
 #[derive(Debug, Clone, Copy, Default)]
-struct Part {
-    n: u64,
-    e2: f64,
-    tc2: f64,
-    t2: f64,
-}
-
-impl Part {
-    fn rms_e(&self) -> Option<f64> {
-        (self.n > 0).then(|| (self.e2 / self.n as f64).sqrt())
-    }
-    fn share(&self) -> Option<f64> {
-        (self.n > 0 && self.t2 > 0.0).then(|| (self.tc2 / self.t2).sqrt())
-    }
-}
-
-#[derive(Debug, Clone, Copy, Default)]
 struct Acc {
     n_after: u64,
     sat: f64,
@@ -178,8 +162,8 @@ struct Acc {
     any_split: bool,
     final_norms: Option<(f64, f64, f64)>,
     quarter: Option<(f64, f64)>,
-    learning: Part,
-    frozen: Part,
+    learning: Window,
+    frozen: Window,
 }
 
 /// Indices of the diagnostics the stats read.
@@ -260,8 +244,8 @@ impl NetworkStats {
                     w2_norm_growth_last_quarter: growth(1),
                     learning_rms_e_rad: a.learning.rms_e(),
                     frozen_rms_e_rad: a.frozen.rms_e(),
-                    learning_tau_c_share: a.learning.share(),
-                    frozen_tau_c_share: a.frozen.share(),
+                    learning_tau_c_share: a.learning.tau_c_share(),
+                    frozen_tau_c_share: a.frozen.tau_c_share(),
                 }
             })
             .collect();
@@ -311,10 +295,7 @@ impl Observer for NetworkStats {
                 let e = step.input.e[j];
                 let tc = self.tau_c.map_or(0.0, |k| step.output.channel(k)[j]);
                 let tau = step.applied[j];
-                part.n += 1;
-                part.e2 += e * e;
-                part.tc2 += tc * tc;
-                part.t2 += tau * tau;
+                part.push(e, tc, tau);
             }
         }
         Ok(())
@@ -372,15 +353,7 @@ mod tests {
             for (d, v) in diag.iter_mut().zip(values) {
                 d[0] = v;
             }
-            let step = Step {
-                k: k as u64,
-                input: &input,
-                output: &out,
-                applied: out.tau.as_slice(),
-                s_p: &s_p,
-                q_true: input.q.as_slice(),
-                dq_true: input.dq.as_slice(),
-            };
+            let step = Step::unperturbed(k as u64, &input, &out, &s_p);
             stats.observe(&step).unwrap();
         }
         let j = &stats.finish().joints[0];

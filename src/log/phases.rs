@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::ideal::{IdealTorque, ModelFit};
+use super::window::Window;
 use crate::dynamics::Chain;
 use crate::sim::{Observer, Step, WriteError};
 
@@ -29,12 +30,9 @@ pub struct PhaseJoint {
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Acc {
-    n: u64,
-    sum_e2: f64,
+    window: Window,
     max_e: f64,
     max_tau: f64,
-    sum_tc2: f64,
-    sum_t2: f64,
     fit: ModelFit,
 }
 
@@ -96,14 +94,12 @@ impl PhaseMetrics {
                 joints
                     .iter()
                     .map(|a| {
-                        let some = a.n > 0;
-                        let n = a.n as f64;
+                        let some = a.window.n() > 0;
                         PhaseJoint {
-                            rms_e_rad: some.then(|| (a.sum_e2 / n).sqrt()),
+                            rms_e_rad: a.window.rms_e(),
                             max_abs_e_rad: some.then_some(a.max_e),
                             max_abs_tau_nm: some.then_some(a.max_tau),
-                            tau_c_share: (some && self.tau_c.is_some() && a.sum_t2 > 0.0)
-                                .then(|| (a.sum_tc2 / a.sum_t2).sqrt()),
+                            tau_c_share: self.tau_c.and(a.window.tau_c_share()),
                             model_smse: a.fit.smse(),
                             model_variance_explained: a.fit.variance_explained(),
                         }
@@ -136,13 +132,9 @@ impl Observer for PhaseMetrics {
         for (j, a) in self.acc[p].iter_mut().enumerate() {
             let e = step.e_true(j);
             let tau = step.applied[j];
-            a.n += 1;
-            a.sum_e2 += e * e;
+            a.window.push(e, tau_c.map_or(0.0, |c| c[j]), tau);
             a.max_e = a.max_e.max(e.abs());
             a.max_tau = a.max_tau.max(tau.abs());
-            let tc = tau_c.map_or(0.0, |c| c[j]);
-            a.sum_tc2 += tc * tc;
-            a.sum_t2 += tau * tau;
             if let Some(ts) = tau_star {
                 a.fit.push(ts[j], -tau_n.map_or(0.0, |c| c[j]));
             }
@@ -171,15 +163,7 @@ mod tests {
             input.update_errors();
             out.tau[0] = if k < 4 { 2.0 } else { -4.0 };
             out.channel_mut(0)[0] = 1.0;
-            let step = Step {
-                k,
-                input: &input,
-                output: &out,
-                applied: out.tau.as_slice(),
-                s_p: &s_p,
-                q_true: input.q.as_slice(),
-                dq_true: input.dq.as_slice(),
-            };
+            let step = Step::unperturbed(k, &input, &out, &s_p);
             m.observe(&step).unwrap();
         }
         let r = m.finish();

@@ -369,15 +369,7 @@ mod tests {
                 d[0] = 7.0;
             }
             diag[w1][0] = n1;
-            let step = Step {
-                k: k as u64,
-                input: &input,
-                output: &out,
-                applied: out.tau.as_slice(),
-                s_p: &s_p,
-                q_true: input.q.as_slice(),
-                dq_true: input.dq.as_slice(),
-            };
+            let step = Step::unperturbed(k as u64, &input, &out, &s_p);
             log.observe(&step).unwrap();
         }
         log.finish().unwrap();

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::style::{draw_legend, figure, legend_swatch, range};
+use super::style::{draw_legend, draw_log_time_mesh, figure, legend_swatch, range};
 use super::PlotError;
 
 /// One controller's curve in a [`CompareErrors`] panel.
@@ -72,16 +72,7 @@ pub fn compare_errors(png: &Path, fig: &CompareErrors<'_>) -> Result<(), PlotErr
                 .y_label_area_size(70)
                 .build_cartesian_2d(xr, (lo..hi).log_scale())
                 .map_err(|e| e.to_string())?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc(fig.y_label)
-                .y_label_formatter(&|v| format!("{v:.0e}"))
-                .label_style(("sans-serif", 14))
-                .axis_desc_style(("sans-serif", 16))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(|e| e.to_string())?;
+            draw_log_time_mesh(&mut chart, fig.y_label)?;
             for (i, c) in curves.iter().enumerate() {
                 let color = compare_color(i);
                 let pts: Vec<(f64, f64)> = c.points.iter().filter(ok).copied().collect();

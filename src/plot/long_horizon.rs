@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::style::{draw_legend, figure, legend_swatch};
+use super::style::{draw_legend, draw_log_time_mesh, figure, legend_swatch};
 use super::PlotError;
 
 /// One run of a long-horizon study for [`long_horizon`]: a label and its `seconds.csv` rows.
@@ -82,16 +82,7 @@ pub fn long_horizon(
                     .y_label_area_size(80)
                     .build_cartesian_2d(0.0..t_max, (lo..hi).log_scale())
                     .map_err(|e| e.to_string())?;
-                chart
-                    .configure_mesh()
-                    .x_desc("t (s)")
-                    .y_desc(*unit)
-                    .y_label_formatter(&|v| format!("{v:.0e}"))
-                    .label_style(("sans-serif", 14))
-                    .axis_desc_style(("sans-serif", 16))
-                    .light_line_style(RGBColor(235, 235, 235))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
+                draw_log_time_mesh(&mut chart, unit)?;
                 for (label, color, pts) in &lines {
                     let color = *color;
                     chart

@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -182,6 +184,24 @@ where
         .label_font(("sans-serif", font_px))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+/// The mesh of a chart over time (s) with a log-scale y axis labelled `y_label`, in the house
+/// style of the comparison and long-horizon figures: light grid, ticks as `1e-3`.
+pub(super) fn draw_log_time_mesh(
+    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, LogCoord<f64>>>,
+    y_label: &str,
+) -> Result<(), String> {
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_label)
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| e.to_string())
 }

@@ -40,15 +40,7 @@ fn metrics_with(
         out.tau[0] = tau;
         out.tau[1] = 1.0;
         let s_p = DVector::from_row_slice(&[tc / 100.0, 0.0]);
-        let step = Step {
-            k: k as u64,
-            input: &input,
-            output: &out,
-            applied: out.tau.as_slice(),
-            s_p: &s_p,
-            q_true: input.q.as_slice(),
-            dq_true: input.dq.as_slice(),
-        };
+        let step = Step::unperturbed(k as u64, &input, &out, &s_p);
         m.observe(&step).unwrap();
     }
     m.finish()
@@ -216,15 +208,7 @@ fn ideal_torque_of_the_reference_is_the_two_link_closed_form() {
         input.q_des.copy_from_slice(q);
         input.dq_des.copy_from_slice(dq);
         input.ddq_des.copy_from_slice(ddq);
-        let step = Step {
-            k: k as u64,
-            input: &input,
-            output: &out,
-            applied: out.tau.as_slice(),
-            s_p: &s_p,
-            q_true: input.q.as_slice(),
-            dq_true: input.dq.as_slice(),
-        };
+        let step = Step::unperturbed(k as u64, &input, &out, &s_p);
         m.observe(&step).unwrap();
     }
     let m = m.finish();
