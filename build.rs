@@ -79,7 +79,7 @@ fn main() {
     let bindings = bindgen::Builder::default()
         .header(header.to_string_lossy())
         .clang_arg(format!("-I{}", include.display()))
-        .allowlist_function("mju?_.*")
+        .allowlist_function("mj[uvr]?_.*")
         .allowlist_type("mj.*")
         .allowlist_var("mj.*")
         .derive_default(false)
@@ -89,8 +89,45 @@ fn main() {
         .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()))
         .generate()
         .unwrap_or_else(|e| panic!("smfel: bindgen failed on {}: {e}; {HELP}", header.display()));
-    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("mujoco_ffi.rs");
+    let out_dir = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    let out = out_dir.join("mujoco_ffi.rs");
     bindings
         .write_to_file(&out)
+        .unwrap_or_else(|e| panic!("smfel: cannot write {}: {e}", out.display()));
+    if env::var_os("CARGO_FEATURE_RENDER").is_some() {
+        osmesa(&out_dir.join("osmesa_ffi.rs"));
+    }
+}
+
+const OSMESA_HELP: &str = "the `render` feature draws with Mesa's off-screen OpenGL: install the \
+Debian package `libosmesa6-dev` (e.g. with `scripts/setup.sh`), or build without the feature \
+(`--no-default-features --features cli`)";
+
+/// The feature `render`: bindings of Mesa's off-screen context (`GL/osmesa.h`), linked to
+/// `libOSMesa`. MuJoCo's renderer then draws into a context this process owns, with no display.
+fn osmesa(out: &Path) {
+    let header = ["/usr/include/GL/osmesa.h", "/usr/local/include/GL/osmesa.h"]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|h| h.is_file())
+        .unwrap_or_else(|| panic!("smfel: GL/osmesa.h not found; {OSMESA_HELP}"));
+    println!("cargo:rerun-if-changed={}", header.display());
+    println!("cargo:rustc-link-lib=dylib=OSMesa");
+    bindgen::Builder::default()
+        .header(header.to_string_lossy())
+        .allowlist_function("OSMesa.*")
+        .allowlist_type("OSMesa.*")
+        .allowlist_var("OSMESA_.*")
+        .allowlist_var("GL_UNSIGNED_BYTE")
+        .layout_tests(false)
+        .generate_comments(false)
+        .generate()
+        .unwrap_or_else(|e| {
+            panic!(
+                "smfel: bindgen failed on {}: {e}; {OSMESA_HELP}",
+                header.display()
+            )
+        })
+        .write_to_file(out)
         .unwrap_or_else(|e| panic!("smfel: cannot write {}: {e}", out.display()));
 }

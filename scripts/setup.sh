@@ -5,13 +5,17 @@
 #   libclang-dev       libclang for bindgen, which generates the FFI in build.rs
 #   fonts-dejavu-core  the TTF font the PNG figures are drawn with (no fontconfig needed)
 #   valgrind           memcheck of the FFI layer in scripts/test.sh
+#   libosmesa6-dev     Mesa's off-screen OpenGL, for MuJoCo's renderer (`smfel render`,
+#                      the default feature `render`)
+#   ffmpeg             encodes the rendered frames to H.264 (`smfel render`; its ffprobe checks
+#                      the videos in the tests)
 #   libmujoco-samples  only with --bench: mujoco-testspeed, which scripts/scale.sh times
 #                      beside `smfel bench` (no test needs it)
 #
 # Crates come from crates.io through cargo. Runs as root, or through sudo when it exists.
 set -euo pipefail
 
-packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind)
+packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev ffmpeg)
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libmujoco-samples)
 fi

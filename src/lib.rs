@@ -34,6 +34,8 @@
 //! * [`output`]: the output folder: locked, staged, never written through a symlink.
 //! * [`plot`]: the figures, one file per family: Fig. 4 and Fig. 5, the network, the sweep's
 //!   heat map, the comparison, the long horizon.
+//! * `video` (feature `render`): a run's video, drawn by MuJoCo's renderer headless from its
+//!   `trajectory.csv` (`smfel render`).
 //! * [`experiment`]: one run end to end (setup, observers, baseline, outputs), also for a
 //!   user's controller instance ([`experiment::run_controller`]).
 //! * [`study`]: one engine (cells → outcomes) under parameter sweeps, shards and merges,
@@ -45,6 +47,8 @@
 //!
 //! Features: `cli` (default) builds the `smfel` binary, the `cli` module and its command-line
 //! crates (clap, indicatif, ctrlc); a library user can turn it off with `default-features = false`.
+//! `render` (default) links Mesa's off-screen OpenGL (`libosmesa6-dev`) for MuJoCo's renderer:
+//! [`mujoco::render`] and `video`.
 //!
 //! Environment: `MUJOCO_INCLUDE_DIR`, `MUJOCO_LIB_DIR` (build time, see `build.rs`) and
 //! `SMFEL_FONT` (a TTF file for the figures).
@@ -87,3 +91,5 @@ pub use study::check;
 /// `smfel compare`, now [`study::compare`]; kept at its old path.
 pub use study::compare;
 pub mod trajectory;
+#[cfg(feature = "render")]
+pub mod video;

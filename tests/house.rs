@@ -22,6 +22,7 @@ const ORDER: &[&str] = &[
     "report",
     "output",
     "plot",
+    "video",
     "experiment",
     "study",
     "bench",

@@ -14,6 +14,8 @@ mod common;
 mod compare;
 mod config;
 pub mod exit;
+#[cfg(feature = "render")]
+mod render;
 mod run;
 mod sweep;
 
@@ -43,6 +45,9 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Time the engine, the loop, the logs and the controller side by side, per model.
     Bench(bench::BenchArgs),
+    /// Draw a finished run with MuJoCo's renderer: video.mp4 (H.264), or PNG frames.
+    #[cfg(feature = "render")]
+    Render(render::RenderArgs),
 }
 
 /// The whole command line: parses `std::env::args`, runs the command, prints its report and
@@ -101,6 +106,8 @@ pub fn main() -> ExitCode {
         Some(Command::Config(args)) => config::print_config(&args),
         Some(Command::Compare(args)) => compare::compare(args),
         Some(Command::Bench(args)) => bench::bench(args),
+        #[cfg(feature = "render")]
+        Some(Command::Render(args)) => render::render(args),
     };
     ExitCode::from(code)
 }

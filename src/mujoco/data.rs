@@ -48,6 +48,12 @@ impl Data {
         Arc::get_mut(&mut self.model).ok_or(MjError::MakeData)
     }
 
+    /// The raw pointer, for the renderer's calls that take a mutable `mjData*`.
+    #[cfg(feature = "render")]
+    pub(super) fn as_mut_ptr(&mut self) -> *mut ffi::mjData {
+        self.ptr.as_ptr()
+    }
+
     fn raw(&self) -> &ffi::mjData {
         // SAFETY: `ptr` is valid and owned by `self`.
         unsafe { self.ptr.as_ref() }
@@ -165,6 +171,14 @@ arrays! {
         fn qfrc_constraint -> [f64; model.nv] = qfrc_constraint;
         /// Actuator forces in joint space, valid after [`Data::forward`].
         fn qfrc_actuator -> [f64; model.nv] = qfrc_actuator;
+        /// Cartesian position of each body's frame (m; body 0 is the world), valid after
+        /// [`Data::forward`].
+        fn xpos -> [[f64; 3]; model.nbody] = xpos;
+        /// Cartesian position of each body's centre of mass (m), valid after
+        /// [`Data::forward`].
+        fn xipos -> [[f64; 3]; model.nbody] = xipos;
+        /// Cartesian position of each geom (m), valid after [`Data::forward`].
+        fn geom_xpos -> [[f64; 3]; model.ngeom] = geom_xpos;
     }
 }
 

@@ -157,7 +157,7 @@ impl Model {
         &self.path
     }
 
-    fn raw(&self) -> &ffi::mjModel {
+    pub(super) fn raw(&self) -> &ffi::mjModel {
         // SAFETY: `ptr` is a valid model owned by `self` for its whole lifetime.
         unsafe { self.ptr.as_ref() }
     }
@@ -166,6 +166,11 @@ impl Model {
     pub fn timestep_s(&self) -> f64 {
         self.raw().opt.timestep
     }
+    /// The free camera's vertical field of view `vis.global.fovy` (degrees).
+    pub fn fovy_deg(&self) -> f64 {
+        f64::from(self.raw().vis.global.fovy)
+    }
+
     /// Gravity `opt.gravity` (m/s²).
     pub fn gravity(&self) -> [f64; 3] {
         self.raw().opt.gravity
@@ -292,7 +297,7 @@ impl Model {
         })
     }
 
-    fn raw_mut(&mut self) -> &mut ffi::mjModel {
+    pub(super) fn raw_mut(&mut self) -> &mut ffi::mjModel {
         // SAFETY: `ptr` is a valid model owned by `self`; `&mut self` makes the borrow exclusive.
         unsafe { self.ptr.as_mut() }
     }
@@ -426,6 +431,8 @@ arrays! {
         fn geom_conaffinity / geom_conaffinity_at -> [i32; ngeom] = geom_conaffinity;
         /// Body of each geom.
         fn geom_bodyid / geom_bodyid_at -> [i32; ngeom] = geom_bodyid;
+        /// Radius of each geom's bounding sphere (m).
+        fn geom_rbound / geom_rbound_at -> [f64; ngeom] = geom_rbound;
         /// Transmission type of each actuator (`mjtTrn`; see [`Model::TRN_JOINT`]).
         fn actuator_trntype / actuator_trntype_at -> [i32; nu] = actuator_trntype;
         /// Transmission target ids of each actuator, `[id, id2]` (for a joint: its joint id).

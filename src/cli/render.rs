@@ -1,0 +1,132 @@
+//! `smfel render RUN_DIR`: a video of a finished run (feature `render`).
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use super::common::{after_print, bad_input, error, install_stop_handler, print_out, STOP};
+use super::exit;
+use crate::output::OutputDir;
+use crate::video::{self, Sink, VideoError, VideoOptions};
+
+#[derive(Debug, Args)]
+pub(super) struct RenderArgs {
+    /// The run's folder (what `smfel run --out` wrote: trajectory.csv, summary.json).
+    run_dir: PathBuf,
+    /// The MJCF model (default: the one summary.json names, relative to this folder).
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
+    /// Frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Frame width (pixels, even).
+    #[arg(long, default_value_t = 1280)]
+    width: usize,
+    /// Frame height (pixels, even).
+    #[arg(long, default_value_t = 720)]
+    height: usize,
+    /// A camera of the model, by name (default: fitted to the arm over the shown part).
+    #[arg(long, value_name = "NAME")]
+    camera: Option<String>,
+    /// First simulated second shown.
+    #[arg(long, value_name = "S")]
+    from: Option<f64>,
+    /// Last simulated second shown.
+    #[arg(long, value_name = "S")]
+    to: Option<f64>,
+    /// Simulated seconds per video second (0.25: four times slower).
+    #[arg(long, default_value_t = 1.0)]
+    speed: f64,
+    /// Leave out the desired pose (the translucent ghost).
+    #[arg(long)]
+    no_ghost: bool,
+    /// Write PNG frames into DIR instead of a video.
+    #[arg(long, value_name = "DIR")]
+    frames: Option<PathBuf>,
+    /// The video file's folder (default: the run's folder); the file is video.mp4.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Overwrite an existing video.mp4.
+    #[arg(long)]
+    force: bool,
+}
+
+/// The file `smfel render` writes.
+const VIDEO: &str = "video.mp4";
+
+pub(super) fn render(args: RenderArgs) -> u8 {
+    if let Err(code) = install_stop_handler() {
+        return code;
+    }
+    let opts = VideoOptions {
+        run_dir: args.run_dir.clone(),
+        model: args.model,
+        fps: args.fps,
+        width: args.width,
+        height: args.height,
+        camera: args.camera,
+        from_s: args.from,
+        to_s: args.to,
+        speed: args.speed,
+        ghost: !args.no_ghost,
+    };
+    let (out, sink) = match &args.frames {
+        Some(dir) => (None, Sink::Png(dir.clone())),
+        None => {
+            let dir = args.out.unwrap_or(args.run_dir);
+            let out = match OutputDir::open(&dir, &[VIDEO], args.force) {
+                Ok(o) => o,
+                Err(e) => return bad_input(e),
+            };
+            (Some(out), Sink::Discard)
+        }
+    };
+    let (mut out, sink) = match out {
+        Some(mut out) => match out.create(VIDEO) {
+            // ffmpeg writes the staged file by path; the handle is not needed.
+            Ok((_, staged)) => (Some(out), Sink::Mp4(staged)),
+            Err(e) => {
+                error(e);
+                return exit::OUTPUT;
+            }
+        },
+        None => (None, sink),
+    };
+    let report = match video::render(&opts, &sink, &STOP, |_, _| {}) {
+        Ok(r) => r,
+        Err(e) => {
+            error(&e);
+            return match e {
+                VideoError::Interrupted => exit::INTERRUPTED,
+                VideoError::Options(_) | VideoError::Run { .. } | VideoError::Model { .. } => {
+                    exit::INPUT
+                }
+                VideoError::Render(_) | VideoError::Encode(_) => exit::FAILURE,
+            };
+        }
+    };
+    let target = match (out.take(), &sink) {
+        (Some(out), _) => {
+            let path = out.path(VIDEO);
+            if let Err(e) = out.finish() {
+                error(e);
+                return exit::OUTPUT;
+            }
+            path
+        }
+        (None, Sink::Png(dir)) => dir.clone(),
+        (None, _) => PathBuf::new(),
+    };
+    let printed = print_out(&format!(
+        "{} frames ({}×{}, {:.3} to {:.3} s) in {:.1} s ({:.1} frames/s): {}\n",
+        report.frames,
+        report.size.0,
+        report.size.1,
+        report.span_s.0,
+        report.span_s.1,
+        report.wall_s,
+        report.frames_per_s,
+        target.display()
+    ));
+    after_print(printed, exit::OK)
+}

@@ -1,0 +1,289 @@
+//! MuJoCo's renderer, headless (feature `render`): frames that show the arm where the camera's
+//! own matrices put it, the ghost where q_des is, and videos ffprobe reads back.
+#![cfg(feature = "render")]
+
+use std::path::Path;
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use smfel::mujoco::render::{FreeCamera, RenderError, Renderer};
+use smfel::mujoco::{Data, Model};
+use smfel::video::{self, Sink, VideoError, VideoOptions};
+
+const W: usize = 640;
+const H: usize = 480;
+
+fn two_link() -> Arc<Model> {
+    Arc::new(Model::from_xml(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml")).unwrap())
+}
+
+/// Looking along +y at the shoulder from 3 m: the arm's x-z plane faces the camera.
+fn side_view() -> FreeCamera {
+    FreeCamera {
+        lookat: [0.0, 0.0, 0.0],
+        distance: 3.0,
+        azimuth_deg: 90.0,
+        elevation_deg: 0.0,
+    }
+}
+
+fn pose(model: &Arc<Model>, q: [f64; 2]) -> Data {
+    let mut d = Data::new(model.clone()).unwrap();
+    d.qpos_mut().copy_from_slice(&q);
+    d.forward().unwrap();
+    d
+}
+
+fn pixel(frame: &[u8], (col, row): (f64, f64)) -> [u8; 3] {
+    let (c, r) = (col.round() as usize, row.round() as usize);
+    assert!(c < W && r < H, "({col}, {row}) is outside the frame");
+    let i = (r * W + c) * 3;
+    [frame[i], frame[i + 1], frame[i + 2]]
+}
+
+fn dark(p: [u8; 3]) -> bool {
+    p.iter().all(|&v| v < 20)
+}
+
+/// The arm stretched along +x (q = 0): the projections of points on link 2 (orange, rgba 0.8
+/// 0.5 0.3) and link 1 (blue, 0.3 0.5 0.8), from the renderer's own camera, land on pixels of
+/// those colours; points off the arm land on the black background.
+#[test]
+fn the_arm_is_drawn_where_the_camera_projects_it() {
+    let model = two_link();
+    let mut r = Renderer::new(&model, W, H, 100).unwrap();
+    r.set_free_camera(side_view());
+    let mut d = pose(&model, [0.0, 0.0]);
+    let frame = r.render(&mut d, None, 0.3, None).unwrap().to_vec();
+    let cam = r.gl_camera();
+    let at = |p: [f64; 3]| cam.project(p, W, H).expect("in front of the camera");
+    // The end effector (the point mass of link 2, body 2's centre of mass) at (1, 0, 0).
+    let tip = d.xipos()[2];
+    assert!((tip[0] - 1.0).abs() < 1e-12 && tip[2].abs() < 1e-12);
+    let on_link2 = pixel(&frame, at([0.9, 0.0, 0.0]));
+    assert!(
+        on_link2[0] > on_link2[2] + 40,
+        "link 2 is orange: {on_link2:?}"
+    );
+    let on_link1 = pixel(&frame, at([0.25, 0.0, 0.0]));
+    assert!(
+        on_link1[2] > on_link1[0] + 40,
+        "link 1 is blue: {on_link1:?}"
+    );
+    for off in [[0.5, 0.0, 0.5], [0.5, 0.0, -0.5], [-0.8, 0.0, 0.3]] {
+        assert!(dark(pixel(&frame, at(off))), "background at {off:?}");
+    }
+    // Not blank, not all arm: the arm covers a small share of the frame.
+    let lit = frame
+        .chunks(3)
+        .filter(|p| !dark([p[0], p[1], p[2]]))
+        .count();
+    assert!(lit > 500 && lit < W * H / 10, "{lit} lit pixels");
+}
+
+/// Another pose gives another frame; the same pose the same frame, bit for bit.
+#[test]
+fn two_poses_give_two_frames_and_one_pose_one() {
+    let model = two_link();
+    let mut r = Renderer::new(&model, W, H, 100).unwrap();
+    r.set_free_camera(side_view());
+    let a = r
+        .render(&mut pose(&model, [0.0, 0.0]), None, 0.3, None)
+        .unwrap()
+        .to_vec();
+    let b = r
+        .render(&mut pose(&model, [-1.0, 0.5]), None, 0.3, None)
+        .unwrap()
+        .to_vec();
+    let a2 = r
+        .render(&mut pose(&model, [0.0, 0.0]), None, 0.3, None)
+        .unwrap()
+        .to_vec();
+    assert_ne!(a, b);
+    assert_eq!(a, a2);
+}
+
+/// The ghost (the desired pose) appears where q_des puts the arm: straight up, where the
+/// frame without it is background.
+#[test]
+fn the_ghost_is_drawn_at_the_desired_pose() {
+    let model = two_link();
+    let mut r = Renderer::new(&model, W, H, 100).unwrap();
+    r.set_free_camera(side_view());
+    let mut d = pose(&model, [0.0, 0.0]);
+    let mut up = pose(&model, [std::f64::consts::FRAC_PI_2, 0.0]);
+    let plain = r.render(&mut d, None, 0.5, None).unwrap().to_vec();
+    let with = r.render(&mut d, Some(&mut up), 0.5, None).unwrap().to_vec();
+    let cam = r.gl_camera();
+    let at = |p: [f64; 3]| cam.project(p, W, H).unwrap();
+    for z in [0.3, 0.7] {
+        let p = at([0.0, 0.0, z]);
+        assert!(
+            dark(pixel(&plain, p)),
+            "no arm at z = {z} without the ghost"
+        );
+        assert!(!dark(pixel(&with, p)), "the ghost at z = {z}");
+    }
+    // The arm itself is still drawn, under or beside its ghost.
+    assert!(!dark(pixel(&with, at([0.9, 0.0, 0.0]))));
+}
+
+#[test]
+fn sizes_and_cameras_are_checked() {
+    let model = two_link();
+    assert!(matches!(
+        Renderer::new(&model, 0, 10, 10),
+        Err(RenderError::Size { .. })
+    ));
+    let mut r = Renderer::new(&model, 64, 48, 10).unwrap();
+    assert!(matches!(
+        r.set_model_camera("nope"),
+        Err(RenderError::NoCamera(n)) if n == "nope"
+    ));
+    // A frame larger than the model's default off-screen buffer (640 × 480) is made.
+    let mut big = Renderer::new(&model, 1280, 720, 10).unwrap();
+    assert_eq!(big.size(), (1280, 720));
+    let frame = big
+        .render(&mut pose(&model, [0.0, 0.0]), None, 0.3, None)
+        .unwrap();
+    assert_eq!(frame.len(), 1280 * 720 * 3);
+}
+
+fn smfel(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_smfel"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn short_run(dir: &Path) {
+    let out = smfel(&[
+        "run",
+        "models/two_link.xml",
+        "--duration",
+        "0.5",
+        "--no-baseline",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// `smfel render` writes an H.264 video in yuv420p of the asked size with duration × fps
+/// frames, as ffprobe reads it back; PNG frames with --frames, as many.
+#[test]
+fn render_writes_a_video_ffprobe_reads_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    short_run(&run);
+    let run_s = run.to_str().unwrap();
+    let out = smfel(&[
+        "render", run_s, "--width", "320", "--height", "240", "--fps", "20",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let video = run.join("video.mp4");
+    let probe = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,width,height,pix_fmt,nb_read_frames",
+        ])
+        .args(["-of", "csv=p=0"])
+        .arg(&video)
+        .output()
+        .expect("ffprobe (Debian's ffmpeg, scripts/setup.sh)");
+    let fields = String::from_utf8_lossy(&probe.stdout).trim().to_string();
+    // 0.5 s at 20 fps: 10 frames.
+    assert_eq!(fields, "h264,320,240,yuv420p,10");
+    // A second render without --force is refused and leaves the video.
+    let again = smfel(&["render", run_s, "--width", "320", "--height", "240"]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("video.mp4"));
+    // PNG frames, slowed down four times: 0.5 s × 10 fps × 4 = 20 frames.
+    let frames = tmp.path().join("frames");
+    let out = smfel(&[
+        "render",
+        run_s,
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--fps",
+        "10",
+        "--speed",
+        "0.25",
+        "--frames",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), 20);
+}
+
+#[test]
+fn bad_renders_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    short_run(&run);
+    let run_s = run.to_str().unwrap();
+    let odd = smfel(&["render", run_s, "--width", "321"]);
+    assert_eq!(odd.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&odd.stderr).contains("even"));
+    let none = smfel(&["render", tmp.path().join("nothing").to_str().unwrap()]);
+    assert_eq!(none.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&none.stderr).contains("trajectory.csv"));
+    let span = smfel(&["render", run_s, "--from", "3", "--to", "2"]);
+    assert_eq!(span.status.code(), Some(2));
+    // Without ffmpeg on the PATH: one line naming the package, exit 1, no video.
+    let no_ffmpeg = Command::new(env!("CARGO_BIN_EXE_smfel"))
+        .args(["render", run_s, "--width", "64", "--height", "48"])
+        .env("PATH", tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(no_ffmpeg.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&no_ffmpeg.stderr);
+    assert!(
+        err.contains("ffmpeg not found") && err.contains("`ffmpeg`"),
+        "{err}"
+    );
+    assert!(!run.join("video.mp4").exists());
+}
+
+/// The library path: frames seen by the callback are the ones counted, at duration × fps.
+#[test]
+fn the_frame_count_is_duration_times_fps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    short_run(&run);
+    let mut opts = VideoOptions::new(&run);
+    opts.model = Some(concat!(env!("CARGO_MANIFEST_DIR"), "/models/two_link.xml").into());
+    opts.width = 64;
+    opts.height = 48;
+    opts.fps = 40.0;
+    let mut seen = 0;
+    let report = video::render(&opts, &Sink::Discard, &AtomicBool::new(false), |_, f| {
+        assert_eq!(f.len(), 64 * 48 * 3);
+        seen += 1;
+    })
+    .unwrap();
+    assert_eq!((report.frames, seen), (20, 20));
+    let stop = AtomicBool::new(true);
+    assert!(matches!(
+        video::render(&opts, &Sink::Discard, &stop, |_, _| {}),
+        Err(VideoError::Interrupted)
+    ));
+}
