@@ -7,6 +7,8 @@
 #   valgrind           memcheck of the FFI layer in scripts/test.sh
 #   libosmesa6-dev     Mesa's off-screen OpenGL, for MuJoCo's renderer (`smfel render`,
 #                      the default feature `render`)
+#   chromium           headless, loads report.html in tests/report_html.rs (no test runs
+#                      without it; the program never calls it)
 #   ffmpeg             encodes the rendered frames to H.264 (`smfel render`; its ffprobe checks
 #                      the videos in the tests)
 #   libmujoco-samples  only with --bench: mujoco-testspeed, which scripts/scale.sh times
@@ -15,7 +17,7 @@
 # Crates come from crates.io through cargo. Runs as root, or through sudo when it exists.
 set -euo pipefail
 
-packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev ffmpeg)
+packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev ffmpeg chromium)
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libmujoco-samples)
 fi

@@ -355,6 +355,15 @@ impl OutputDir {
         Ok((file, tmp))
     }
 
+    /// The staged (not yet committed) file of output `name`, if this run has created one.
+    pub fn staged(&self, name: &str) -> Option<&Path> {
+        let target = self.dir.join(name);
+        self.staged
+            .iter()
+            .find(|(_, dst)| *dst == target)
+            .map(|(tmp, _)| tmp.as_path())
+    }
+
     /// Drops the staged file of output `name` (it failed midway): the previous run's file, if
     /// any, is removed at commit as for any output this run did not write.
     pub fn discard(&mut self, name: &str) {

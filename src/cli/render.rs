@@ -1,11 +1,13 @@
 //! `smfel render RUN_DIR`: a video of a finished run (feature `render`).
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
 use super::common::{after_print, bad_input, error, install_stop_handler, print_out, STOP};
 use super::exit;
+use crate::experiment::REPORT_HTML;
 use crate::output::OutputDir;
 use crate::video::{self, Sink, VideoError, VideoOptions};
 
@@ -53,6 +55,28 @@ pub(super) struct RenderArgs {
 
 /// The file `smfel render` writes.
 const VIDEO: &str = "video.mp4";
+
+/// Rebuilds the run's `report.html` (when it has one and the video went beside it) so that it
+/// shows the video.
+fn refresh_page(run_dir: &Path, video: &Path) -> Result<(), String> {
+    let page_path = run_dir.join(REPORT_HTML);
+    if !page_path.is_file() || video.parent() != Some(run_dir) {
+        return Ok(());
+    }
+    let summary_path = run_dir.join("summary.json");
+    let summary: serde_json::Value = std::fs::read_to_string(&summary_path)
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        .map_err(|e| format!("{}: {e}", summary_path.display()))?;
+    let page =
+        crate::report::html::run_page(&summary, |name| std::fs::read(run_dir.join(name)).ok());
+    let mut out = OutputDir::open(run_dir, &[REPORT_HTML], true).map_err(|e| e.to_string())?;
+    let (mut file, _) = out.create(REPORT_HTML).map_err(|e| e.to_string())?;
+    file.write_all(page.as_bytes())
+        .and_then(|()| file.sync_all())
+        .map_err(|e| format!("{}: {e}", page_path.display()))?;
+    out.finish().map_err(|e| e.to_string())
+}
 
 pub(super) fn render(args: RenderArgs) -> u8 {
     if let Err(code) = install_stop_handler() {
@@ -109,6 +133,10 @@ pub(super) fn render(args: RenderArgs) -> u8 {
         (Some(out), _) => {
             let path = out.path(VIDEO);
             if let Err(e) = out.finish() {
+                error(e);
+                return exit::OUTPUT;
+            }
+            if let Err(e) = refresh_page(&opts.run_dir, &path) {
                 error(e);
                 return exit::OUTPUT;
             }

@@ -75,6 +75,8 @@ impl RunOptions {
     }
 }
 
+/// The run's page ([`crate::report::html`]), written with the figures (not with `--no-plots`).
+pub const REPORT_HTML: &str = "report.html";
 /// Files a run writes in its output folder.
 pub const TRAJECTORY_CSV: &str = "trajectory.csv";
 /// The summary.
@@ -209,7 +211,7 @@ impl Controller for NormProbe<'_> {
 
 /// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
 /// written only when asked for (`log.network`); a previous run's is removed otherwise.
-pub const OUTPUTS: [&str; 8] = [
+pub const OUTPUTS: [&str; 9] = [
     TRAJECTORY_CSV,
     TRAJECTORY_ARROW,
     SUMMARY_JSON,
@@ -218,6 +220,7 @@ pub const OUTPUTS: [&str; 8] = [
     NETWORK_CSV,
     NETWORK_PNG,
     SECONDS_CSV,
+    REPORT_HTML,
 ];
 
 pub(super) fn output_error(source: WriteError) -> RunError {

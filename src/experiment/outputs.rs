@@ -1,6 +1,7 @@
 //! What a run writes after its loop: the figures and the summary, each recorded with its
 //! state (written, skipped, failed) in the summary's `outputs`.
 
+use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -9,7 +10,7 @@ use nalgebra::DVector;
 use super::observers::Staged;
 use super::{
     output_error, RunError, RunOptions, RunReport, FIG4_PNG, FIG5_PNG, NETWORK_CSV, NETWORK_PNG,
-    SECONDS_CSV, SUMMARY_JSON, TRAJECTORY_CSV,
+    REPORT_HTML, SECONDS_CSV, SUMMARY_JSON, TRAJECTORY_CSV,
 };
 use crate::config::{Config, PerJoint};
 use crate::control::fel::SATURATION_THRESHOLD;
@@ -225,6 +226,25 @@ pub(super) fn log_states(
     outputs
 }
 
+/// Stages `report.html` from the summary and the staged figures.
+fn write_page(summary: &Summary, out: &mut OutputDir) -> Result<(), WriteError> {
+    let value = serde_json::to_value(summary).unwrap_or_default();
+    let page = crate::report::html::run_page(&value, |name| {
+        out.staged(name).and_then(|p| std::fs::read(p).ok())
+    });
+    let path = out.path(REPORT_HTML);
+    let (mut file, _) = out.create(REPORT_HTML)?;
+    let err = WriteError::at(&path);
+    let written = file
+        .write_all(page.as_bytes())
+        .and_then(|()| file.sync_all())
+        .map_err(err);
+    if written.is_err() {
+        out.discard(REPORT_HTML);
+    }
+    written
+}
+
 /// Writes `summary.json` and puts every staged file into place (whatever was computed is kept,
 /// even when one file failed); the run's error when a write failed.
 pub(super) fn save(
@@ -241,6 +261,11 @@ pub(super) fn save(
     if written.is_err() {
         out.discard(SUMMARY_JSON);
     }
+    let page = if opts.plots && written.is_ok() {
+        write_page(&summary, &mut out)
+    } else {
+        Ok(())
+    };
     // Whatever was computed is kept: the staged files go into place even when one failed.
     let committed = out.finish();
     if let Some(source) = failure {
@@ -249,7 +274,7 @@ pub(super) fn save(
             summary_written: written.is_ok() && committed.is_ok(),
         });
     }
-    written.and(committed).map_err(output_error)?;
+    written.and(page).and(committed).map_err(output_error)?;
     if let Some(failed) = summary.outputs.iter().find(|o| o.state == "failed") {
         return Err(RunError::Output {
             source: WriteError {

@@ -5,6 +5,7 @@
 
 pub mod baseline;
 pub mod claims;
+pub mod html;
 pub mod long_horizon;
 pub mod phases;
 pub mod summary;
