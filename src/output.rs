@@ -9,7 +9,10 @@
 //!   the study lock of every study folder around it is held shared: a run or a shard into a
 //!   folder inside a running study (or a sweep over running shards) is refused, naming the
 //!   holder's pid and command line when `/proc/locks` tells it. A study's own points are
-//!   inside the folder it holds, and are not refused.
+//!   inside the folder it holds, and are not refused. Shards share the lock only with shards
+//!   of the same sweep ([`STUDY_OWNER`] names it), and a study is refused while a run that
+//!   started before the lock file existed still writes inside its folder (a run holds its
+//!   own folder's lock from [`OutputDir::open`] to its commit).
 //! * **Nothing is touched before the run is known to start.** The folder is created, and an
 //!   existing one checked, only when this is called, after the model and config were accepted.
 //!   Every file a run writes counts as a result: without `force`, any of them already there is
@@ -61,6 +64,25 @@ pub enum OutputError {
         path: PathBuf,
         /// The study folder (it, or one around it) that another process holds.
         holder: PathBuf,
+        /// ` (held by pid N: command line)` when `/proc/locks` tells it, else empty.
+        by: String,
+    },
+    /// Shards of another sweep (another grid, config, model contents or shard count) hold the
+    /// study folder a shard would write into.
+    #[error("{}: shards of another sweep (another grid, config, model or shard count) are writing into this folder{by}; wait for them or choose another --out", path.display())]
+    OtherSweep {
+        /// The sweep folder.
+        path: PathBuf,
+        /// ` (held by pid N: command line)` when `/proc/locks` tells it, else empty.
+        by: String,
+    },
+    /// A run of another process is writing into a folder inside the study's folder.
+    #[error("{}: another smfel run is writing into {} inside it{by}; wait for it or choose another --out", path.display(), run.display())]
+    RunInside {
+        /// The study folder.
+        path: PathBuf,
+        /// The run's folder.
+        run: PathBuf,
         /// ` (held by pid N: command line)` when `/proc/locks` tells it, else empty.
         by: String,
     },
@@ -142,8 +164,9 @@ fn holder_of(path: &Path) -> String {
         (id.rsplit(':').next()?.parse::<u64>().ok()? == ino)
             .then(|| pid.parse::<u32>().ok())
             .flatten()
+            .filter(|p| *p != std::process::id())
     });
-    let Some(pid) = pid.filter(|p| *p != std::process::id()) else {
+    let Some(pid) = pid else {
         return String::new();
     };
     let cmd = std::fs::read(format!("/proc/{pid}/cmdline"))
@@ -209,35 +232,90 @@ pub struct StudyLock {
     held: Option<PathBuf>,
 }
 
+/// The file in a study folder that names the sweep whose shards hold its [`STUDY_LOCK`]
+/// shared: written by the first shard (while no one else holds the lock), read by every
+/// later one, which is refused when it names another sweep.
+pub const STUDY_OWNER: &str = ".smfel-study.owner";
+
+/// The lock file that serializes the shards' look at [`STUDY_OWNER`] (held a few
+/// milliseconds): two shards starting together cannot both find the folder free.
+pub const STUDY_GATE: &str = ".smfel-study.gate";
+
 /// Locks the study folder `dir` (created if needed) for as long as the returned guard lives:
-/// exclusively for a sweep, a study or a merge, `shared` for the shards of one sweep. Refused,
-/// naming the holder, while another process holds it (a study, or shards when `shared` is
-/// not asked), or while a study holds a folder around it.
-pub fn lock_study(dir: &Path, shared: bool) -> Result<StudyLock, OutputError> {
+/// exclusively for a sweep, a study or a merge (`shard_of` is `None`), shared by the shards
+/// of one sweep (`shard_of` is the sweep's identity: its grid, resolved config, model
+/// contents and shard count). Refused, naming the holder, while another process holds it (a
+/// study; shards when this is not a shard; shards of another sweep, whose identity differs,
+/// when it is), while a study holds a folder around it, or while a run (of a process started
+/// before the lock file existed) still writes into the folder or a folder inside it. There is
+/// no race window: the identity is written and compared under [`STUDY_GATE`], and a run locks
+/// its own folder before it looks for the study locks around it.
+pub fn lock_study(dir: &Path, shard_of: Option<&str>) -> Result<StudyLock, OutputError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let around = lock_around(dir)?;
     let path = dir.join(STUDY_LOCK);
-    let file = OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(io_err(&path))?;
-    let got = if shared {
-        file.try_lock_shared()
-    } else {
-        file.try_lock()
+    let open = || {
+        OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(io_err(&path))
     };
-    match got {
-        Ok(()) => {}
-        Err(std::fs::TryLockError::WouldBlock) => {
-            return Err(OutputError::InUse {
-                path: dir.to_path_buf(),
-                holder: dir.to_path_buf(),
-                by: holder_of(&path),
-            })
+    let file = open()?;
+    let in_use = || OutputError::InUse {
+        path: dir.to_path_buf(),
+        holder: dir.to_path_buf(),
+        by: holder_of(&path),
+    };
+    match shard_of {
+        None => {
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(std::fs::TryLockError::WouldBlock) => return Err(in_use()),
+                Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+            }
+            refuse_running_runs(dir)?;
         }
-        Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+        Some(identity) => {
+            let _gate = lock_gate(dir)?;
+            // Alone in the folder: no shard is running, so a run found inside is not one of
+            // theirs; this shard's sweep becomes the owner.
+            let probe = open()?;
+            match probe.try_lock() {
+                Ok(()) => {
+                    refuse_running_runs(dir)?;
+                    let owner = dir.join(STUDY_OWNER);
+                    std::fs::write(&owner, identity).map_err(io_err(&owner))?;
+                    drop(probe);
+                    match file.try_lock_shared() {
+                        Ok(()) => {}
+                        // A sweep took the folder in the moment between the two locks.
+                        Err(std::fs::TryLockError::WouldBlock) => return Err(in_use()),
+                        Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+                    }
+                }
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    drop(probe);
+                    match file.try_lock_shared() {
+                        Ok(()) => {}
+                        Err(std::fs::TryLockError::WouldBlock) => return Err(in_use()),
+                        Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+                    }
+                    // Shards hold the folder: the owner was written before the first of them
+                    // took its lock.
+                    let owner = dir.join(STUDY_OWNER);
+                    let theirs = read_regular_file(&owner, 1 << 20).unwrap_or_default();
+                    if theirs != identity.as_bytes() {
+                        return Err(OutputError::OtherSweep {
+                            path: dir.to_path_buf(),
+                            by: holder_of(&path),
+                        });
+                    }
+                }
+                Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+            }
+        }
     }
     let held = dir.canonicalize().ok();
     if let (Some(h), Ok(mut all)) = (&held, HELD.lock()) {
@@ -248,6 +326,71 @@ pub fn lock_study(dir: &Path, shared: bool) -> Result<StudyLock, OutputError> {
         _around: around,
         held,
     })
+}
+
+/// How long a shard waits for another to finish its look at [`STUDY_OWNER`] (milliseconds
+/// each time; the gate is never held longer), before it is refused.
+const GATE_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
+
+/// Takes [`STUDY_GATE`] of `dir` exclusively, waiting (in steps of 2 ms, never blocked in
+/// the kernel, so a signal is seen by the caller soon after) at most [`GATE_WAIT`].
+fn lock_gate(dir: &Path) -> Result<File, OutputError> {
+    let path = dir.join(STUDY_GATE);
+    let gate = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(io_err(&path))?;
+    let start = std::time::Instant::now();
+    loop {
+        match gate.try_lock() {
+            Ok(()) => return Ok(gate),
+            Err(std::fs::TryLockError::WouldBlock) if start.elapsed() < GATE_WAIT => {
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(OutputError::InUse {
+                    path: dir.to_path_buf(),
+                    holder: dir.to_path_buf(),
+                    by: holder_of(&path),
+                })
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e).into()),
+        }
+    }
+}
+
+/// Refuses when a run of another process still writes into `dir` or a folder up to two
+/// levels inside it (a point's `DIR/NAME`, a cell's `DIR/cells/NAME`): a run that started
+/// before the study's lock file existed holds its own folder's lock, and nothing else. Called
+/// with the study lock held exclusively, so no run can start inside meanwhile (a run locks its
+/// folder before it looks for the study locks around it).
+fn refuse_running_runs(dir: &Path) -> Result<(), OutputError> {
+    let mut todo = vec![(dir.to_path_buf(), 0usize)];
+    while let Some((folder, depth)) = todo.pop() {
+        if let Ok(handle) = File::open(&folder) {
+            if let Err(std::fs::TryLockError::WouldBlock) = handle.try_lock() {
+                return Err(OutputError::RunInside {
+                    path: dir.to_path_buf(),
+                    run: folder.clone(),
+                    by: holder_of(&folder),
+                });
+            }
+        }
+        if depth == 2 {
+            continue;
+        }
+        let Ok(entries) = std::fs::read_dir(&folder) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                todo.push((entry.path(), depth + 1));
+            }
+        }
+    }
+    Ok(())
 }
 
 impl Drop for StudyLock {
@@ -293,17 +436,21 @@ impl OutputDir {
             }
             Err(_) => std::fs::create_dir_all(dir).map_err(io_err(dir))?,
         }
-        let around = lock_around(dir)?;
+        // The folder's own lock first, then the study locks around it: a study that takes
+        // its lock after this run looked finds this folder locked ([`lock_study`]).
         let lock = File::open(dir).map_err(io_err(dir))?;
         match lock.try_lock() {
             Ok(()) => {}
             Err(std::fs::TryLockError::WouldBlock) => {
+                // A study around it names the study; else the run that holds it.
+                lock_around(dir)?;
                 return Err(OutputError::Locked {
                     path: dir.to_path_buf(),
-                })
+                });
             }
             Err(std::fs::TryLockError::Error(e)) => return Err(io_err(dir)(e).into()),
         }
+        let around = lock_around(dir)?;
         for name in outputs {
             let path = dir.join(name);
             match std::fs::symlink_metadata(&path) {

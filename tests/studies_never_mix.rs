@@ -645,3 +645,142 @@ fn a_running_sweep_or_shard_holds_its_folder_against_a_concurrent_force() {
     common::send_signal(&shard, "TERM");
     assert_eq!(shard.wait_with_output().unwrap().status.code(), Some(130));
 }
+
+/// Every `completed` row of the table `csv` (a `sweep.csv`) describes the folder it names:
+/// its `summary.json` says completed and holds the row's RMS values, bit for bit.
+fn rows_describe_their_folders(csv: &Path) -> usize {
+    let mut reader = csv::Reader::from_path(csv).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let mut completed = 0;
+    for row in reader.records() {
+        let row = row.unwrap();
+        if &row[col("status")] != "completed" {
+            continue;
+        }
+        completed += 1;
+        let summary = common::summary(Path::new(&row[col("folder")]));
+        assert_eq!(summary["status"]["state"], "completed");
+        for j in 0..2 {
+            let cell: f64 = row[col(&format!("rms_e{}_rad", j + 1))].parse().unwrap();
+            assert_eq!(
+                summary["metrics"][j]["rms_e_after_rad"].as_f64(),
+                Some(cell),
+                "{row:?}"
+            );
+        }
+    }
+    completed
+}
+
+/// Issue 19 item 1: two shards of DIFFERENT sweeps (another `--set`) started together into
+/// one sweep folder: one of them holds the folder, the other is refused (exit 2, naming the
+/// holder's pid), and the holder's table and point folder are its own, whole.
+#[test]
+fn shards_of_two_different_sweeps_into_one_folder_never_mix() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = out.to_str().unwrap();
+    let shard = |k: &str, hidden: &str| {
+        common::spawn(&[
+            "sweep",
+            "--duration",
+            "60",
+            "--no-baseline",
+            "--set",
+            &format!("nn.hidden={hidden}"),
+            "--param",
+            "nn.alpha",
+            "--values",
+            "100,200",
+            "--shard",
+            k,
+            "--out",
+            o,
+            "--force",
+        ])
+    };
+    // Different shard folders and points: only the sweep's identity tells them apart.
+    let (a, b) = (shard("1/2", "7"), shard("2/2", "5"));
+    let (pid_a, pid_b) = (a.id(), b.id());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    let (lost, winner, k, point, hidden) = match (a.status.code(), b.status.code()) {
+        (Some(0), Some(INPUT)) => (b, pid_a, 1, "100", 7),
+        (Some(INPUT), Some(0)) => (a, pid_b, 2, "200", 5),
+        codes => panic!(
+            "one shard runs, the other is refused: {codes:?}\n{}\n{}",
+            common::stderr(&a),
+            common::stderr(&b)
+        ),
+    };
+    common::assert_clean_error(
+        &lost,
+        INPUT,
+        &["shards of another sweep", &format!("held by pid {winner}")],
+    );
+    assert_eq!(
+        rows_describe_their_folders(&out.join(format!("shard-{k}-of-2/sweep.csv"))),
+        1
+    );
+    let summary = common::summary(&out.join(format!("nn.alpha={point}")));
+    assert_eq!(summary["config"]["nn"]["hidden"], hidden);
+    assert!(!out.join(format!("shard-{}-of-2", 3 - k)).exists());
+    std::fs::remove_dir_all(&out).unwrap();
+    // The same sweep's other shard joins the running one: no refusal between them.
+    let (a, b) = (shard("1/2", "7"), shard("2/2", "7"));
+    assert_eq!(a.wait_with_output().unwrap().status.code(), Some(0));
+    assert_eq!(b.wait_with_output().unwrap().status.code(), Some(0));
+}
+
+/// Issue 19 item 1: a `smfel run` into a point's folder that started before the sweep
+/// folder had any lock file still holds its own folder: a sweep (or a shard) with `--force`
+/// over it is refused (exit 2, naming the run's pid), writes nothing, and the run finishes
+/// whole.
+#[test]
+fn a_study_over_a_run_that_began_before_any_lock_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let point = out.join("nn.alpha=100");
+    let run = common::spawn(&[
+        "run",
+        "--duration",
+        "100000",
+        "--no-plots",
+        "--out",
+        point.to_str().unwrap(),
+    ]);
+    common::wait_until_written(&point.join("trajectory.csv"), 10_000);
+    assert!(!out.join(".smfel-study.lock").exists());
+    for shard in [&[][..], &["--shard", "1/2"][..]] {
+        let mut args = vec![
+            "sweep",
+            "--duration",
+            "0.05",
+            "--no-baseline",
+            "--param",
+            "nn.alpha",
+            "--values",
+            "100,200",
+            "--out",
+            out.to_str().unwrap(),
+            "--force",
+        ];
+        args.extend_from_slice(shard);
+        let got = common::run(&args);
+        common::assert_clean_error(
+            &got,
+            INPUT,
+            &[
+                "another smfel run",
+                "nn.alpha=100",
+                &format!("held by pid {}", run.id()),
+            ],
+        );
+        assert!(!out.join("sweep.csv").exists());
+        assert!(!out.join("shard-1-of-2").exists());
+        assert!(!out.join("nn.alpha=200").exists());
+    }
+    common::send_signal(&run, "TERM");
+    assert_eq!(run.wait_with_output().unwrap().status.code(), Some(130));
+    assert_eq!(common::summary(&point)["status"]["state"], "interrupted");
+}

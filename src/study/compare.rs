@@ -453,7 +453,7 @@ pub fn compare_with(
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
     // Held for as long as the tables may be written: a run into a cell's folder, or another
     // study into this folder, is refused meanwhile, naming the holder.
-    let _study = crate::output::lock_study(&opts.out_dir, false)?;
+    let _study = crate::output::lock_study(&opts.out_dir, None)?;
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
     engine::refuse_existing_results(
         cells.iter().map(|(.., run)| run.out_dir.as_path()),

@@ -449,7 +449,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, S
     // Exclusively, before the shards are read: not while a shard (or a sweep) still writes
     // into the sweep folder. A folder that does not exist yet is not created for a refusal.
     let early = if out.is_dir() {
-        Some(crate::output::lock_study(out, false)?)
+        Some(crate::output::lock_study(out, None)?)
     } else {
         None
     };
@@ -458,7 +458,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, S
     check_out_dir(info, out)?;
     let _study = match early {
         Some(lock) => lock,
-        None => crate::output::lock_study(out, false)?,
+        None => crate::output::lock_study(out, None)?,
     };
     let text = shards.merged()?;
     let axes = axes_of(info);

@@ -553,7 +553,17 @@ pub fn sweep_with(
     // The whole sweep folder is held for as long as the table may be written: exclusively
     // by a sweep, shared by the shards of one (a run, shard or sweep of another process into
     // it is refused meanwhile, naming the holder).
-    let _study = crate::output::lock_study(&opts.out_dir, opts.shard.is_some())?;
+    // Shards hold it shared only with shards of the same sweep: the same grid, options and
+    // shard count, and the same contents of the model and resolved config.
+    let identity = opts.shard.map(|s| {
+        format!(
+            "{}\nshards {}\ncontents {}\n",
+            fingerprint(opts),
+            s.n,
+            contents.as_deref().unwrap_or_default()
+        )
+    });
+    let _study = crate::output::lock_study(&opts.out_dir, identity.as_deref())?;
     let mut out = OutputDir::open(
         &table_dir,
         &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
