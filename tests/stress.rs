@@ -1,6 +1,8 @@
 //! Stress: concurrent runs into one folder and signals at random moments of a run. After each,
 //! the folder holds the previous results untouched, or one run's complete and self-consistent
 //! results, or that run's results marked interrupted; never a mixture, never a temporary file.
+//! Studies (sweeps, shards, merges, compares) racing in one folder with signals leave tables
+//! whose completed rows describe the folders beside them.
 
 mod common;
 
@@ -287,4 +289,212 @@ fn signals_at_random_moments_leave_consistent_results() {
         *phases.entry(phase).or_insert(0) += 1;
     }
     eprintln!("where the signals landed: {phases:?}");
+}
+
+/// Checks that every `completed` row of the table `csv` (`sweep.csv` or `compare.csv`)
+/// describes the folder it names: that folder's `summary.json` says completed and holds the
+/// row's values (RMS e per joint, and a sweep row's step count) bit for bit. Rows that say
+/// otherwise (failed, skipped, interrupted) claim nothing. Returns the completed rows.
+fn table_describes_its_folders(csv: &Path) -> usize {
+    let Ok(mut reader) = csv::Reader::from_path(csv) else {
+        return 0;
+    };
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let (status, folder) = (col("status").unwrap(), col("folder").unwrap());
+    let mut completed = 0;
+    for row in reader.records() {
+        let row = row.unwrap();
+        if &row[status] != "completed" {
+            continue;
+        }
+        completed += 1;
+        let dir = Path::new(&row[folder]);
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_else(|_| {
+            panic!(
+                "{}: a completed row of a folder without summary.json: {row:?}",
+                csv.display()
+            )
+        });
+        let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+        // serde_json parses floats to within an ulp: the exact values are read from the text
+        // (the run's own metrics come first, before the baseline's).
+        let exact: Vec<Option<f64>> = text
+            .split_once("\n  \"metrics\": [")
+            .map_or("", |(_, rest)| rest)
+            .split("\"rms_e_after_rad\": ")
+            .skip(1)
+            .map(|rest| {
+                rest.split([',', '\n', '}'])
+                    .next()
+                    .and_then(|n| n.trim().parse().ok())
+            })
+            .collect();
+        assert_eq!(
+            summary["status"]["state"],
+            "completed",
+            "{}: {row:?}",
+            csv.display()
+        );
+        let cell = |i: usize| -> Option<f64> { row[i].parse().ok() };
+        let metric = |j: usize| {
+            let number = summary["metrics"][j]["rms_e_after_rad"].as_f64();
+            number.and(exact.get(j).copied().flatten())
+        };
+        if let Some(joint) = col("joint") {
+            // compare.csv: one row per cell and joint.
+            let j: usize = row[joint].parse().unwrap();
+            assert_eq!(
+                cell(col("rms_e_rad").unwrap()),
+                metric(j - 1),
+                "{}: {row:?}",
+                csv.display()
+            );
+        } else {
+            for j in 0..2 {
+                assert_eq!(
+                    cell(col(&format!("rms_e{}_rad", j + 1)).unwrap()),
+                    metric(j),
+                    "{}: {row:?}",
+                    csv.display()
+                );
+            }
+            assert_eq!(
+                row[col("rows").unwrap()].parse::<u64>().ok(),
+                summary["rows"].as_u64(),
+                "{}: {row:?}",
+                csv.display()
+            );
+        }
+    }
+    completed
+}
+
+/// Issue 19: sweeps, shards of two sweeps, merges and compare studies race each other in
+/// one folder with `--force`, and random SIGINT, SIGTERM and SIGKILL land among them (a
+/// fixed seed). After every round, every table there (`sweep.csv`, each shard's, the
+/// study's `compare.csv`) describes the folders it lists, byte for byte, or says it does not.
+#[test]
+fn studies_racing_with_force_and_signals_leave_tables_that_describe_their_folders() {
+    use nix::sys::signal::{kill, Signal};
+    use nix::unistd::Pid;
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("study");
+    let o = out.to_str().unwrap().to_string();
+    let model = common::model().to_str().unwrap().to_string();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+    let command = |rng: &mut rand_chacha::ChaCha8Rng| -> Vec<String> {
+        let hidden = if rng.gen_bool(0.5) { "5" } else { "7" };
+        let values = if rng.gen_bool(0.5) {
+            "100,200"
+        } else {
+            "100,200,300"
+        };
+        let sweep = |extra: &[&str]| {
+            let mut args: Vec<String> = [
+                "sweep",
+                &model,
+                "--duration",
+                "2",
+                "--no-baseline",
+                "--set",
+                &format!("nn.hidden={hidden}"),
+                "--param",
+                "nn.alpha",
+                "--values",
+                values,
+                "--out",
+                &o,
+                "--force",
+            ]
+            .map(String::from)
+            .to_vec();
+            args.extend(extra.iter().map(|s| s.to_string()));
+            args
+        };
+        match rng.gen_range(0..5) {
+            0 => sweep(&[]),
+            1 => sweep(&["--shard", "1/2"]),
+            2 => sweep(&["--shard", "2/2"]),
+            3 => [
+                "sweep",
+                "merge",
+                &format!("{o}/shard-1-of-2"),
+                &format!("{o}/shard-2-of-2"),
+                "--out",
+                &o,
+                "--force",
+            ]
+            .map(String::from)
+            .to_vec(),
+            _ => [
+                "compare",
+                &model,
+                "--duration",
+                "2",
+                "--no-baseline",
+                "--controllers",
+                "pd,smfel",
+                "--scenarios",
+                "nominal",
+                "--seeds",
+                if rng.gen_bool(0.5) { "1" } else { "1..2" },
+                "--out",
+                &o,
+                "--force",
+            ]
+            .map(String::from)
+            .to_vec(),
+        }
+    };
+    let mut codes = BTreeMap::new();
+    let mut completed_rows = 0;
+    for round in 0..12 {
+        let mut children = Vec::new();
+        for _ in 0..3 {
+            let args = command(&mut rng);
+            std::thread::sleep(Duration::from_millis(rng.gen_range(0..60)));
+            let child = common::spawn(&args.iter().map(String::as_str).collect::<Vec<_>>());
+            let signal = match rng.gen_range(0..6) {
+                0 => Some(Signal::SIGINT),
+                1 => Some(Signal::SIGTERM),
+                2 => Some(Signal::SIGKILL),
+                _ => None,
+            };
+            children.push((child, args, signal, rng.gen_range(5..300)));
+        }
+        let started = std::time::Instant::now();
+        for (child, _, signal, at_ms) in &children {
+            if let Some(signal) = signal {
+                let at = Duration::from_millis(*at_ms);
+                std::thread::sleep(at.saturating_sub(started.elapsed()));
+                // It may have ended already: a signal to a zombie is harmless.
+                let _ = kill(Pid::from_raw(child.id() as i32), *signal);
+            }
+        }
+        for (child, args, signal, _) in children {
+            let got = child.wait_with_output().unwrap();
+            let err = common::stderr(&got);
+            assert!(
+                !err.contains("panicked") && !err.contains("internal error"),
+                "round {round}: {args:?}: {err}"
+            );
+            match got.status.code() {
+                // Success, a refusal (a holder, a missing or mixed shard), a point that could
+                // not write (it found its folder in use), interrupted; or killed.
+                Some(0 | 2 | 4 | 130) | None => {}
+                other => panic!("round {round}: {args:?} after {signal:?}: exit {other:?}: {err}"),
+            }
+            *codes.entry(format!("{:?}", got.status.code())).or_insert(0) += 1;
+        }
+        let mut tables = vec![out.join("sweep.csv"), out.join("compare.csv")];
+        for k in 1..=2 {
+            tables.push(out.join(format!("shard-{k}-of-2/sweep.csv")));
+        }
+        for table in tables {
+            completed_rows += table_describes_its_folders(&table);
+        }
+    }
+    eprintln!("exit codes: {codes:?}; {completed_rows} completed rows checked");
+    assert!(completed_rows > 0, "no table ever had a completed row");
 }

@@ -464,6 +464,13 @@ pub fn compare_with(
         let keep: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
         engine::remove_unlisted_runs(&out.path(COMPARE_CSV), &opts.out_dir.join("cells"), &keep)?;
     }
+    // The previous table no longer lists a cell this study is about to rerun.
+    let writes: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
+    engine::retire_tables(
+        [out.path(COMPARE_CSV)],
+        &opts.out_dir.join("cells"),
+        &writes,
+    )?;
     let labels: Vec<Cell> = cells
         .iter()
         .map(|(scenario, controller, seed, run)| Cell {

@@ -209,6 +209,64 @@ pub fn refuse_existing_results<'a>(
     Ok(())
 }
 
+/// Before a study runs (after every check, so a refusal removes nothing): every table among
+/// `tables` (a CSV with a `folder` column) that lists a folder this study will write
+/// (`writes`, each taken as the sub-folder of `dir` with its name) is removed, so that no
+/// table is left describing a folder whose run is about to be replaced, even when the study
+/// is killed (`kill -9`) midway. The study writes its own table again at its end; a shard's
+/// run retires the merged `sweep.csv`, a sweep the tables of shards whose points it reruns.
+/// Returns the removed tables.
+pub fn retire_tables(
+    tables: impl IntoIterator<Item = PathBuf>,
+    dir: &Path,
+    writes: &[PathBuf],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let names: std::collections::HashSet<&std::ffi::OsStr> =
+        writes.iter().filter_map(|w| w.file_name()).collect();
+    let mut removed = Vec::new();
+    for table in tables {
+        let Ok(mut reader) = csv::Reader::from_path(&table) else {
+            continue;
+        };
+        let Some(column) = reader
+            .headers()
+            .ok()
+            .and_then(|h| h.iter().position(|c| c == "folder"))
+        else {
+            continue;
+        };
+        let stale = reader.records().map_while(Result::ok).any(|record| {
+            record
+                .get(column)
+                .and_then(|f| Path::new(f).file_name())
+                .is_some_and(|name| names.contains(name) && dir.join(name).exists())
+        });
+        if stale {
+            std::fs::remove_file(&table).map_err(|source| {
+                OutputError::Io(WriteError {
+                    path: table.clone(),
+                    source,
+                })
+            })?;
+            removed.push(table);
+        }
+    }
+    Ok(removed)
+}
+
+/// The tables of the shards in the sweep folder `dir` (`DIR/shard-K-of-N/sweep.csv`).
+pub fn shard_tables(dir: &Path, table: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("shard-"))
+        .map(|e| e.path().join(table))
+        .filter(|t| t.is_file())
+        .collect()
+}
+
 /// With `force`, before a study runs: the run folders that the previous study's `table` (its
 /// CSV, with a `folder` column) listed and that this study will not write (`keep`) are
 /// removed, so that no folder is left that no table describes. A listed folder is removed

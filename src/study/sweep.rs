@@ -578,6 +578,12 @@ pub fn sweep_with(
         let every: Vec<PathBuf> = all_names.iter().map(|n| opts.out_dir.join(n)).collect();
         engine::remove_unlisted_runs(&out.path(SWEEP_CSV), &opts.out_dir, &every)?;
     }
+    // No table (this sweep's previous one, the merged one, a shard's) is left listing a
+    // point this sweep is about to rerun.
+    let writes: Vec<PathBuf> = runs.iter().map(|(_, run)| run.out_dir.clone()).collect();
+    let mut tables = vec![opts.out_dir.join(SWEEP_CSV)];
+    tables.extend(engine::shard_tables(&opts.out_dir, SWEEP_CSV));
+    engine::retire_tables(tables, &opts.out_dir, &writes)?;
     let baselines = shared_baselines(&runs);
     let labels: Vec<(Point, PathBuf)> = runs
         .iter()
