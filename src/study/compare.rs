@@ -453,7 +453,7 @@ pub fn compare_with(
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
     // Held for as long as the tables may be written: a run into a cell's folder, or another
     // study into this folder, is refused meanwhile, naming the holder.
-    let _study = crate::output::lock_study(&opts.out_dir, false)?;
+    let _study = crate::output::lock_study(&opts.out_dir, None)?;
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
     engine::refuse_existing_results(
         cells.iter().map(|(.., run)| run.out_dir.as_path()),
@@ -464,6 +464,13 @@ pub fn compare_with(
         let keep: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
         engine::remove_unlisted_runs(&out.path(COMPARE_CSV), &opts.out_dir.join("cells"), &keep)?;
     }
+    // The previous table no longer lists a cell this study is about to rerun.
+    let writes: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
+    engine::retire_tables(
+        [out.path(COMPARE_CSV)],
+        &opts.out_dir.join("cells"),
+        &writes,
+    )?;
     let labels: Vec<Cell> = cells
         .iter()
         .map(|(scenario, controller, seed, run)| Cell {

@@ -553,7 +553,17 @@ pub fn sweep_with(
     // The whole sweep folder is held for as long as the table may be written: exclusively
     // by a sweep, shared by the shards of one (a run, shard or sweep of another process into
     // it is refused meanwhile, naming the holder).
-    let _study = crate::output::lock_study(&opts.out_dir, opts.shard.is_some())?;
+    // Shards hold it shared only with shards of the same sweep: the same grid, options and
+    // shard count, and the same contents of the model and resolved config.
+    let identity = opts.shard.map(|s| {
+        format!(
+            "{}\nshards {}\ncontents {}\n",
+            fingerprint(opts),
+            s.n,
+            contents.as_deref().unwrap_or_default()
+        )
+    });
+    let _study = crate::output::lock_study(&opts.out_dir, identity.as_deref())?;
     let mut out = OutputDir::open(
         &table_dir,
         &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
@@ -568,6 +578,12 @@ pub fn sweep_with(
         let every: Vec<PathBuf> = all_names.iter().map(|n| opts.out_dir.join(n)).collect();
         engine::remove_unlisted_runs(&out.path(SWEEP_CSV), &opts.out_dir, &every)?;
     }
+    // No table (this sweep's previous one, the merged one, a shard's) is left listing a
+    // point this sweep is about to rerun.
+    let writes: Vec<PathBuf> = runs.iter().map(|(_, run)| run.out_dir.clone()).collect();
+    let mut tables = vec![opts.out_dir.join(SWEEP_CSV)];
+    tables.extend(engine::shard_tables(&opts.out_dir, SWEEP_CSV));
+    engine::retire_tables(tables, &opts.out_dir, &writes)?;
     let baselines = shared_baselines(&runs);
     let labels: Vec<(Point, PathBuf)> = runs
         .iter()
