@@ -37,7 +37,11 @@ pub(super) fn print_config(args: &PrintConfigArgs) -> u8 {
     });
     match loaded {
         Ok((config, _)) => match toml::to_string_pretty(&config) {
-            Ok(text) => after_print(print_out(&text), exit::OK),
+            Ok(text) => {
+                // The derived numbers of "auto" first, as comments: the output stays TOML.
+                let design = config.design.as_ref().map(|d| d.to_string());
+                after_print(print_out(&(design.unwrap_or_default() + &text)), exit::OK)
+            }
             Err(e) => {
                 error(e);
                 exit::OUTPUT

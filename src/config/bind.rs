@@ -41,10 +41,20 @@ impl Config {
             message: format!(
                 "not given: {} has no preset (configs/NAME.toml beside models/NAME.xml, or \
                  NAME.toml beside the model); give [{key}] in a --config file or with --set, \
-                 e.g. --set {example}",
+                 e.g. --set {example}, or derive the design with --config configs/auto.toml",
                 model.display()
             ),
         };
+        if let Some(d) = self.design.as_ref().filter(|d| d.joints.is_empty()) {
+            // "auto" is derived where the model is known: Config::load_for_model.
+            return Err(ConfigError::Key {
+                origin: self.origin.clone(),
+                key: d.auto.first().cloned().unwrap_or_default(),
+                message: "\"auto\" is derived from the model and the reference: load the \
+                          config with Config::load_for_model"
+                    .into(),
+            });
+        }
         if let Err(message) = self.log.trajectory.available() {
             // What this binary was built with, not what the config says: checked for a run.
             return Err(ConfigError::Key {

@@ -217,7 +217,8 @@ impl Config {
         sets: &[String],
     ) -> Result<(Self, Option<PathBuf>), ConfigError> {
         let preset = preset_for(model);
-        let config = Self::load_layers(preset.as_deref(), path, sets)?;
+        let mut config = Self::load_layers(preset.as_deref(), path, sets)?;
+        config.resolve_design(model)?;
         Ok((config, preset))
     }
 
@@ -268,6 +269,7 @@ impl Config {
         tables_are_tables(&table, origin)?;
         let specs = super::registry::tables();
         let taken = super::tables::take(&mut table, &specs, origin)?;
+        let auto = super::design::take_auto(&mut table);
         let mut config: Config = serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| {
                 let key = clip(&e.path().to_string());
@@ -300,6 +302,12 @@ impl Config {
         config.scenario.registered = taken.scenario;
         config.validate(origin)?;
         config.origin = origin.to_string();
+        if !auto.is_empty() {
+            config.design = Some(super::design::Design {
+                auto,
+                ..Default::default()
+            });
+        }
         Ok(config)
     }
 }

@@ -21,6 +21,7 @@ use crate::control::fel::network::{Activation, Input, InputScale};
 pub mod ablations;
 pub mod bind;
 pub mod controllers;
+pub mod design;
 pub mod layers;
 pub mod phases;
 pub mod registry;
@@ -151,6 +152,10 @@ pub struct Config {
     /// Where the values came from (the last layer: a file, "… with --set"), for messages.
     #[serde(skip)]
     pub origin: String,
+    /// The design keys given as `"auto"` and, once [`Config::resolve_design`] ran, what they
+    /// derived ([`design`]); `None` when no key is `"auto"`.
+    #[serde(skip)]
+    pub design: Option<design::Design>,
 }
 
 /// `[sim]`: the loop.

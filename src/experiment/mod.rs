@@ -611,6 +611,7 @@ fn execute(
             ..scenarios.report()
         }),
         phases: phase_reports,
+        design: config.design.clone(),
     };
     save(opts, summary, network, out, failure)
 }

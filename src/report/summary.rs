@@ -64,6 +64,10 @@ pub struct Summary {
     /// The run's phases, when `[[phases]]` gave any ([`super::phases::PhaseReport`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phases: Option<Vec<super::phases::PhaseReport>>,
+    /// What the design keys given as `"auto"` derived, per joint, with the quantities they
+    /// came from ([`crate::config::design`]); absent when no key is `"auto"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design: Option<crate::config::design::Design>,
 }
 
 /// One output file of a run and what became of it.

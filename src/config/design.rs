@@ -1,0 +1,401 @@
+//! `"auto"`: the design numbers of a run derived from the arm and its reference.
+//!
+//! The keys `pd.kp`, `pd.kd`, `nn.alpha`, `nn.delta` (per joint, the whole key) and `nn.hidden`
+//! accept the string `"auto"`. [`Config::load_for_model`] then derives them, deterministically,
+//! from the analytic chain model of the MJCF (M(q) and G(q), armature and joint damping
+//! included) along the reference (`[trajectory]`) and its ideal torque τ* = M(q_des) q̈_des +
+//! C(q_des, q̇_des) q̇_des + G(q_des) − τ_passive(q̇_des) ([`crate::log::ideal`]). The rule:
+//!
+//! * **Sampling.** The reference over its first [`HORIZON_S`] = 30 s (not `sim.duration_s`, so a
+//!   short and a long run get the same design), τ* every [`SAMPLE_S`] = 1 ms, M(q_des) and
+//!   G(q_des) every [`MASS_SAMPLE_S`] = 10 ms. Per joint: M_jj,max = max M_jj, G_max = max |G_j|,
+//!   max |τ*_j|, RMS τ*_j, and the torque rate ρ_j = max |τ*_j(t) − τ*_j(t − 10 ms)| / 10 ms
+//!   over t ≥ 1 s (the presets' "rate over 10 ms windows after 1 s").
+//! * **PD gains (2)**, the presets' rule: natural frequency ωn = [`OMEGA_N`] = 10 rad/s and
+//!   damping ratio ζ = [`ZETA`] = 0.5 on M_jj,max, kP = M_jj,max ωn², raised to
+//!   G_max / [`SAG_RAD`] (0.13 rad) when gravity alone would pull the joint further off under PD,
+//!   and kD = 2 ζ √(kP M_jj,max) (= 2 ζ ωn M_jj,max when kP is not raised). The paper arm's
+//!   1000 / 100 is this rule on its M11 of 10.5 kg m².
+//! * **Network size**: `nn.hidden = "auto"` is [`HIDDEN`] = 200, the wide network with which
+//!   the paper's α works on its arm and σ-modification keeps the weights bounded over 600 s
+//!   (configs/robust.toml); with 5 neurons the output bias and a few saturated neurons carry the
+//!   torque and no variant tried kept the norms still.
+//! * **α of law (10)**: identity (15) says one control step moves τn by
+//!   α dt (1 + Σ_i A_i w2_i²). The bracket is estimated at the initial weights, w2_i and the
+//!   bias weights of W1 uniform in ±r (`nn.init_range`), inputs e, ė ≈ 0:
+//!   β = 1 + n (r²/3) E_{u∈U(−r,r)}[f'(u)] (51.8 for 200 tanh neurons in ±1, against the
+//!   32–53 that scripts/effective_gain.sh measures). α is set so that the effective gain
+//!   α β is [`KAPPA`] = 10 times the torque rate the reference needs:
+//!   α_j = κ ρ_j / β. With the wide network that is α_j ≈ 0.19 ρ_j, the presets' α (2 ρ_j) / 10
+//!   that the issue found to cure the three-link arm and the PUMA's chatter, and about the
+//!   paper's α = 25 on its arm.
+//! * **δ of (23)**: δ_j = ρ_j × [`DELTA_S`] (1/3000 s), the presets' δ = α_preset / 6000 s: the
+//!   boundary layer is the change of ideal torque in a third of a millisecond.
+//! * A joint whose reference needs almost no torque change (ρ_j below max |τ*_j| / 10 s, e.g. a
+//!   joint held still against gravity) uses ρ_j = max |τ*_j| / [`SETTLE_S`], and never less than
+//!   [`RATE_FLOOR`], so that α and δ stay positive.
+//!
+//! Every derived number and the quantities it came from are in [`Design`], which the run
+//! writes into `summary.json` (`design`) and `smfel config` prints.
+
+use std::path::Path;
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use super::{Config, ConfigError, Joints, PerJoint};
+use crate::control::fel::network::Activation;
+use crate::dynamics::{Chain, Dynamics};
+use crate::log::ideal::IdealTorque;
+use crate::trajectory::Reference;
+
+/// The design keys that accept `"auto"`, as (table, key).
+pub const AUTO_KEYS: &[(&str, &str)] = &[
+    ("pd", "kp"),
+    ("pd", "kd"),
+    ("nn", "alpha"),
+    ("nn", "delta"),
+    ("nn", "hidden"),
+];
+/// The reference is sampled over its first 30 s (s).
+pub const HORIZON_S: f64 = 30.0;
+/// τ* is sampled every 1 ms (s).
+pub const SAMPLE_S: f64 = 1e-3;
+/// M(q) and G(q) are sampled every 10 ms (s).
+pub const MASS_SAMPLE_S: f64 = 1e-2;
+/// The window of the torque rate (s).
+pub const RATE_WINDOW_S: f64 = 1e-2;
+/// The rate is taken from this time on (s), after the start from rest.
+pub const RATE_FROM_S: f64 = 1.0;
+/// Natural frequency of the PD rule (rad/s).
+pub const OMEGA_N: f64 = 10.0;
+/// Damping ratio of the PD rule.
+pub const ZETA: f64 = 0.5;
+/// The largest offset gravity may cause under PD alone (rad): the paper arm's 127 N m / 1000.
+pub const SAG_RAD: f64 = 0.13;
+/// `nn.hidden = "auto"`.
+pub const HIDDEN: usize = 200;
+/// The effective gain α β of identity (15) over the torque rate the reference needs.
+pub const KAPPA: f64 = 10.0;
+/// δ_j = ρ_j × this (s).
+pub const DELTA_S: f64 = 1.0 / 3000.0;
+/// The slowest learning the rule allows: ρ_j ≥ max |τ*_j| / this (s).
+pub const SETTLE_S: f64 = 10.0;
+/// The smallest torque rate used (N m/s).
+pub const RATE_FLOOR: f64 = 1e-3;
+
+/// What `"auto"` derived for a run: `summary.json`'s `design`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Design {
+    /// The keys given as `"auto"` (`pd.kp`, …): those whose derived values the run uses.
+    pub auto: Vec<String>,
+    /// `nn.hidden` the run uses (derived when `nn.hidden` is in `auto`).
+    pub hidden: usize,
+    /// β = 1 + n (r²/3) E[f'(u)], u uniform in ±r: the bracket of identity (15) at the initial
+    /// weights.
+    pub network_factor: f64,
+    /// The rule's constants (ωn, ζ, sag, κ, δ time, horizon, windows), for the record.
+    pub rule: Rule,
+    /// Per joint, joint 1 first: the derived numbers and what they came from.
+    pub joints: Vec<JointDesign>,
+}
+
+/// The constants of the rule (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Rule {
+    /// ωn of the PD rule (rad/s).
+    pub omega_n_rad_s: f64,
+    /// ζ of the PD rule.
+    pub zeta: f64,
+    /// The gravity offset bound (rad).
+    pub sag_rad: f64,
+    /// κ: effective gain over torque rate.
+    pub kappa: f64,
+    /// δ_j / ρ_j (s).
+    pub delta_s: f64,
+    /// The sampled length of the reference (s).
+    pub horizon_s: f64,
+    /// The slowest learning allowed, ρ_j ≥ max |τ*_j| / this (s).
+    pub settle_s: f64,
+    /// The window of the torque rate (s).
+    pub rate_window_s: f64,
+}
+
+/// One joint's derived numbers and the quantities they came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct JointDesign {
+    /// The joint's name in the MJCF.
+    pub joint: String,
+    /// max M_jj along the reference (kg m²).
+    pub m_jj_max: f64,
+    /// max |G_j| along the reference (N m).
+    pub g_max_nm: f64,
+    /// max |τ*_j| (N m).
+    pub tau_star_max_nm: f64,
+    /// RMS τ*_j (N m).
+    pub tau_star_rms_nm: f64,
+    /// max |dτ*_j/dt| over 10 ms windows after 1 s (N m/s).
+    pub tau_star_rate_nm_s: f64,
+    /// ρ_j, the rate the rule uses (N m/s): the rate, at least max |τ*_j| / 10 s.
+    pub rate_used_nm_s: f64,
+    /// Derived kP (N m/rad).
+    pub kp: f64,
+    /// Derived kD (N m s/rad).
+    pub kd: f64,
+    /// Derived α (N m/s).
+    pub alpha: f64,
+    /// Derived δ (N m).
+    pub delta: f64,
+}
+
+/// Replaces every design key of `table` whose value is the string `"auto"` by a placeholder
+/// number (to be overwritten by [`Config::resolve_design`]) and returns those keys.
+pub(crate) fn take_auto(table: &mut toml::Table) -> Vec<String> {
+    let mut auto = Vec::new();
+    for &(t, k) in AUTO_KEYS {
+        let Some(toml::Value::Table(sub)) = table.get_mut(t) else {
+            continue;
+        };
+        if sub.get(k).and_then(|v| v.as_str()) == Some("auto") {
+            let placeholder = if k == "hidden" {
+                toml::Value::Integer(HIDDEN as i64)
+            } else {
+                toml::Value::Float(1.0)
+            };
+            sub.insert(k.to_string(), placeholder);
+            auto.push(format!("{t}.{k}"));
+        }
+    }
+    auto
+}
+
+/// β = 1 + n (r²/3) E[f'(u)], u uniform in ±r (midpoint rule, 1000 points; f'(0) at r = 0).
+pub fn network_factor(hidden: usize, init_range: f64, activation: Activation) -> f64 {
+    let r = init_range;
+    let mean_slope = if r > 0.0 {
+        const N: usize = 1000;
+        (0..N)
+            .map(|i| {
+                activation
+                    .eval(-r + (i as f64 + 0.5) * 2.0 * r / N as f64)
+                    .1
+            })
+            .sum::<f64>()
+            / N as f64
+    } else {
+        activation.eval(0.0).1
+    };
+    1.0 + hidden as f64 * r * r / 3.0 * mean_slope
+}
+
+/// The arm and reference quantities of one joint (see the module docs).
+#[derive(Debug, Clone, Copy, Default)]
+struct Along {
+    m_jj_max: f64,
+    g_max: f64,
+    tau_max: f64,
+    tau_sq: f64,
+    rate: f64,
+}
+
+/// Samples the reference on the chain model.
+fn along(chain: Chain, reference: &dyn Reference) -> Vec<Along> {
+    let n = chain.dof();
+    let mut ideal = IdealTorque::new(chain.clone());
+    let mut chain = chain;
+    let mut out = vec![Along::default(); n];
+    let steps = (HORIZON_S / SAMPLE_S).round() as usize;
+    let lag = (RATE_WINDOW_S / SAMPLE_S).round() as usize;
+    let every = (MASS_SAMPLE_S / SAMPLE_S).round() as usize;
+    let from = (RATE_FROM_S / SAMPLE_S).round() as usize;
+    let mut history = vec![vec![0.0; n]; lag + 1];
+    let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut m = DMatrix::zeros(n, n);
+    let zero = vec![0.0; n];
+    let mut g = vec![0.0; n];
+    for k in 0..=steps {
+        let t = k as f64 * SAMPLE_S;
+        let tau = ideal.at(reference, t);
+        let slot = k % (lag + 1);
+        history[slot].copy_from_slice(tau);
+        if k % every == 0 {
+            reference.sample(t, &mut q, &mut dq, &mut ddq);
+            chain.mass_matrix(&q, &mut m);
+            chain.bias(&q, &zero, &mut g);
+        }
+        for (j, a) in out.iter_mut().enumerate() {
+            let tj = history[slot][j];
+            a.tau_max = a.tau_max.max(tj.abs());
+            a.tau_sq += tj * tj;
+            if k % every == 0 {
+                a.m_jj_max = a.m_jj_max.max(m[(j, j)]);
+                a.g_max = a.g_max.max(g[j].abs());
+            }
+            if k >= from && k >= lag {
+                let before = history[(k - lag) % (lag + 1)][j];
+                a.rate = a.rate.max((tj - before).abs() / RATE_WINDOW_S);
+            }
+        }
+    }
+    for a in &mut out {
+        a.tau_sq /= (steps + 1) as f64;
+    }
+    out
+}
+
+impl Config {
+    /// Derives the keys given as `"auto"` (recorded by the loader) for the arm in `model` along
+    /// this config's reference, writes them into the config and records them in
+    /// [`Config::design`]; a no-op when no key is `"auto"`. Fails, naming the first `"auto"`
+    /// key, when the model cannot be read or there is no reference.
+    pub fn resolve_design(&mut self, model: &Path) -> Result<(), ConfigError> {
+        let Some(auto) = self.design.as_ref().map(|d| d.auto.clone()) else {
+            return Ok(());
+        };
+        if auto.is_empty() {
+            self.design = None;
+            return Ok(());
+        }
+        let err = |message: String| ConfigError::Key {
+            origin: self.origin.clone(),
+            key: auto[0].clone(),
+            message,
+        };
+        let mj = crate::mujoco::Model::from_xml(model)
+            .map_err(|e| err(format!("\"auto\" derives it from the model: {e}")))?;
+        let chain = Chain::from_model(&mj)
+            .map_err(|e| err(format!("\"auto\" derives it from the model: {e}")))?;
+        let names = chain.robot().joint_names();
+        let trajectory = self.trajectory.as_ref().ok_or_else(|| {
+            err(format!(
+                "\"auto\" derives it from the reference, and {} has none: give [trajectory] \
+                 (trajectory.offset_rad, amplitude_rad, period_s, phase_rad)",
+                model.display()
+            ))
+        })?;
+        let joints = Joints {
+            origin: &self.origin,
+            model,
+            names: &names,
+        };
+        let reference = trajectory.bind(&joints)?;
+        let is = |key: &str| auto.iter().any(|a| a == key);
+        if is("nn.hidden") {
+            self.nn.hidden = HIDDEN;
+        }
+        let beta = network_factor(self.nn.hidden, self.nn.init_range, self.nn.activation);
+        let per_joint = along(chain, &reference)
+            .into_iter()
+            .zip(&names)
+            .map(|(a, name)| {
+                let kp = (a.m_jj_max * OMEGA_N * OMEGA_N).max(a.g_max / SAG_RAD);
+                let kd = 2.0 * ZETA * (kp * a.m_jj_max).sqrt();
+                let rate = a.rate.max(a.tau_max / SETTLE_S).max(RATE_FLOOR);
+                JointDesign {
+                    joint: name.clone(),
+                    m_jj_max: a.m_jj_max,
+                    g_max_nm: a.g_max,
+                    tau_star_max_nm: a.tau_max,
+                    tau_star_rms_nm: a.tau_sq.sqrt(),
+                    tau_star_rate_nm_s: a.rate,
+                    rate_used_nm_s: rate,
+                    kp,
+                    kd,
+                    alpha: KAPPA * rate / beta,
+                    delta: rate * DELTA_S,
+                }
+            })
+            .collect::<Vec<_>>();
+        let each = |f: fn(&JointDesign) -> f64| PerJoint::Each(per_joint.iter().map(f).collect());
+        if let Some(pd) = &mut self.pd {
+            if is("pd.kp") {
+                pd.kp = each(|j| j.kp);
+            }
+            if is("pd.kd") {
+                pd.kd = each(|j| j.kd);
+            }
+        }
+        if is("nn.alpha") {
+            self.nn.alpha = each(|j| j.alpha);
+        }
+        if is("nn.delta") {
+            self.nn.delta = each(|j| j.delta);
+        }
+        self.design = Some(Design {
+            auto,
+            hidden: self.nn.hidden,
+            network_factor: beta,
+            rule: Rule {
+                omega_n_rad_s: OMEGA_N,
+                zeta: ZETA,
+                sag_rad: SAG_RAD,
+                kappa: KAPPA,
+                delta_s: DELTA_S,
+                horizon_s: HORIZON_S,
+                settle_s: SETTLE_S,
+                rate_window_s: RATE_WINDOW_S,
+            },
+            joints: per_joint,
+        });
+        let origin = self.origin.clone();
+        self.validate(&origin)
+    }
+}
+
+impl std::fmt::Display for Design {
+    /// The derived numbers as TOML comment lines (what `smfel config` prints first).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "# design (\"auto\": {}): nn.hidden = {}, identity (15) bracket beta = {:.4}",
+            self.auto.join(", "),
+            self.hidden,
+            self.network_factor
+        )?;
+        writeln!(
+            f,
+            "# joint: M_jj,max (kg m^2), |G|max, |tau*|max, RMS tau* (N m), rate (N m/s) -> kp, kd, alpha, delta"
+        )?;
+        for j in &self.joints {
+            writeln!(
+                f,
+                "#   {}: {:.4}, {:.4}, {:.4}, {:.4}, {:.4} -> {:.4}, {:.4}, {:.4}, {:.6}",
+                j.joint,
+                j.m_jj_max,
+                j.g_max_nm,
+                j.tau_star_max_nm,
+                j.tau_star_rms_nm,
+                j.rate_used_nm_s,
+                j.kp,
+                j.kd,
+                j.alpha,
+                j.delta
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bracket_of_identity_15_at_the_initial_weights() {
+        // tanh in ±1: E[sech² u] = tanh(1) / 1.
+        let b = network_factor(200, 1.0, Activation::Tanh);
+        let exact = 1.0 + 200.0 / 3.0 * 1f64.tanh();
+        assert!((b - exact).abs() < 1e-4, "{b} vs {exact}");
+        assert_eq!(network_factor(5, 0.0, Activation::Logistic), 1.0);
+    }
+
+    #[test]
+    fn auto_keys_are_taken_and_others_left() {
+        let mut t: toml::Table = "[pd]\nkp = \"auto\"\nkd = 3.0\n[nn]\nhidden = \"auto\"\n"
+            .parse()
+            .unwrap();
+        assert_eq!(take_auto(&mut t), vec!["pd.kp", "nn.hidden"]);
+        assert_eq!(t["pd"]["kd"].as_float(), Some(3.0));
+        assert_eq!(t["nn"]["hidden"].as_integer(), Some(200));
+    }
+}

@@ -1,0 +1,169 @@
+//! `"auto"` design keys (src/config/design.rs): the rule is deterministic, reproduces the
+//! presets' PD rule, and scales as it says when an arm's masses are scaled by 10.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use smfel::config::design::{Design, HIDDEN};
+use smfel::config::{Config, PerJoint};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn auto_toml() -> PathBuf {
+    root().join("configs/auto.toml")
+}
+
+/// The three-link preset's reference, for an arm without a preset.
+const REFERENCE: [&str; 4] = [
+    "trajectory.offset_rad=[-0.9, 0.7, 0.5]",
+    "trajectory.amplitude_rad=[0.6, 0.5, 0.4]",
+    "trajectory.period_s=[2.4, 2.0, 1.6]",
+    "trajectory.phase_rad=-1.5707963267948966",
+];
+
+fn design_of(model: &Path, sets: &[&str]) -> (Config, Design) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (config, _) = Config::load_for_model(model, Some(&auto_toml()), &sets).unwrap();
+    let design = config.design.clone().expect("auto keys give a design");
+    (config, design)
+}
+
+/// The three-link arm with every link's mass and inertia scaled by `factor`.
+fn scaled_three_link(dir: &Path, factor: f64) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("models/three_link.xml")).unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let mut line = line.to_string();
+        for attr in ["mass=\"", "diaginertia=\""] {
+            if let Some(at) = line.find(attr) {
+                let start = at + attr.len();
+                let end = start + line[start..].find('"').unwrap();
+                let values: Vec<String> = line[start..end]
+                    .split_whitespace()
+                    .map(|v| format!("{:e}", v.parse::<f64>().unwrap() * factor))
+                    .collect();
+                line.replace_range(start..end, &values.join(" "));
+            }
+        }
+        out.push_str(&line);
+        out.push('\n');
+    }
+    let path = dir.join("heavy_three_link.xml");
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn the_design_is_deterministic_and_is_what_the_run_uses() {
+    let model = root().join("models/three_link.xml");
+    let (c1, d1) = design_of(&model, &[]);
+    let (c2, d2) = design_of(&model, &[]);
+    assert_eq!(d1, d2);
+    assert_eq!(c1.pd, c2.pd);
+    assert_eq!(c1.nn, c2.nn);
+    assert_eq!(d1.auto.len(), 5, "{:?}", d1.auto);
+    assert_eq!(c1.nn.hidden, HIDDEN);
+    let kp: Vec<f64> = d1.joints.iter().map(|j| j.kp).collect();
+    assert_eq!(c1.pd.as_ref().unwrap().kp, PerJoint::Each(kp.clone()));
+    let alpha: Vec<f64> = d1.joints.iter().map(|j| j.alpha).collect();
+    assert_eq!(c1.nn.alpha, PerJoint::Each(alpha));
+    // The presets' PD rule (configs/three_link.toml: 380 / 125 / 19, gravity setting all
+    // three) within their rounding.
+    for (k, preset) in kp.iter().zip([380.0, 125.0, 19.0]) {
+        assert!(
+            (k / preset - 1.0).abs() < 0.02,
+            "kp {k} against the preset's {preset}"
+        );
+    }
+    // A design key given as a number is kept.
+    let (c, d) = design_of(&model, &["pd.kp=[1, 2, 3]"]);
+    assert_eq!(c.pd.unwrap().kp, PerJoint::Each(vec![1.0, 2.0, 3.0]));
+    assert!(!d.auto.iter().any(|k| k == "pd.kp"));
+}
+
+#[test]
+fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
+    let dir = tempfile::tempdir().unwrap();
+    let light = scaled_three_link(dir.path(), 1.0);
+    let (_, d1) = design_of(&light, &REFERENCE);
+    let heavy = scaled_three_link(dir.path(), 10.0);
+    let heavy_path = dir.path().join("heavy10.xml");
+    std::fs::rename(&heavy, &heavy_path).unwrap();
+    let (c10, d10) = design_of(&heavy_path, &REFERENCE);
+    // No armature or damping on this arm: M, G and τ* are linear in the masses, so kP
+    // (M ωn² or G / 0.13), kD = 2ζ√(kP M), α = κρ/β and δ = ρ · 1/3000 s all scale by 10; the
+    // network (n, β) does not depend on the arm.
+    assert_eq!(d10.hidden, d1.hidden);
+    assert_eq!(d10.network_factor, d1.network_factor);
+    for (a, b) in d1.joints.iter().zip(&d10.joints) {
+        for (what, x, y) in [
+            ("M_jj", a.m_jj_max, b.m_jj_max),
+            ("tau*", a.tau_star_max_nm, b.tau_star_max_nm),
+            ("kp", a.kp, b.kp),
+            ("kd", a.kd, b.kd),
+            ("alpha", a.alpha, b.alpha),
+            ("delta", a.delta, b.delta),
+        ] {
+            assert!(
+                (y / x - 10.0).abs() < 1e-6,
+                "{} {what}: {x} -> {y}, not 10 x",
+                a.joint
+            );
+        }
+    }
+    assert_eq!(
+        c10.nn.delta,
+        PerJoint::Each(d10.joints.iter().map(|j| j.delta).collect())
+    );
+}
+
+#[test]
+fn auto_without_a_model_is_refused_at_bind() {
+    let sets: Vec<String> = REFERENCE.iter().map(|s| s.to_string()).collect();
+    let c = Config::load(Some(&auto_toml()), &sets).unwrap();
+    let names: Vec<String> = ["a", "b", "c"].iter().map(|s| s.to_string()).collect();
+    let err = c
+        .bind(Path::new("arm.xml"), &names)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("pd.kp") && err.contains("\"auto\""), "{err}");
+}
+
+#[test]
+fn smfel_config_prints_the_derived_numbers() {
+    let out = Command::new(env!("CARGO_BIN_EXE_smfel"))
+        .args([
+            "config",
+            "models/puma560.xml",
+            "--config",
+            "configs/auto.toml",
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("# design (\"auto\""), "{text}");
+    assert!(text.contains("#   wrist_bend:"), "{text}");
+    // Still TOML, and the echo carries the numbers.
+    let table: toml::Table = text.parse().unwrap();
+    assert_eq!(table["nn"]["hidden"].as_integer(), Some(HIDDEN as i64));
+    assert_eq!(table["pd"]["kp"].as_array().map(|a| a.len()), Some(6));
+}
+
+#[test]
+fn an_arm_without_preset_or_gains_is_pointed_to_auto_toml() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = scaled_three_link(dir.path(), 1.0);
+    let sets: Vec<String> = REFERENCE.iter().map(|s| s.to_string()).collect();
+    let (c, _) = Config::load_for_model(&model, None, &sets).unwrap();
+    let names: Vec<String> = ["shoulder", "elbow", "wrist"].map(String::from).to_vec();
+    let err = c.bind(&model, &names).unwrap_err().to_string();
+    assert!(err.contains("configs/auto.toml"), "{err}");
+}
