@@ -25,10 +25,13 @@
 //!   bias weights of W1 uniform in ±r (`nn.init_range`), inputs e, ė ≈ 0:
 //!   β = 1 + n (r²/3) E_{u∈U(−r,r)}[f'(u)] (51.8 for 200 tanh neurons in ±1, against the
 //!   32–53 that scripts/effective_gain.sh measures). α is set so that the effective gain
-//!   α β is [`KAPPA`] = 10 times the torque rate the reference needs:
-//!   α_j = κ ρ_j / β. With the wide network that is α_j ≈ 0.19 ρ_j, the presets' α (2 ρ_j) / 10
-//!   that the issue found to cure the three-link arm and the PUMA's chatter, and about the
-//!   paper's α = 25 on its arm.
+//!   α β is [`KAPPA`] = 5 times the torque rate the reference needs: α_j = κ ρ_j / β. Why 5:
+//!   κ > 1 lets τn outrun the rate the arm needs (with margin for β, which varies over the
+//!   run), and once the law switches sign every step, Δτ ≈ α β dt = κ ρ_j dt against the
+//!   ideal torque's std(Δτ*) ≈ ρ_j dt / √2 for a sinusoidal τ*, so std(Δτ)/std(Δτ*) ≈ √2 κ:
+//!   κ = 10 (α = the presets' α / 10) read 10–16 on the heavy joints over 120 s, κ = 5
+//!   reads 2.6–7.2 on the three-link arm and the PUMA. With the wide network,
+//!   α_j ≈ 0.097 ρ_j, the presets' α (2 ρ_j) / 20.
 //! * **δ of (23)**: δ_j = ρ_j × [`DELTA_S`] (1/3000 s), the presets' δ = α_preset / 6000 s: the
 //!   boundary layer is the change of ideal torque in a third of a millisecond.
 //! * A joint whose reference needs almost no torque change (ρ_j below max |τ*_j| / 10 s, e.g. a
@@ -76,7 +79,7 @@ pub const SAG_RAD: f64 = 0.13;
 /// `nn.hidden = "auto"`.
 pub const HIDDEN: usize = 200;
 /// The effective gain α β of identity (15) over the torque rate the reference needs.
-pub const KAPPA: f64 = 10.0;
+pub const KAPPA: f64 = 5.0;
 /// δ_j = ρ_j × this (s).
 pub const DELTA_S: f64 = 1.0 / 3000.0;
 /// The slowest learning the rule allows: ρ_j ≥ max |τ*_j| / this (s).

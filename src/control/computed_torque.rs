@@ -105,11 +105,48 @@ impl Controller for ComputedTorque {
     }
 }
 
+/// The natural frequency of `computed_torque.kp = "auto"` (rad/s): the closed loop
+/// ë + kD ė + kP e = 0 with the exact model has kP = ωn² = 900 1/s², near the paper arm's
+/// √1000 that its PD gains give as accelerations.
+pub const CT_OMEGA_N: f64 = 30.0;
+/// The damping ratio of `computed_torque.kd = "auto"`: critical damping, kD = 2 ζ ωn = 60 1/s,
+/// the same on every joint whatever its inertia (the PD torque gains as accelerations leave
+/// light joints nearly undamped: ζ ≈ 0.1 on the PUMA's wrist).
+pub const CT_ZETA: f64 = 1.0;
+
+/// The word `"auto"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoWord {
+    /// `"auto"`.
+    Auto,
+}
+
+/// An outer-loop acceleration gain of computed torque: `"auto"` ([`CT_OMEGA_N`], [`CT_ZETA`])
+/// or numbers per joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AccelGain {
+    /// `"auto"`.
+    Auto(AutoWord),
+    /// One number for every joint, or one per joint.
+    Given(PerJoint),
+}
+
 /// `[computed_torque]`: the model-based alternative, τ = M̂(q)(q̈_des + kD ė + kP e) + Ĉq̇ + Ĝ
-/// with the `[pd]` gains as outer-loop gains (1/s², 1/s).
+/// with outer-loop acceleration gains `kp`, `kd` (1/s², 1/s); without them, the `[pd]` gains
+/// are used as acceleration gains (what it always did).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ComputedTorqueConfig {
+    /// Outer-loop kP per joint (1/s²): `"auto"` is ωn² with ωn = [`CT_OMEGA_N`]; absent (the
+    /// default), `pd.kp`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kp: Option<AccelGain>,
+    /// Outer-loop kD per joint (1/s): `"auto"` is 2 ζ ωn with ζ = [`CT_ZETA`]; absent (the
+    /// default), `pd.kd`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kd: Option<AccelGain>,
     /// The controller's belief about the mass and rotational inertia of the link each joint
     /// moves, as multiples of the model's (default 1: a perfect model); per joint.
     pub mass_scale: PerJoint,
@@ -125,6 +162,8 @@ impl Default for ComputedTorqueConfig {
     /// A perfect, uninformed model.
     fn default() -> Self {
         ComputedTorqueConfig {
+            kp: None,
+            kd: None,
             mass_scale: PerJoint::All(1.0),
             informed: false,
         }
@@ -134,8 +173,14 @@ impl Default for ComputedTorqueConfig {
 impl Table for ComputedTorqueConfig {
     const NAME: &'static str = "computed_torque";
 
-    /// Range checks: every mass scale > 0.
+    /// Range checks: every mass scale > 0, kP ≥ 0, kD > 0.
     fn check(&self, origin: &str) -> Result<(), ConfigError> {
+        if let Some(AccelGain::Given(kp)) = &self.kp {
+            check_each(origin, "computed_torque.kp", kp, Range::NonNegative)?;
+        }
+        if let Some(AccelGain::Given(kd)) = &self.kd {
+            check_each(origin, "computed_torque.kd", kd, Range::Positive)?;
+        }
         check_each(
             origin,
             "computed_torque.mass_scale",
@@ -145,11 +190,43 @@ impl Table for ComputedTorqueConfig {
     }
 
     fn check_joints(&self, joints: &Joints<'_>) -> Result<(), ConfigError> {
+        let n = joints.names.len();
+        let pd = Pd {
+            kp: DVector::zeros(n),
+            kd: DVector::zeros(n),
+        };
+        self.gains(&pd, joints)?;
         self.mass_scale(joints).map(drop)
     }
 }
 
 impl ComputedTorqueConfig {
+    /// The outer-loop acceleration gains for the arm `joints`: `kp`, `kd` as given, `"auto"`
+    /// (ωn², 2ζωn), or the PD gains `pd` where absent.
+    pub fn gains(&self, pd: &Pd, joints: &Joints) -> Result<Pd, ConfigError> {
+        let n = joints.names.len();
+        let gain =
+            |key: &str, given: &Option<AccelGain>, auto: f64, default: &DVector<f64>| match given {
+                None => Ok(default.clone()),
+                Some(AccelGain::Auto(_)) => Ok(DVector::from_element(n, auto)),
+                Some(AccelGain::Given(v)) => joints.resolve(key, v),
+            };
+        Ok(Pd {
+            kp: gain(
+                "computed_torque.kp",
+                &self.kp,
+                CT_OMEGA_N * CT_OMEGA_N,
+                &pd.kp,
+            )?,
+            kd: gain(
+                "computed_torque.kd",
+                &self.kd,
+                2.0 * CT_ZETA * CT_OMEGA_N,
+                &pd.kd,
+            )?,
+        })
+    }
+
     /// `mass_scale` per joint for the arm `joints`.
     pub fn mass_scale(&self, joints: &Joints) -> Result<DVector<f64>, ConfigError> {
         joints.resolve("computed_torque.mass_scale", &self.mass_scale)
@@ -160,6 +237,41 @@ impl ComputedTorqueConfig {
 mod tests {
     use super::*;
     use crate::dynamics::{two_link::TwoLink, ArmParams};
+
+    #[test]
+    fn its_own_gains_auto_given_or_the_pd_gains() {
+        let names: Vec<String> = vec!["a".into(), "b".into()];
+        let joints = Joints {
+            origin: "test",
+            model: std::path::Path::new("arm.xml"),
+            names: &names,
+        };
+        let pd = Pd {
+            kp: DVector::from_vec(vec![1000.0, 19.0]),
+            kd: DVector::from_vec(vec![100.0, 1.9]),
+        };
+        let table: ComputedTorqueConfig =
+            toml::from_str("mass_scale = 1\nkp = \"auto\"\nkd = [7, 8]").unwrap();
+        let g = table.gains(&pd, &joints).unwrap();
+        assert_eq!(g.kp.as_slice(), &[900.0, 900.0]);
+        assert_eq!(g.kd.as_slice(), &[7.0, 8.0]);
+        // Critically damped: kD² = 4 kP.
+        let auto: ComputedTorqueConfig =
+            toml::from_str("mass_scale = 1\nkp = \"auto\"\nkd = \"auto\"").unwrap();
+        let g = auto.gains(&pd, &joints).unwrap();
+        assert_eq!(g.kd[0] * g.kd[0], 4.0 * g.kp[0]);
+        let absent = ComputedTorqueConfig::default().gains(&pd, &joints).unwrap();
+        assert_eq!(absent, pd);
+        let bad: ComputedTorqueConfig = toml::from_str("mass_scale = 1\nkd = 0").unwrap();
+        assert!(bad
+            .check("test")
+            .unwrap_err()
+            .to_string()
+            .contains("computed_torque.kd"));
+        let wrong: ComputedTorqueConfig = toml::from_str("mass_scale = 1\nkp = [1, 2, 3]").unwrap();
+        assert!(wrong.gains(&pd, &joints).is_err());
+        assert!(toml::from_str::<ComputedTorqueConfig>("mass_scale = 1\nkp = \"big\"").is_err());
+    }
 
     #[test]
     fn with_the_true_model_it_cancels_the_dynamics() {

@@ -24,7 +24,8 @@ pub fn entry() -> Entry {
 }
 
 impl ComputedTorque {
-    /// The controller of `[computed_torque]` for the arm in `model`: its belief is the analytic
+    /// The controller of `[computed_torque]` for the arm in `model`, with the outer-loop gains
+    /// of `computed_torque.kp`, `kd` (the `[pd]` gains where absent): its belief is the analytic
     /// model read from the MJCF with each link scaled by `computed_torque.mass_scale` (times
     /// the alias `scenario.model_error.mass_scale`), told of the other scenarios when
     /// `computed_torque.informed` (or the alias `scenario.model_error.informed`).
@@ -47,7 +48,8 @@ impl ComputedTorque {
             }
         }
         let later = inform(&mut belief, config, table.informed, model);
-        let ct = ComputedTorque::new(Box::new(belief), bound.pd.clone());
+        let gains = table.gains(&bound.pd, &joints)?;
+        let ct = ComputedTorque::new(Box::new(belief), gains);
         Ok(match later {
             Some(p) => ct.told_of(p),
             None => ct,
