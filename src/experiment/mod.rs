@@ -573,13 +573,24 @@ fn execute(
         &evidence,
         &status,
     );
+    // The five long-run properties of a run of 60 s or more, from its seconds.csv.
+    let seconds_rows = match (&staged.seconds_tmp, failure.is_none()) {
+        (Some(tmp), true) => crate::log::seconds::read_seconds(tmp),
+        (Some(_), false) => Err("seconds.csv was not written".to_string()),
+        (None, _) => Err("needs log.seconds = true".to_string()),
+    };
+    let mut claims = claims;
+    claims.extend(report::long_horizon::long_run_claims(
+        seconds_rows.as_deref().map_err(String::as_str),
+        &joint_metrics,
+        config.sim.duration_s,
+    ));
     let phase_reports = phase_metrics.map(|m| {
         let base = baseline
             .as_ref()
             .and_then(|b| b.phases_rms_e_rad.as_deref());
         phases::reports(&phases, m.finish(), base)
     });
-    let mut claims = claims;
     if let Some(reports) = &phase_reports {
         claims.extend(report::phases::claims(reports, dof, &status));
     }

@@ -55,6 +55,8 @@ pub(super) struct Staged {
     pub network_tmp: Option<PathBuf>,
     /// `seconds.csv`'s final path.
     pub seconds_csv: PathBuf,
+    /// Its staged file, when written (read back for the long-run claims).
+    pub seconds_tmp: Option<PathBuf>,
 }
 
 impl<'x, X: Observer> Observers<'x, X> {
@@ -145,8 +147,10 @@ impl<'x, X: Observer> Observers<'x, X> {
             _ => None,
         };
         let seconds_csv = out.path(SECONDS_CSV);
+        let mut seconds_tmp = None;
         let seconds_log = if config.log.seconds {
-            let (file, _) = out.create(SECONDS_CSV).map_err(output_error)?;
+            let (file, tmp) = out.create(SECONDS_CSV).map_err(output_error)?;
+            seconds_tmp = Some(tmp);
             let log =
                 SecondsLog::from_file(file, &seconds_csv, dof, config.sim.dt_s, diagnostics, tau_c)
                     .map_err(output_error)?;
@@ -189,6 +193,7 @@ impl<'x, X: Observer> Observers<'x, X> {
             network_csv,
             network_tmp,
             seconds_csv,
+            seconds_tmp,
         };
         Ok((observers, staged))
     }

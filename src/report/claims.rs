@@ -39,12 +39,33 @@ pub enum ClaimId {
     ModelLearned,
     /// The frozen network's −τn predicts τ*: SMSE ≤ 0.05 ([`super::phases`]).
     ModelPredicts,
+    /// Long run (W): weight envelopes, last quarter ≤ 1.05 × second quarter
+    /// ([`super::long_horizon`], runs of 60 s or more).
+    LongWeights,
+    /// Long run (τ): max |τ| after 1 s ≤ 2 × max |τ*|.
+    LongTorque,
+    /// Long run (e): RMS e over the last 10 s < 2 mrad.
+    LongTracking,
+    /// Long run (τc): the τc share of every second after the first < 10 %.
+    LongTauCShare,
+    /// Long run (Δτ): std(Δτ) after 1 s ≤ 10 × std(Δτ*).
+    LongChatter,
 }
 
 impl ClaimId {
     /// The claims of a run with `[[phases]]` that has a frozen phase after a learning one,
     /// after those of [`ClaimId::ALL`].
     pub const PHASES: [ClaimId; 2] = [ClaimId::ModelLearned, ClaimId::ModelPredicts];
+
+    /// The five long-run properties, per joint after the other claims, in runs of
+    /// [`super::long_horizon::LONG_RUN_MIN_S`] or more.
+    pub const LONG_RUN: [ClaimId; 5] = [
+        ClaimId::LongWeights,
+        ClaimId::LongTorque,
+        ClaimId::LongTracking,
+        ClaimId::LongTauCShare,
+        ClaimId::LongChatter,
+    ];
 
     /// Every claim of a run without phases, in the order of the table.
     pub const ALL: [ClaimId; 9] = [
@@ -73,6 +94,11 @@ impl ClaimId {
             ClaimId::EndOfRun => "end of run",
             ClaimId::ModelLearned => "a model was learned",
             ClaimId::ModelPredicts => "the network predicts the inverse dynamics",
+            ClaimId::LongWeights => "long run (W)",
+            ClaimId::LongTorque => "long run (τ)",
+            ClaimId::LongTracking => "long run (e)",
+            ClaimId::LongTauCShare => "long run (τc)",
+            ClaimId::LongChatter => "long run (Δτ)",
         }
     }
 
@@ -82,6 +108,7 @@ impl ClaimId {
         ClaimId::ALL
             .into_iter()
             .chain(ClaimId::PHASES)
+            .chain(ClaimId::LONG_RUN)
             .find(|id| text.starts_with(id.lead()))
     }
 

@@ -10,8 +10,210 @@
 //!
 //! Every figure is over all control steps of the seconds it covers (the file holds max and
 //! RMS per second, and RMS over whole seconds of equal length composes exactly).
+//!
+//! **The five long-run properties** ([`LongRun`], issue 18) replace the weight property above
+//! (which compared two instants half a reference period apart) with envelopes, and add the
+//! smoothness of τ. One definition, used by the claims table of every run of
+//! [`LONG_RUN_MIN_S`] or more ([`long_run_claims`]), per joint:
+//!
+//! * **(W)** max ‖W1‖_F and max ‖w2‖ over the last quarter of the run ≤ [`ENVELOPE_LIMIT`]
+//!   (1.05) × their maxima over the second quarter (the norms at the last step of each second
+//!   of `seconds.csv`): a norm that swings with the reference passes, a drift fails;
+//! * **(τ)** max |τ| after the transient (1 s) ≤ 2 × max |τ*| (the metrics' values);
+//! * **(e)** RMS e over the last 10 s < 2 mrad;
+//! * **(τc)** the τc share of every second after the first < 10 %;
+//! * **(Δτ)** std(Δτ) after the transient ≤ [`CHATTER_LIMIT`] (10) × std(Δτ*) (the metrics').
 
+use super::claims::{Claim, ClaimId};
 use crate::log::seconds::SecondRow;
+use crate::log::JointMetrics;
+
+/// Runs this long or longer (s) get the five long-run properties in their claims.
+pub const LONG_RUN_MIN_S: f64 = 60.0;
+/// (W): last-quarter envelope ≤ this × the second quarter's.
+pub const ENVELOPE_LIMIT: f64 = 1.05;
+/// (Δτ): std(Δτ) ≤ this × std(Δτ*).
+pub const CHATTER_LIMIT: f64 = 10.0;
+
+/// One joint's five long-run figures; `None` where the run has no evidence (no weights, no τ*).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LongRun {
+    /// max ‖W1‖_F over the last quarter / over the second quarter.
+    pub w1_envelope: Option<f64>,
+    /// max ‖w2‖ over the last quarter / over the second quarter.
+    pub w2_envelope: Option<f64>,
+    /// max |τ| after the transient / max |τ*|.
+    pub torque_ratio: Option<f64>,
+    /// RMS e over the last 10 s (rad).
+    pub end_rms_e_rad: f64,
+    /// The largest τc share of a second after the first.
+    pub max_tau_c_share: f64,
+    /// std(Δτ) / std(Δτ*) after the transient.
+    pub chatter_ratio: Option<f64>,
+}
+
+impl LongRun {
+    /// The verdicts (W), (τ), (e), (τc), (Δτ); `None` without evidence.
+    pub fn verdicts(&self) -> [Option<bool>; 5] {
+        let w = match (self.w1_envelope, self.w2_envelope) {
+            (Some(a), Some(b)) => Some(a <= ENVELOPE_LIMIT && b <= ENVELOPE_LIMIT),
+            _ => None,
+        };
+        [
+            w,
+            self.torque_ratio.map(|r| r <= TORQUE_RATIO_LIMIT),
+            Some(self.end_rms_e_rad < END_RMS_E_LIMIT_RAD),
+            Some(self.max_tau_c_share < TAU_C_SHARE_LIMIT),
+            self.chatter_ratio.map(|r| r <= CHATTER_LIMIT),
+        ]
+    }
+}
+
+/// The five properties of `joint` (1-based) from the rows of `seconds.csv` and the joint's
+/// metrics, in a run planned for `duration_s`; `None` when the rows do not cover the run.
+pub fn long_run(
+    rows: &[SecondRow],
+    joint: usize,
+    duration_s: f64,
+    metrics: &JointMetrics,
+) -> Option<LongRun> {
+    let r: Vec<&SecondRow> = rows.iter().filter(|r| r.joint == joint).collect();
+    let last = r.last()?;
+    if last.t_s + 1.0 < duration_s - 1e-9 {
+        return None;
+    }
+    let eps = 1e-9;
+    let within = |lo: f64, hi: f64| {
+        r.iter()
+            .filter(move |x| x.t_s >= lo - eps && x.t_s + 1.0 <= hi + eps)
+            .copied()
+    };
+    let max = |it: &mut dyn Iterator<Item = f64>| it.fold(f64::NEG_INFINITY, f64::max);
+    let envelope = |f: fn(&SecondRow) -> f64| {
+        let second = max(&mut within(duration_s / 4.0, duration_s / 2.0).map(f));
+        let end = max(&mut within(0.75 * duration_s, duration_s).map(f));
+        (second.is_finite() && end.is_finite() && second > 0.0).then(|| end / second)
+    };
+    let end: Vec<&SecondRow> = within(duration_s - END_WINDOW_S, duration_s).collect();
+    let steps: f64 = end.iter().map(|x| x.steps as f64).sum();
+    let e2: f64 = end
+        .iter()
+        .map(|x| x.rms_e_rad * x.rms_e_rad * x.steps as f64)
+        .sum();
+    let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+        _ => None,
+    };
+    Some(LongRun {
+        w1_envelope: envelope(|x| x.w1_norm),
+        w2_envelope: envelope(|x| x.w2_norm),
+        torque_ratio: ratio(metrics.max_abs_tau_after_nm, metrics.max_abs_tau_ideal_nm),
+        end_rms_e_rad: (e2 / steps).sqrt(),
+        max_tau_c_share: max(&mut r
+            .iter()
+            .filter(|x| x.t_s >= 1.0 - eps)
+            .map(|x| x.tau_c_share)),
+        chatter_ratio: ratio(metrics.std_dtau_after_nm, metrics.std_dtau_ideal_nm),
+    })
+}
+
+/// The five long-run claims of every joint, for a run of `duration_s` ≥ [`LONG_RUN_MIN_S`]
+/// (none for a shorter run). `rows` are its `seconds.csv` rows, `Err` with the reason when it
+/// has none (`log.seconds = false`); a property without evidence reads n/a.
+pub fn long_run_claims(
+    rows: Result<&[SecondRow], &str>,
+    metrics: &[JointMetrics],
+    duration_s: f64,
+) -> Vec<Claim> {
+    if duration_s < LONG_RUN_MIN_S {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for (j, m) in metrics.iter().enumerate() {
+        let joint = j + 1;
+        let p = rows.map(|r| long_run(r, joint, duration_s, m));
+        // A run that stopped before its planned end did not hold for the run: FAIL.
+        let verdicts = match &p {
+            Ok(Some(p)) => p.verdicts(),
+            Ok(None) => [Some(false); 5],
+            Err(_) => [None; 5],
+        };
+        let texts: [(&str, &str, String); 5] = [
+            (
+                "max ‖W1‖_F, ‖w2‖, last 1/4 ≤ 1.05 × 2nd 1/4",
+                "(6): ‖W1_i‖ ≤ B_W1, |w2_i| ≤ B_W2",
+                match &p {
+                    Ok(Some(LongRun {
+                        w1_envelope: Some(a),
+                        w2_envelope: Some(b),
+                        ..
+                    })) => format!("W1 {a:.3} ×, w2 {b:.3} ×"),
+                    _ => String::new(),
+                },
+            ),
+            (
+                "max |τ|, t ≥ 1 s, ≤ 2 × max |τ*|",
+                "(7): |τ| ≤ B_τ",
+                match &p {
+                    Ok(Some(LongRun {
+                        torque_ratio: Some(r),
+                        ..
+                    })) => format!("{r:.3} ×"),
+                    _ => String::new(),
+                },
+            ),
+            (
+                "RMS e over the last 10 s < 2 mrad",
+                "follows closely",
+                match &p {
+                    Ok(Some(p)) => format!("{:.3} mrad", p.end_rms_e_rad * 1e3),
+                    _ => String::new(),
+                },
+            ),
+            (
+                "τc share of every second after the first < 10 %",
+                "≈ 0",
+                match &p {
+                    Ok(Some(p)) => format!("max {:.2} %", p.max_tau_c_share * 100.0),
+                    _ => String::new(),
+                },
+            ),
+            (
+                "std(Δτ), t ≥ 1 s, ≤ 10 × std(Δτ*)",
+                "(23) alleviates chattering",
+                match &p {
+                    Ok(Some(LongRun {
+                        chatter_ratio: Some(r),
+                        ..
+                    })) => format!("{r:.3} ×"),
+                    _ => String::new(),
+                },
+            ),
+        ];
+        for ((id, (what, paper, value)), pass) in
+            ClaimId::LONG_RUN.into_iter().zip(texts).zip(verdicts)
+        {
+            let this_run = if !value.is_empty() {
+                value
+            } else {
+                match &p {
+                    Err(reason) => format!("n/a ({reason})"),
+                    Ok(None) => "the run ended before its planned end".into(),
+                    Ok(Some(_)) => "n/a (no weights or no τ*)".into(),
+                }
+            };
+            out.push(Claim {
+                id,
+                claim: format!("{}: {what}", id.lead()),
+                joint: joint as u32,
+                paper: paper.into(),
+                this_run,
+                pass,
+            });
+        }
+    }
+    out
+}
 
 /// Limits of the four properties.
 pub const WEIGHT_CHANGE_LIMIT: f64 = 0.05;
