@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# One design for any arm (issue 18): configs/auto.toml against each shipped arm's hand-tuned
+# preset over 120 s on MuJoCo, and configs/auto.toml alone on three arms no preset has seen
+# (models/generated/: a light planar four-link arm, a heavy planar two-link arm, a spatial
+# five-joint arm with a two-joint wrist; link masses from 0.1 to 20 kg). Prints, per run and
+# joint, the five long-run properties (W, tau, e, tau_c, dtau: src/report/long_horizon.rs) as
+# read from the claims of its summary.json, and keeps each run's summary.json (with the derived
+# numbers under "design") and seconds.csv in OUT/NAME/.
+# Usage: scripts/any_arm.sh [OUT] (default docs/figures/any_arm). Needs jq.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo build --release --quiet
+out=${1:-docs/figures/any_arm}
+mkdir -p "$out"
+duration=120
+run() { # NAME MODEL ARGS...
+    local name=$1 model=$2
+    shift 2
+    target/release/smfel run "$model" "$@" --duration $duration --set log.seconds=true \
+        --set log.trajectory=none --no-plots --no-baseline --force --out "$out/$name" > /dev/null || true
+}
+for arm in two_link three_link puma560; do
+    run "${arm}_auto" "models/$arm.xml" --config configs/auto.toml &
+    run "${arm}_preset" "models/$arm.xml" &
+    wait
+done
+for arm in light_four_link heavy_two_link spatial_wrist; do
+    run "${arm}_auto" "models/generated/$arm.xml" --config configs/auto.toml
+done
+table="$out/table.md"
+{
+    echo "| run | properties met (W, τ, e, τc, Δτ) per joint | all five on every joint |"
+    echo "| --- | --- | --- |"
+    for s in "$out"/*/summary.json; do
+        name=$(basename "$(dirname "$s")")
+        jq -r --arg name "$name" '
+            [.claims[] | select(.claim | startswith("long run"))]
+            | group_by(.joint)
+            | map(map(if .pass == true then "✓" elif .pass == false then "✗" else "–" end) | join(""))
+            | "| \($name) | \(join(" / ")) | \(if (join("") | test("^✓+$")) then "yes" else "no" end) |"' "$s"
+    done
+} > "$table"
+cat "$table"
