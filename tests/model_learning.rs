@@ -382,3 +382,89 @@ fn a_phase_table_overlays_and_a_switch_reports_its_jump() {
     assert!(slow.jump_at(&fast, 0.4)[0].q_rad > 0.1);
     assert!(slow.jump_at(&slow, 0.4).iter().all(|j| j.q_rad == 0.0));
 }
+
+/// The arm's joint names, read from its model.
+fn joint_names(model: &Path) -> Vec<String> {
+    smfel::robot::Robot::from_model(&smfel::mujoco::Model::from_xml(model).unwrap())
+        .unwrap()
+        .joint_names()
+}
+
+#[test]
+fn a_relative_multisine_is_read_against_each_arms_preset() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let preset = root.join("configs/model_learning.toml");
+    for arm in ["two_link", "three_link", "puma560"] {
+        let model = root.join(format!("models/{arm}.xml"));
+        let (c, _) = Config::load_for_model(&model, Some(&preset), &[]).unwrap();
+        let (own, _) = Config::load_for_model(&model, None, &[]).unwrap();
+        let names = joint_names(&model);
+        let AnyReference::Sinusoid(s) = own.bind(&model, &names).unwrap().reference else {
+            panic!("{arm}: the preset's reference is a sinusoid");
+        };
+        let phases = c.bind_phases(&model, &names).unwrap();
+        let AnyReference::Multisine(m) = &phases[0].reference else {
+            panic!("{arm}: the training reference is a multisine");
+        };
+        for j in 0..names.len() {
+            let (a, t) = (s.amplitude_rad[j].abs(), s.period_s[j]);
+            assert_eq!(m.offset_rad[j], s.offset_rad[j], "{arm} joint {j}");
+            assert_eq!(
+                m.amplitudes_rad[j],
+                vec![0.5 * a, 0.3 * a, 0.2 * a],
+                "{arm} joint {j}"
+            );
+            assert_eq!(
+                m.periods_s[j],
+                vec![1.4 * t, 0.6 * t, 0.3 * t],
+                "{arm} joint {j}"
+            );
+        }
+        // The held-out phases: periods × 0.7, a shifted offset, min-jerk waypoints about the
+        // preset's offset in units of its amplitude.
+        let AnyReference::Multisine(fast) = &phases[2].reference else {
+            panic!("{arm}: phase 2 is a multisine");
+        };
+        assert!((fast.periods_s[0][0] - 0.98 * s.period_s[0]).abs() < 1e-12);
+        let AnyReference::Multisine(shifted) = &phases[4].reference else {
+            panic!("{arm}: phase 4 is a multisine");
+        };
+        let a0 = s.amplitude_rad[0].abs();
+        assert!((shifted.offset_rad[0] - (s.offset_rad[0] + 0.3 * a0)).abs() < 1e-12);
+        let AnyReference::MinJerk(reach) = &phases[6].reference else {
+            panic!("{arm}: phase 6 is min-jerk");
+        };
+        assert!((reach.waypoints_rad[0][0] - (s.offset_rad[0] - 0.8 * a0)).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn relative_keys_are_checked_by_name() {
+    let multisine = "trajectory={kind=\"multisine\", relative=true, amplitudes_rad=[0.5], \
+                     periods_s=[1.0]}";
+    // Over the paper arm's preset through --set, the whole table is replaced: no anchor.
+    assert_eq!(
+        key_of(load(&[multisine]).unwrap_err()),
+        "trajectory.offset_rad"
+    );
+    let bad = [
+        ("trajectory.offset_shift=0.2", "trajectory.offset_shift"),
+        (
+            "trajectory={kind=\"multisine\", relative=true, offset_rad=0.0, amplitude_rad=1.0, \
+             period_s=1.0, amplitudes_rad=[0.5, 1e3], periods_s=[1.0, 1.0]}",
+            "trajectory.amplitudes_rad[1]",
+        ),
+        ("trajectory.relative=true", "trajectory.relative"),
+    ];
+    for (set, key) in bad {
+        assert_eq!(key_of(load(&[set]).unwrap_err()), key, "{set}");
+    }
+    // Without relative, a multisine's amplitude keys stay absolute: the same table binds to
+    // other numbers.
+    let abs = "trajectory={kind=\"multisine\", offset_rad=0.0, amplitudes_rad=[0.5], \
+               periods_s=[1.0]}";
+    let AnyReference::Multisine(m) = reference(&[abs]) else {
+        panic!("a multisine");
+    };
+    assert_eq!(m.amplitudes_rad[0], vec![0.5]);
+}

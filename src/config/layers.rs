@@ -235,13 +235,18 @@ impl Config {
         let mut origin = String::from("config");
         for path in preset.into_iter().chain(path) {
             let layer = read_table(path)?;
-            // A [trajectory] that names its kind replaces the one below whole (its keys differ).
-            if layer
-                .get("trajectory")
-                .and_then(|t| t.get("kind"))
-                .is_some()
-            {
-                table.remove("trajectory");
+            // A [trajectory] that names its kind replaces the one below whole (its keys differ),
+            // but a `relative = true` one keeps the anchor keys it is read against.
+            if let Some(t) = layer.get("trajectory").filter(|t| t.get("kind").is_some()) {
+                let relative = t.get("relative").and_then(toml::Value::as_bool) == Some(true);
+                match table.get_mut("trajectory") {
+                    Some(toml::Value::Table(base)) if relative => {
+                        base.retain(|k, _| crate::trajectory::ANCHOR_KEYS.iter().any(|a| **a == *k))
+                    }
+                    _ => {
+                        table.remove("trajectory");
+                    }
+                }
             }
             merge(&mut table, layer);
             origin = path.display().to_string();

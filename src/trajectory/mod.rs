@@ -6,6 +6,10 @@
 //!   an inverse-dynamics model from;
 //! * [`MinJerk`]: minimum-jerk moves through waypoints (`kind = "min_jerk"`).
 //!
+//! A multisine or min_jerk table with `relative = true` is read against the arm preset's
+//! sinusoid (its offset, amplitude and period: [`TrajectoryConfig::relative`]), so that one
+//! preset serves every arm.
+//!
 //! Each gives q_des, q̇_des and q̈_des analytically; [`AnyReference`] is the enum over them that
 //! a run binds ([`crate::config::Bound::reference`]). A reference also knows its range
 //! ([`SignalRange`]), from which the networks' inputs are scaled (`nn.input_scale = "auto"`,
@@ -177,7 +181,35 @@ pub struct TrajectoryConfig {
     /// Rest at each waypoint (s, default 0): min_jerk.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold_s: Option<f64>,
+    /// A multisine or min_jerk reference defined relative to the arm's own preset reference
+    /// (default false), so that one preset serves every arm. The table then keeps, from the
+    /// layer below it (the arm's preset, or `[trajectory]` under a phase's table), the
+    /// preset's sinusoid (24) keys [`ANCHOR_KEYS`] (`offset_rad`, `amplitude_rad`,
+    /// `period_s`), even when it names its `kind`, and reads, per joint j with the preset's
+    /// offset o_j, amplitude A_j and period T_j:
+    /// * multisine: each entry of `amplitudes_rad` as a fraction of |A_j|, each of
+    ///   `periods_s` as a multiple of T_j, the offset as o_j + `offset_shift`_j |A_j|;
+    /// * min_jerk: each waypoint w as o_j + (`offset_shift`_j + w) |A_j| (`move_s` and
+    ///   `hold_s` stay in seconds).
+    ///
+    /// Checked: the fractions finite, at most [`MAX_RELATIVE`] in size (and the multiples > 0).
+    /// The joint ranges are not checked against: a fraction ≤ 1 of the preset's amplitude
+    /// stays within the preset's reach.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative: Option<bool>,
+    /// Shift of the offset in units of the preset's |A_j|, per joint (default 0): only with
+    /// `relative = true`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset_shift: Option<PerJoint>,
 }
+
+/// The keys a `relative = true` table keeps from the layer below it: the arm preset's
+/// sinusoid (24), against which its amplitudes, periods and offset are read.
+pub const ANCHOR_KEYS: [&str; 3] = ["offset_rad", "amplitude_rad", "period_s"];
+
+/// The largest |fraction| (of the preset's amplitude) or multiple (of its period) a
+/// `relative = true` table may give.
+pub const MAX_RELATIVE: f64 = 100.0;
 
 fn key_error(origin: &str, key: &str, message: String) -> ConfigError {
     ConfigError::Key {
@@ -196,12 +228,19 @@ impl TrajectoryConfig {
     /// `over` laid over this table, as a later layer (or a phase's `trajectory`) would be: with
     /// a `kind`, `over` replaces it whole; without one, each key `over` gives replaces this
     /// table's (and the kind stays this table's).
+    /// A `relative = true` table with a kind keeps this table's [`ANCHOR_KEYS`].
     pub fn overlaid(&self, over: &TrajectoryConfig) -> TrajectoryConfig {
-        if over.kind.is_some() {
-            return over.clone();
-        }
         fn pick<T: Clone>(over: &Option<T>, base: &Option<T>) -> Option<T> {
             over.clone().or_else(|| base.clone())
+        }
+        if over.kind.is_some() {
+            let mut out = over.clone();
+            if over.is_relative() {
+                out.offset_rad = pick(&over.offset_rad, &self.offset_rad);
+                out.amplitude_rad = pick(&over.amplitude_rad, &self.amplitude_rad);
+                out.period_s = pick(&over.period_s, &self.period_s);
+            }
+            return out;
         }
         TrajectoryConfig {
             kind: self.kind,
@@ -216,21 +255,32 @@ impl TrajectoryConfig {
             waypoints_rad: pick(&over.waypoints_rad, &self.waypoints_rad),
             move_s: pick(&over.move_s, &self.move_s),
             hold_s: pick(&over.hold_s, &self.hold_s),
+            relative: pick(&over.relative, &self.relative),
+            offset_shift: pick(&over.offset_shift, &self.offset_shift),
         }
     }
 
+    /// Whether `relative = true`.
+    pub fn is_relative(&self) -> bool {
+        self.relative == Some(true)
+    }
+
     /// Which keys are given, each with the kinds it belongs to and whether that kind needs it.
-    fn keys(&self) -> [(&'static str, bool, &'static [TrajectoryKind], bool); 11] {
+    /// With `relative = true`, the [`ANCHOR_KEYS`] belong to every kind.
+    fn keys(&self) -> [(&'static str, bool, &'static [TrajectoryKind], bool); 13] {
         use TrajectoryKind::{MinJerk as J, Multisine as M, Sinusoid as S};
+        let rel = self.is_relative();
+        let anchor: &'static [TrajectoryKind] = if rel { &[S, M, J] } else { &[S] };
+        let kind = self.kind();
         [
             (
                 "offset_rad",
                 self.offset_rad.is_some(),
-                &[S, M],
-                self.kind() == S,
+                if rel { &[S, M, J] } else { &[S, M] },
+                kind == S || rel,
             ),
-            ("amplitude_rad", self.amplitude_rad.is_some(), &[S], true),
-            ("period_s", self.period_s.is_some(), &[S], true),
+            ("amplitude_rad", self.amplitude_rad.is_some(), anchor, true),
+            ("period_s", self.period_s.is_some(), anchor, kind != J),
             ("phase_rad", self.phase_rad.is_some(), &[S], true),
             ("amplitudes_rad", self.amplitudes_rad.is_some(), &[M], true),
             ("periods_s", self.periods_s.is_some(), &[M], true),
@@ -244,6 +294,13 @@ impl TrajectoryConfig {
             ("waypoints_rad", self.waypoints_rad.is_some(), &[J], true),
             ("move_s", self.move_s.is_some(), &[J], true),
             ("hold_s", self.hold_s.is_some(), &[J], false),
+            ("relative", self.relative.is_some(), &[M, J], false),
+            (
+                "offset_shift",
+                self.offset_shift.is_some(),
+                if rel { &[M, J] } else { &[] },
+                false,
+            ),
         ]
     }
 
@@ -251,6 +308,15 @@ impl TrajectoryConfig {
     /// the kind's keys are given, every number is in range.
     pub fn check(&self, origin: &str) -> Result<(), ConfigError> {
         let kind = self.kind();
+        if self.offset_shift.is_some() && !self.is_relative() {
+            return Err(key_error(
+                origin,
+                "trajectory.offset_shift",
+                "is read in units of the preset's amplitude: only with trajectory.relative = \
+                 true"
+                    .into(),
+            ));
+        }
         for (name, given, kinds, required) in self.keys() {
             let key = format!("trajectory.{name}");
             let belongs = kinds.contains(&kind);
@@ -270,11 +336,17 @@ impl TrajectoryConfig {
                 ));
             }
             if !given && belongs && required {
-                return Err(key_error(
-                    origin,
-                    &key,
-                    format!("not given: trajectory.kind = \"{}\" needs it", kind.name()),
-                ));
+                let message = if self.is_relative() && ANCHOR_KEYS.contains(&name) {
+                    format!(
+                        "not given: trajectory.relative = true reads the \"{}\" reference \
+                         against the arm preset's sinusoid (24), but the layer below gives no \
+                         {name}",
+                        kind.name()
+                    )
+                } else {
+                    format!("not given: trajectory.kind = \"{}\" needs it", kind.name())
+                };
+                return Err(key_error(origin, &key, message));
             }
         }
         let each = |key: &str, v: &Option<PerJoint>, range| match v {
@@ -306,6 +378,29 @@ impl TrajectoryConfig {
         lists("trajectory.periods_s", &self.periods_s, Range::Positive)?;
         lists("trajectory.phases_rad", &self.phases_rad, finite)?;
         lists("trajectory.waypoints_rad", &self.waypoints_rad, finite)?;
+        if self.is_relative() {
+            let fraction = Range::Finite("(in size, a fraction of the preset's amplitude)");
+            for key in ["amplitudes_rad", "periods_s", "waypoints_rad"] {
+                let v = match key {
+                    "amplitudes_rad" => &self.amplitudes_rad,
+                    "periods_s" => &self.periods_s,
+                    _ => &self.waypoints_rad,
+                };
+                let Some(v) = v else { continue };
+                for (k, x) in v.entries(&format!("trajectory.{key}")) {
+                    check_range(origin, &k, x.abs(), fraction, Some(MAX_RELATIVE))?;
+                }
+            }
+            if let Some(v) = &self.offset_shift {
+                for (i, x) in v.values().iter().enumerate() {
+                    let k = match v {
+                        PerJoint::All(_) => "trajectory.offset_shift".to_string(),
+                        PerJoint::Each(_) => format!("trajectory.offset_shift[{i}]"),
+                    };
+                    check_range(origin, &k, x.abs(), fraction, Some(MAX_RELATIVE))?;
+                }
+            }
+        }
         if self.phases_rad.is_some() && self.random_phases_seed.is_some() {
             return Err(key_error(
                 origin,
@@ -361,12 +456,23 @@ impl TrajectoryConfig {
                 phase_rad: per_joint("trajectory.phase_rad", &self.phase_rad)?,
             }),
             TrajectoryKind::Multisine => {
-                let offset_rad = match &self.offset_rad {
+                let mut offset_rad = match &self.offset_rad {
                     Some(v) => joints.resolve("trajectory.offset_rad", v)?,
                     None => DVector::zeros(n),
                 };
-                let amplitudes_rad = lists("trajectory.amplitudes_rad", &self.amplitudes_rad)?;
-                let periods_s = lists("trajectory.periods_s", &self.periods_s)?;
+                let mut amplitudes_rad = lists("trajectory.amplitudes_rad", &self.amplitudes_rad)?;
+                let mut periods_s = lists("trajectory.periods_s", &self.periods_s)?;
+                if let Some(anchor) = self.anchor(joints)? {
+                    for j in 0..n {
+                        offset_rad[j] = anchor.offset_rad[j];
+                        amplitudes_rad[j]
+                            .iter_mut()
+                            .for_each(|a| *a *= anchor.amplitude_rad[j]);
+                        periods_s[j]
+                            .iter_mut()
+                            .for_each(|t| *t *= anchor.period_s[j]);
+                    }
+                }
                 let phases_rad = match (&self.phases_rad, self.random_phases_seed) {
                     (Some(p), _) => p.resolve("trajectory.phases_rad", joints)?,
                     (None, Some(seed)) => {
@@ -407,13 +513,64 @@ impl TrajectoryConfig {
             }
             TrajectoryKind::MinJerk => {
                 let move_s = self.move_s.ok_or_else(|| missing("trajectory.move_s"))?;
+                let mut waypoints_rad = lists("trajectory.waypoints_rad", &self.waypoints_rad)?;
+                if let Some(anchor) = self.anchor(joints)? {
+                    for (j, w) in waypoints_rad.iter_mut().enumerate() {
+                        w.iter_mut()
+                            .for_each(|x| *x = anchor.offset_rad[j] + *x * anchor.amplitude_rad[j]);
+                    }
+                }
                 AnyReference::MinJerk(MinJerk {
-                    waypoints_rad: lists("trajectory.waypoints_rad", &self.waypoints_rad)?,
+                    waypoints_rad,
                     move_s,
                     hold_s: self.hold_s.unwrap_or(0.0),
                 })
             }
         })
+    }
+}
+
+/// What a `relative = true` table is read against, per joint: the shifted offset o_j +
+/// `offset_shift`_j |A_j|, |A_j| and T_j (T_j = 0 when the layer below gives no period, as a
+/// min_jerk table needs none).
+struct Anchor {
+    offset_rad: DVector<f64>,
+    amplitude_rad: DVector<f64>,
+    period_s: DVector<f64>,
+}
+
+impl TrajectoryConfig {
+    /// The anchor of a `relative = true` table, `None` without it.
+    fn anchor(&self, joints: &Joints) -> Result<Option<Anchor>, ConfigError> {
+        if !self.is_relative() {
+            return Ok(None);
+        }
+        let n = joints.names.len();
+        let need = |key: &str, v: &Option<PerJoint>| match v {
+            Some(v) => joints.resolve(key, v),
+            None => Err(key_error(
+                joints.origin,
+                key,
+                "not given: trajectory.relative = true reads the reference against the arm \
+                 preset's sinusoid (24)"
+                    .into(),
+            )),
+        };
+        let amplitude_rad = need("trajectory.amplitude_rad", &self.amplitude_rad)?.abs();
+        let mut offset_rad = need("trajectory.offset_rad", &self.offset_rad)?;
+        if let Some(shift) = &self.offset_shift {
+            let shift = joints.resolve("trajectory.offset_shift", shift)?;
+            offset_rad += shift.component_mul(&amplitude_rad);
+        }
+        let period_s = match &self.period_s {
+            Some(v) => joints.resolve("trajectory.period_s", v)?,
+            None => DVector::zeros(n),
+        };
+        Ok(Some(Anchor {
+            offset_rad,
+            amplitude_rad,
+            period_s,
+        }))
     }
 }
 
