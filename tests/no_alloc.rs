@@ -483,3 +483,19 @@ fn phases_allocate_nothing_per_step() {
         assert_eq!(short, long, "{controller}: {short} vs {long}");
     }
 }
+
+#[test]
+fn rbf_networks_allocate_nothing_per_step() {
+    for controller in ["fel_gradient", "smfel"] {
+        let sets = [
+            &format!("sim.controller={controller}")[..],
+            "nn.network=\"rbf\"",
+            "nn.rbf_centres=\"grid\"",
+            "nn.hidden=20",
+            "nn.inputs=[\"arm_q_des\", \"arm_dq_des\"]",
+        ];
+        let short = measure_learning(&sets, 300);
+        let long = measure_learning(&sets, 3300);
+        assert_eq!(short, long, "{controller}: {short} vs {long}");
+    }
+}

@@ -16,7 +16,7 @@ use std::fmt;
 use serde::de::{self, Deserializer};
 use serde::{Deserialize, Serialize};
 
-use crate::control::fel::network::{Activation, Input, InputScale};
+use crate::control::fel::network::{Activation, Input, InputScale, NetworkKind, RbfCentres};
 
 pub mod ablations;
 pub mod bind;
@@ -207,6 +207,20 @@ pub struct NnConfig {
     /// Default: never.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub freeze_after_s: Option<f64>,
+    /// The kind of each joint's network: "mlp" (the paper's (8), the default) or "rbf" (a
+    /// Gaussian RBF network, [`crate::control::fel::network::Network::rbf`]: centres
+    /// `nn.rbf_centres` in the scaled inputs' units, width `nn.rbf_width`, `nn.hidden` units,
+    /// output weights from `nn.init_range`; every law trains only its output weights).
+    #[serde(default, skip_serializing_if = "NetworkKind::is_mlp")]
+    pub network: NetworkKind,
+    /// RBF centres: "random" (default, uniform in [−1, 1] per input, from `nn.seed`) or
+    /// "grid"; only with `nn.network = "rbf"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rbf_centres: Option<RbfCentres>,
+    /// RBF width σ in the scaled inputs' units (default [`DEFAULT_RBF_WIDTH`], > 0 and <=
+    /// 1e3); only with `nn.network = "rbf"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rbf_width: Option<f64>,
     /// `[nn.robust]`: robust variants of law (10) (dead zone, e-/σ-modification, projection,
     /// adaptive α; [`robust::RobustConfig`]). Absent (the default): the paper's law.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -225,6 +239,9 @@ pub struct MetricsConfig {
     /// Length of those windows (s, default 0.1).
     pub window_s: f64,
 }
+
+/// The default `nn.rbf_width` σ (scaled-input units).
+pub const DEFAULT_RBF_WIDTH: f64 = 1.0;
 
 /// The largest `nn.init_range`: beyond ~9e307 the uniform distribution overflows.
 pub const MAX_INIT_RANGE: f64 = 1e3;
@@ -296,6 +313,19 @@ impl Config {
                     show(self.nn.init_range)
                 ),
             );
+        }
+        if self.nn.network.is_mlp() {
+            for (key, given) in [
+                ("nn.rbf_centres", self.nn.rbf_centres.is_some()),
+                ("nn.rbf_width", self.nn.rbf_width.is_some()),
+            ] {
+                if given {
+                    return bad(key, "is a key of nn.network = \"rbf\", not \"mlp\"".into());
+                }
+            }
+        }
+        if let Some(w) = self.nn.rbf_width {
+            check_range(origin, "nn.rbf_width", w, Range::Positive, Some(1e3))?;
         }
         if let InputScale::Each(factors) = &self.nn.input_scale {
             if factors.len() != self.nn.inputs.len() {

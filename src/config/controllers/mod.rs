@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use super::registry::Entry;
 use super::{Bound, Config};
 use crate::control::fel::any_law::AnyLaw;
-use crate::control::fel::network::Network;
+use crate::control::fel::network::{Network, NetworkKind};
 use crate::control::fel::Fel;
 
 /// Declares the files and the list of the built-in entries, in table order.
@@ -49,14 +49,22 @@ pub fn fel(config: &Config, bound: &Bound, laws: Vec<AnyLaw>) -> Fel<AnyLaw> {
     // The networks' inputs, whole-arm ones expanded and scaled by the reference's range.
     let inputs = bound.reference.input_map(&nn.inputs, &nn.input_scale);
     let nets = (0..laws.len())
-        .map(|_| {
-            Network::random(
+        .map(|_| match nn.network {
+            NetworkKind::Mlp => Network::random(
                 nn.activation,
                 nn.hidden,
                 inputs.len(),
                 nn.init_range,
                 &mut rng,
-            )
+            ),
+            NetworkKind::Rbf => Network::random_rbf(
+                nn.rbf_centres.unwrap_or_default(),
+                nn.hidden,
+                inputs.len(),
+                nn.rbf_width.unwrap_or(super::DEFAULT_RBF_WIDTH),
+                nn.init_range,
+                &mut rng,
+            ),
         })
         .collect();
     let mut fel = Fel::new(bound.pd.clone(), laws, nn.inputs.clone(), nets).with_inputs(inputs);

@@ -112,12 +112,13 @@ impl SlidingMode {
     #[inline]
     pub fn step<L: Leakage>(&self, net: &mut Network, s_c: f64, dt_s: f64, leak: &L) {
         let gain = self.alpha * smooth_sign(s_c, self.delta) * dt_s;
+        let hidden = net.trains_hidden();
         let (w1, w2, x, th, _) = net.parts_mut();
         let xx = x.norm_squared();
         let tt = th.norm_squared();
         let n = w1.nrows();
-        // W1 first: its rate uses the hidden w2_i at time k.
-        for i in 0..n {
+        // W1 first: its rate uses the hidden w2_i at time k (an RBF network's are fixed).
+        for i in (0..n).filter(|_| hidden) {
             let c = gain * w2[i] / xx;
             for (j, xj) in x.iter().enumerate() {
                 let w = w1[(i, j)];
@@ -167,9 +168,11 @@ impl LearningLaw for Gradient {
 
     fn learn(&mut self, net: &mut Network, s_c: f64, dt_s: f64) {
         let gain = self.eta * s_c * dt_s;
+        let hidden = net.trains_hidden();
         let (w1, w2, x, th, a) = net.parts_mut();
-        // W1 first: its gradient uses the hidden w2_i at time k.
-        for i in 0..w1.nrows() {
+        // W1 first: its gradient uses the hidden w2_i at time k (an RBF network's are fixed:
+        // LMS on fixed features).
+        for i in (0..w1.nrows()).filter(|_| hidden) {
             let c = gain * w2[i] * a[i];
             for (j, xj) in x.iter().enumerate() {
                 w1[(i, j)] -= c * xj;

@@ -279,10 +279,78 @@ pub struct NetworkWeights {
     pub w2: Vec<f64>,
 }
 
-/// One two-layer network with a scalar linear output, equation (8).
+/// `nn.network`: the kind of each joint's network.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NetworkKind {
+    /// The paper's two-layer network (8), hidden weights W1 trained (the default).
+    #[default]
+    Mlp,
+    /// A Gaussian radial-basis-function network ([`Network::rbf`]): fixed centres and width,
+    /// only the linear output weights w2 trained.
+    Rbf,
+}
+
+impl NetworkKind {
+    /// Whether it is the default, [`NetworkKind::Mlp`].
+    pub fn is_mlp(&self) -> bool {
+        *self == NetworkKind::Mlp
+    }
+}
+
+/// `nn.rbf_centres`: where an RBF network's centres lie, in the scaled inputs' units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RbfCentres {
+    /// Uniform in [−1, 1]^d, drawn from `nn.seed` (the default).
+    #[default]
+    Random,
+    /// A grid of k points per input over [−1, 1] (k = ⌊n^(1/d)⌋, k^d ≤ n centres; one point
+    /// at 0 when k = 1), the remaining n − k^d centres drawn as for `random`.
+    Grid,
+}
+
+/// `n` centres for `d` input signals, one per row ([`RbfCentres`]); random ones from `rng`.
+/// Allocates (construction, not the per-step path).
+pub fn rbf_centres(how: RbfCentres, n: usize, d: usize, rng: &mut impl Rng) -> DMatrix<f64> {
+    let mut c = DMatrix::zeros(n, d);
+    let mut filled = 0;
+    if how == RbfCentres::Grid && d > 0 {
+        let mut k = 1usize;
+        while (k + 1).checked_pow(d as u32).is_some_and(|m| m <= n) {
+            k += 1;
+        }
+        let at = |i: usize| {
+            if k == 1 {
+                0.0
+            } else {
+                -1.0 + 2.0 * i as f64 / (k - 1) as f64
+            }
+        };
+        filled = k.pow(d as u32);
+        for r in 0..filled {
+            let mut rest = r;
+            for j in 0..d {
+                c[(r, j)] = at(rest % k);
+                rest /= k;
+            }
+        }
+    }
+    for r in filled..n {
+        for j in 0..d {
+            c[(r, j)] = rng.gen_range(-1.0..=1.0);
+        }
+    }
+    c
+}
+
+/// One network with a scalar linear output: the two-layer network of equation (8), or a
+/// Gaussian RBF network on fixed features ([`Network::rbf`]).
 #[derive(Debug, Clone)]
 pub struct Network {
     activation: Activation,
+    /// γ = 1 / (2σ²) of an RBF network (its W1 rows are then the centres); `None`: the MLP.
+    rbf_gain: Option<f64>,
     /// n × p, bias column last.
     w1: DMatrix<f64>,
     /// n + 1, output bias last.
@@ -317,11 +385,67 @@ impl Network {
         th[n] = 1.0;
         Network {
             activation,
+            rbf_gain: None,
             w1,
             w2,
             x,
             th,
             a: DVector::zeros(n),
+        }
+    }
+
+    /// A Gaussian RBF network: hidden unit i outputs τH_i = exp(−‖x − c_i‖² / (2σ²)) of the
+    /// input signals x (the bias entry excluded), `centres` n × (p − 1) holding c_i in its
+    /// rows, `width_s` = σ > 0; τn = Σ_i w2_i τH_i + w2_bias as in (8), `w2` n + 1 entries.
+    /// The centres are stored as W1 (its bias column 0) and no law moves them: the slopes A_i
+    /// are 0, so the gradient law's W1 step vanishes, and law (10) and its robust variants
+    /// skip W1 ([`Network::trains_hidden`]). Law (10) on it is a normalised sign-error LMS on
+    /// fixed features: ẇ2 = −(T_H / T_HᵀT_H) α sgn(s_c).
+    ///
+    /// # Panics
+    /// If the shapes disagree or σ is not > 0 (a programming error; configs are checked).
+    pub fn rbf(centres: DMatrix<f64>, width_s: f64, w2: DVector<f64>) -> Self {
+        assert!(width_s > 0.0, "an RBF width must be > 0");
+        let (n, m) = centres.shape();
+        let w1 = DMatrix::from_fn(n, m + 1, |i, j| if j < m { centres[(i, j)] } else { 0.0 });
+        let mut net = Network::new(Activation::Tanh, w1, w2);
+        net.rbf_gain = Some(1.0 / (2.0 * width_s * width_s));
+        net
+    }
+
+    /// Whether a law trains the hidden weights W1: true for the MLP (8), false for an RBF
+    /// network (its W1 are the fixed centres).
+    pub fn trains_hidden(&self) -> bool {
+        self.rbf_gain.is_none()
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> NetworkKind {
+        match self.rbf_gain {
+            None => NetworkKind::Mlp,
+            Some(_) => NetworkKind::Rbf,
+        }
+    }
+
+    /// Hidden unit i's output and slope at input `x` (p entries, bias last).
+    #[inline]
+    fn unit(&self, i: usize, x: &DVector<f64>) -> (f64, f64) {
+        match self.rbf_gain {
+            None => {
+                let mut z = 0.0;
+                for (j, xj) in x.iter().enumerate() {
+                    z += self.w1[(i, j)] * xj;
+                }
+                self.activation.eval(z)
+            }
+            Some(gain) => {
+                let mut d2 = 0.0;
+                for j in 0..x.len() - 1 {
+                    let d = x[j] - self.w1[(i, j)];
+                    d2 += d * d;
+                }
+                ((-gain * d2).exp(), 0.0)
+            }
         }
     }
 
@@ -346,6 +470,28 @@ impl Network {
         Network::new(activation, w1, w2)
     }
 
+    /// An RBF network ([`Network::rbf`]) of `hidden` units on `inputs` signals: centres
+    /// placed by `how` ([`rbf_centres`]), width σ = `width`, the output weights (bias
+    /// included) uniform in [−range, range], all drawn from `rng`.
+    pub fn random_rbf(
+        how: RbfCentres,
+        hidden: usize,
+        inputs: usize,
+        width: f64,
+        range: f64,
+        rng: &mut impl Rng,
+    ) -> Self {
+        let centres = rbf_centres(how, hidden, inputs, rng);
+        let w2 = DVector::from_fn(hidden + 1, |_, _| {
+            if range > 0.0 {
+                rng.gen_range(-range..=range)
+            } else {
+                0.0
+            }
+        });
+        Network::rbf(centres, width, w2)
+    }
+
     /// Number of hidden neurons n.
     pub fn hidden(&self) -> usize {
         self.a.len()
@@ -361,11 +507,7 @@ impl Network {
     pub fn forward(&mut self) -> f64 {
         let n = self.hidden();
         for i in 0..n {
-            let mut z = 0.0;
-            for (j, x) in self.x.iter().enumerate() {
-                z += self.w1[(i, j)] * x;
-            }
-            let (f, df) = self.activation.eval(z);
+            let (f, df) = self.unit(i, &self.x);
             self.th[i] = f;
             self.a[i] = df;
         }
@@ -394,18 +536,18 @@ impl Network {
         let n = self.hidden();
         let mut out = self.w2[n];
         for i in 0..n {
-            let mut z = 0.0;
-            for (j, xj) in x.iter().enumerate() {
-                z += self.w1[(i, j)] * xj;
-            }
-            out += self.w2[i] * self.activation.eval(z).0;
+            out += self.w2[i] * self.unit(i, x).0;
         }
         out
     }
 
     /// The fraction of hidden neurons that are saturated at the last forward pass: those whose
     /// slope A_i = f'(·) is below `threshold` · B_A (for tanh, B_A = 1: f' < threshold).
+    /// An RBF network has no saturation: 0.
     pub fn saturated_fraction(&self, threshold: f64) -> f64 {
+        if !self.trains_hidden() {
+            return 0.0;
+        }
         let limit = threshold * self.activation.max_slope();
         let saturated = self.a.iter().filter(|a| **a < limit).count();
         saturated as f64 / self.hidden() as f64

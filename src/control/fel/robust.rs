@@ -80,8 +80,10 @@ pub struct Projection {
 impl Projection {
     /// Projects the weights of `net` onto the set; the output bias is left alone.
     pub fn apply(&self, net: &mut Network) {
+        // An RBF network's W1 are its fixed centres: not projected.
+        let hidden = net.trains_hidden();
         let (w1, w2, _, _, _) = net.parts_mut();
-        for i in 0..w1.nrows() {
+        for i in (0..w1.nrows()).filter(|_| hidden) {
             let mut norm2 = 0.0;
             for j in 0..w1.ncols() {
                 norm2 += w1[(i, j)] * w1[(i, j)];
