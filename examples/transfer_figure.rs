@@ -52,6 +52,10 @@ fn read_table(path: &Path) -> Result<Curves> {
     for row in rd.records() {
         let row = row?;
         // Phases 0 (learning) and 1 (frozen on the training reference) are not held out.
+        // A diverged run's phases have no ratio: left out.
+        let Ok(r) = row[ratio].parse::<f64>() else {
+            continue;
+        };
         if row[phase].parse::<u64>()? < 2 {
             continue;
         }
@@ -61,7 +65,7 @@ fn read_table(path: &Path) -> Result<Curves> {
             .or_default()
             .entry(row[learn].parse()?)
             .or_default()
-            .push(row[ratio].parse()?);
+            .push(r);
     }
     Ok(out)
 }
