@@ -12,7 +12,8 @@
 # ratios to the last learning phase and to PD, SMSE of −τn against τ*); frozen_error.png and
 # tau_n_vs_tau_star.png (examples/transfer_figure.rs: the held-out frozen RMS e against the
 # learning time per controller, and −τn against τ* over a held-out phase of the 300 s gradient
-# run on the paper arm, whose trajectory.csv is kept for it). About 15 min on 2 free cores.
+# run on the paper arm, whose trajectory.csv is kept for it). 54 runs: 28 min wall on 2 cores
+# shared with other builds (2026-12-17); single runs 19 s (two-link) to 63 s (PUMA) for 420 s.
 # SMFEL_BIN overrides the binary (default target/release/smfel); JOBS the parallel runs (2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -37,7 +38,7 @@ controller_sets() {
     esac
 }
 arms=${ARMS:-"two_link three_link puma560"}
-controllers=${CONTROLLERS:-"gradient_arm law10_e_de law10_arm robust_arm"}
+controllers=${CONTROLLERS:-"gradient_arm law10_e_de law10_arm robust_arm gradient_arm_rbf law10_arm_rbf"}
 learns=${LEARNS:-"30 100 300"}
 run() {
     local arm=$1 ctl=$2 learn=$3 dir=$out/$1/$2_$3s log=none
