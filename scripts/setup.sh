@@ -9,6 +9,7 @@
 #                      the default feature `render`)
 #   chromium           headless, loads report.html in tests/report_html.rs (no test runs
 #                      without it; the program never calls it)
+#   jq                 reads summary.json in scripts/transfer.sh (no test needs it)
 #   ffmpeg             encodes the rendered frames to H.264 (`smfel render`; its ffprobe checks
 #                      the videos in the tests)
 #   libmujoco-samples  only with --bench: mujoco-testspeed, which scripts/scale.sh times
@@ -17,7 +18,7 @@
 # Crates come from crates.io through cargo. Runs as root, or through sudo when it exists.
 set -euo pipefail
 
-packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev ffmpeg chromium)
+packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev ffmpeg chromium jq)
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libmujoco-samples)
 fi

@@ -142,11 +142,20 @@ fn check_folder(
         let written = output["state"] == "written";
         assert_eq!(now.contains_key(file), written, "{file}: {output}");
     }
+    // The run's page comes with its summary, in the same commit, when it draws figures; a
+    // run without them leaves none (the previous run's goes).
+    assert_eq!(
+        now.contains_key("report.html"),
+        run.given.plots,
+        "report.html of a run with plots = {}",
+        run.given.plots
+    );
     let known = [
         "trajectory.csv",
         "summary.json",
         "fig4_tracking.png",
         "fig5_phase.png",
+        "report.html",
     ];
     assert!(now.keys().all(|k| known.contains(&k.as_str())), "{now:?}");
     state

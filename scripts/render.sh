@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# See the run (issue 21): the default run of each shipped arm (its preset, 4 s), its video drawn
+# by MuJoCo's renderer headless (`smfel render`: video.mp4, 1280×720, 30 fps, the desired pose
+# as a translucent ghost), its report.html, and one frame at t = 2 s as a PNG for the README.
+# Writes docs/figures/render/ARM/ (video.mp4, report.html, summary.json) and
+# docs/figures/render/ARM.png. About a minute on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cargo build --release --quiet
+bin=target/release/smfel
+out=docs/figures/render
+mkdir -p "$out"
+for arm in two_link three_link puma560; do
+    # Every 10th step is logged: 100 rows a second are plenty for 30 frames a second.
+    "$bin" run "models/$arm.xml" --log-every 10 --force --out "$out/$arm" > /dev/null
+    "$bin" render "$out/$arm" --force
+    rm -rf "$out/$arm.frames"
+    "$bin" render "$out/$arm" --from 2 --to 2 --frames "$out/$arm.frames" > /dev/null
+    mv "$out/$arm.frames/frame-000000.png" "$out/$arm.png"
+    rmdir "$out/$arm.frames"
+    # Kept: video.mp4, report.html (the figures are embedded in it) and summary.json.
+    rm -f "$out/$arm"/trajectory.csv "$out/$arm"/*.png
+done
