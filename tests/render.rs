@@ -287,3 +287,44 @@ fn the_frame_count_is_duration_times_fps() {
         Err(VideoError::Interrupted)
     ));
 }
+
+/// `smfel run --video` draws the run's video and its page shows it; a new run into the folder
+/// without `--video` removes the old run's video, which no longer describes the folder.
+#[test]
+fn run_video_draws_after_the_run_and_a_new_run_removes_a_stale_video() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let dir_s = dir.to_str().unwrap();
+    let base = [
+        "run",
+        "models/two_link.xml",
+        "--duration",
+        "0.3",
+        "--no-baseline",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--video", "--out", dir_s]);
+    let out = smfel(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("video.mp4").is_file());
+    let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(page.contains("<video"), "the page shows the video");
+    let mut again = base.to_vec();
+    again.extend(["--force", "--out", dir_s]);
+    let out = smfel(&again);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        !dir.join("video.mp4").exists(),
+        "a stale video stays behind"
+    );
+    let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(!page.contains("<video"));
+}

@@ -118,10 +118,17 @@ pub(super) fn after_print(printed: Printed, code: u8) -> u8 {
 }
 
 pub(super) fn install_stop_handler() -> Result<(), u8> {
-    ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)).map_err(|e| {
-        error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
-        exit::FAILURE
-    })
+    // Once per process: `smfel run --video` renders after the run, in the same process.
+    static INSTALLED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    INSTALLED
+        .get_or_init(|| {
+            ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst)).map_err(|e| e.to_string())
+        })
+        .clone()
+        .map_err(|e| {
+            error(format!("cannot install the SIGINT/SIGTERM handler: {e}"));
+            exit::FAILURE
+        })
 }
 
 /// Reports `e` on stderr and returns the exit code of its class.

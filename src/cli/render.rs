@@ -54,7 +54,26 @@ pub(super) struct RenderArgs {
 }
 
 /// The file `smfel render` writes.
-const VIDEO: &str = "video.mp4";
+const VIDEO: &str = crate::experiment::VIDEO_MP4;
+
+/// `smfel run --video`: the default video of the run just written into `run_dir`.
+pub(super) fn after_run(run_dir: &Path) -> u8 {
+    render(RenderArgs {
+        run_dir: run_dir.to_path_buf(),
+        model: None,
+        fps: 30.0,
+        width: 1280,
+        height: 720,
+        camera: None,
+        from: None,
+        to: None,
+        speed: 1.0,
+        no_ghost: false,
+        frames: None,
+        out: None,
+        force: true,
+    })
+}
 
 /// Rebuilds the run's `report.html` (when it has one and the video went beside it) so that it
 /// shows the video.

@@ -19,9 +19,13 @@ pub(super) struct RunArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub(super) out: PathBuf,
-    /// Skip the PNG figures.
+    /// Skip the PNG figures (and report.html).
     #[arg(long)]
     pub(super) no_plots: bool,
+    /// After the run, draw its video.mp4 as `smfel render DIR` does (defaults).
+    #[cfg(feature = "render")]
+    #[arg(long)]
+    pub(super) video: bool,
 }
 
 /// Feeds the progress bar, touching it only every 1000 steps.
@@ -87,6 +91,13 @@ pub(super) fn run(args: RunArgs) -> u8 {
                 Status::OutputFailed { error: e, .. } => error(e),
             }
             let code = exit::of_status(&report.summary.status).map_or(exit::OK, |c| c.code());
+            #[cfg(feature = "render")]
+            if args.video && code == exit::OK {
+                let drawn = super::render::after_run(&report.out_dir);
+                if drawn != exit::OK {
+                    return drawn;
+                }
+            }
             after_print(printed, code)
         }
         Err(e) => {

@@ -77,6 +77,9 @@ impl RunOptions {
 
 /// The run's page ([`crate::report::html`]), written with the figures (not with `--no-plots`).
 pub const REPORT_HTML: &str = "report.html";
+/// The run's video: written by `smfel render` (or `smfel run --video`) after the run, listed
+/// here so that a new run into the folder removes the previous run's.
+pub const VIDEO_MP4: &str = "video.mp4";
 /// Files a run writes in its output folder.
 pub const TRAJECTORY_CSV: &str = "trajectory.csv";
 /// The summary.
@@ -211,7 +214,7 @@ impl Controller for NormProbe<'_> {
 
 /// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
 /// written only when asked for (`log.network`); a previous run's is removed otherwise.
-pub const OUTPUTS: [&str; 9] = [
+pub const OUTPUTS: [&str; 10] = [
     TRAJECTORY_CSV,
     TRAJECTORY_ARROW,
     SUMMARY_JSON,
@@ -221,6 +224,7 @@ pub const OUTPUTS: [&str; 9] = [
     NETWORK_PNG,
     SECONDS_CSV,
     REPORT_HTML,
+    VIDEO_MP4,
 ];
 
 pub(super) fn output_error(source: WriteError) -> RunError {
