@@ -61,6 +61,18 @@ fn log_position(v: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// A colour-bar tick: three significant digits at most, no trailing point ("1000", "12.5",
+/// "1", "0.05").
+fn bar_tick(v: f64) -> String {
+    let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
+    let text = format!("{v:.digits$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
 /// Draws `map` as a PNG: one coloured, annotated cell per value (log colour scale, viridis,
 /// from the smallest value to the largest), with a colour bar.
 pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
@@ -79,10 +91,19 @@ pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
     let height = 220 + 110 * ny.max(1) as u32;
     figure(png, (width, height), map.title, (1, 1), |areas| {
         let (left, right) = areas[0].split_horizontally(width - 150);
+        // Room for the longest row name beside the axis title (about 10 px a character at
+        // 17 px), so the title never runs into the names.
+        let longest = map
+            .y_ticks
+            .iter()
+            .map(|t| t.chars().count())
+            .max()
+            .unwrap_or(0);
+        let y_area = (50 + 10 * longest as u32).max(120);
         let mut chart = ChartBuilder::on(&left)
             .margin(16)
             .x_label_area_size(60)
-            .y_label_area_size(120)
+            .y_label_area_size(y_area)
             .build_cartesian_2d(0.0..nx as f64, 0.0..ny as f64)
             .map_err(|e| e.to_string())?;
         let tick = |ticks: &[String], v: f64, flip: bool| {
@@ -162,17 +183,15 @@ pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
             .margin(16)
             .margin_top(20)
             .x_label_area_size(60)
-            .y_label_area_size(70)
+            .y_label_area_size(0)
+            .right_y_label_area_size(76)
             .build_cartesian_2d(0.0..1.0, (lo..hi.max(lo * 1.0001)).log_scale())
             .map_err(|e| e.to_string())?;
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
             .y_labels(12)
-            .y_label_formatter(&|v| {
-                let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
-                format!("{v:.digits$}")
-            })
+            .y_label_formatter(&|v| bar_tick(*v))
             .label_style(("sans-serif", 15))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -191,6 +210,16 @@ pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
 #[cfg(test)]
 mod heatmap_tests {
     use super::*;
+
+    #[test]
+    fn colour_bar_ticks_are_short_and_never_end_in_a_point() {
+        assert_eq!(bar_tick(1000.0), "1000");
+        assert_eq!(bar_tick(100.0), "100");
+        assert_eq!(bar_tick(10.0), "10");
+        assert_eq!(bar_tick(1.0), "1");
+        assert_eq!(bar_tick(12.5), "12.5");
+        assert_eq!(bar_tick(0.05), "0.05");
+    }
 
     #[test]
     fn the_log_scale_and_the_colours_span_the_range() {
