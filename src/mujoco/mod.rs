@@ -23,8 +23,6 @@ mod ffi;
 mod hooks;
 mod model;
 #[cfg(feature = "render")]
-mod osmesa;
-#[cfg(feature = "render")]
 pub mod render;
 
 use std::ffi::c_int;

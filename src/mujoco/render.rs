@@ -11,7 +11,8 @@ use std::ffi::{c_int, c_void, CString};
 use std::mem::MaybeUninit;
 use std::ptr::NonNull;
 
-use super::{ffi, osmesa, Data, MjError, Model};
+use super::ffi::osmesa;
+use super::{ffi, Data, MjError, Model};
 
 /// The largest frame side (pixels): Mesa's off-screen limit on this kind of machine is 16384.
 pub const MAX_SIDE: usize = 8192;
