@@ -88,7 +88,7 @@ fn bench(c: &mut Criterion) {
                 // reset to the start of the reference; the model is loaded once, outside.
                 let mut controller =
                     AnyController::from_config(&config, &setup.bound, &setup.model).unwrap();
-                let mut metrics = Metrics::new(metrics_params.clone(), dof, params.steps, tau_c);
+                let mut metrics = Metrics::new(metrics_params.clone(), dof, &params, tau_c);
                 plant.reset(q0.as_slice(), &zeros);
                 sim::run(
                     plant,
@@ -110,7 +110,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let mut controller =
                     AnyController::from_config(&config, &setup.bound, &setup.model).unwrap();
-                let mut metrics = Metrics::new(metrics_params.clone(), dof, params.steps, tau_c);
+                let mut metrics = Metrics::new(metrics_params.clone(), dof, &params, tau_c);
                 plant.reset(q0.as_slice(), &zeros);
                 sim::run(
                     plant,

@@ -13,7 +13,7 @@ use smfel::experiment::{analytic_model, PlantKind, Setup};
 use smfel::log::ideal::{IdealTorque, ModelFit};
 use smfel::log::{Metrics, MetricsParams};
 use smfel::nalgebra::DVector;
-use smfel::sim::{self, Observer, Status, Step};
+use smfel::sim::{self, Observer, SimParams, Status, Step};
 use smfel::trajectory::{AnyReference, Reference, TrajectoryKind};
 
 fn two_link() -> PathBuf {
@@ -248,10 +248,15 @@ fn scored(tau_n: impl Fn(f64) -> f64) -> (Vec<smfel::log::JointMetrics>, Vec<Mod
         window_s: 0.1,
         delta: DVector::from_element(2, 0.05),
         kd: DVector::from_element(2, 100.0),
-        dt_s: 1e-3,
     };
     let steps = 3000;
-    let mut metrics = Metrics::new(params, 2, steps, Some(0)).with_ideal_torque(chain.clone());
+    let run = SimParams {
+        dt_s: 1e-3,
+        steps,
+        max_abs_dq_rad_s: 100.0,
+        lambda: DVector::from_element(2, 10.0),
+    };
+    let mut metrics = Metrics::new(params, 2, &run, Some(0)).with_ideal_torque(chain.clone());
     let mut ideal = IdealTorque::new(chain);
     let mut fits = vec![ModelFit::default(); 2];
     let mut input = ControlInput::new(2, 1e-3);

@@ -129,12 +129,12 @@ fn measure_scenarios(kind: PlantKind, controller: &str, steps: u64) -> u64 {
     let mut robust = smfel::log::robustness::RobustMetrics::new(
         smfel::log::robustness::RobustParams {
             transient_s: 0.1,
-            dt_s: config.sim.dt_s,
             settle_band_rad: 1e-3,
             trace_every: 10,
-            steps: 50 + steps,
         },
         setup.robot.dof(),
+        setup.params.dt_s,
+        50 + steps,
     );
     let stop = AtomicBool::new(false);
     let mut params = setup.params.clone();

@@ -87,7 +87,7 @@ impl<'a> BaselineRun<'a> {
         let mut metrics = Metrics::new(
             metrics_params(config, bound),
             robot.dof(),
-            self.params.steps,
+            self.params,
             tau_c,
         );
         if let Some(model) = self.ideal {

@@ -115,7 +115,7 @@ impl<'x, X: Observer> Observers<'x, X> {
             .plots
             .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
         let tau_c = ControlOutput::for_controller(controller).channel_index("tau_c");
-        let mut metrics = Metrics::new(metrics_params(config, bound), dof, params.steps, tau_c);
+        let mut metrics = Metrics::new(metrics_params(config, bound), dof, params, tau_c);
         // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
         // model refuses) the torque claims read n/a with the reason.
         if let Some(chain) = ideal {

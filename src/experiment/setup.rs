@@ -111,7 +111,7 @@ impl Setup {
         let metrics = Metrics::new(
             metrics_params(config, &self.bound),
             self.robot.dof(),
-            self.params.steps,
+            &self.params,
             out.channel_index("tau_c"),
         );
         match analytic_model(&self.model) {
@@ -159,6 +159,5 @@ pub fn metrics_params(config: &Config, bound: &Bound) -> MetricsParams {
         window_s: config.metrics.window_s,
         delta: bound.delta.clone(),
         kd: bound.pd.kd.clone(),
-        dt_s: config.sim.dt_s,
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ideal::{IdealTorque, ModelFit};
 use crate::dynamics::{Chain, Dynamics};
-use crate::sim::{Observer, Step, WriteError};
+use crate::sim::{Observer, SimParams, Step, WriteError};
 
 /// One joint's part of a step, as the metrics read it.
 #[derive(Debug, Clone, Copy)]
@@ -200,7 +200,9 @@ struct JointAcc {
     model: ModelFit,
 }
 
-/// What the metrics need to know: their definitions (the config's `[metrics]`) and the run's.
+/// What the metrics need to know: their definitions (the config's `[metrics]`) and the arm's
+/// per-joint gains. The run's control period and length come from the loop's own
+/// [`SimParams`], given to [`Metrics::new`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MetricsParams {
     /// Start of "after the transient" (s).
@@ -214,8 +216,6 @@ pub struct MetricsParams {
     pub delta: DVector<f64>,
     /// kD per joint, for the log's check of (20).
     pub kd: DVector<f64>,
-    /// The control period (s), [`crate::sim::SimParams::dt_s`].
-    pub dt_s: f64,
 }
 
 /// Streaming metrics over a run's steps; memory is one number per window and joint, reserved
@@ -233,7 +233,7 @@ pub struct MetricsParams {
 /// use smfel::control::{ControlInput, ControlOutput};
 /// use smfel::log::{Metrics, MetricsParams};
 /// use smfel::nalgebra::DVector;
-/// use smfel::sim::{Observer, Step};
+/// use smfel::sim::{Observer, SimParams, Step};
 ///
 /// let params = MetricsParams {
 ///     transient_s: 1.0,
@@ -241,9 +241,14 @@ pub struct MetricsParams {
 ///     window_s: 0.1,
 ///     delta: DVector::from_element(1, 0.05),
 ///     kd: DVector::from_element(1, 100.0),
-///     dt_s: 1e-3,
 /// };
-/// let mut metrics = Metrics::new(params, 1, 2000, None);
+/// let sim = SimParams {
+///     dt_s: 1e-3,
+///     steps: 2000,
+///     max_abs_dq_rad_s: 100.0,
+///     lambda: DVector::from_element(1, 10.0),
+/// };
+/// let mut metrics = Metrics::new(params, 1, &sim, None);
 /// let mut input = ControlInput::new(1, 1e-3);
 /// let output = ControlOutput::new(1, &[]);
 /// let s_p = DVector::zeros(1);
@@ -264,6 +269,8 @@ pub struct MetricsParams {
 pub struct Metrics {
     joints: Vec<JointAcc>,
     params: MetricsParams,
+    /// The loop's control period (s), [`SimParams::dt_s`].
+    dt_s: f64,
     tau_c: Option<usize>,
     window_len: u64,
     rows: u64,
@@ -275,10 +282,12 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// Metrics for a run of `steps` control steps of `dof` joints, τc read from channel
-    /// `tau_c` of the controller's output (if it has one).
-    pub fn new(params: MetricsParams, dof: usize, steps: u64, tau_c: Option<usize>) -> Self {
-        let window_len = ((params.window_s / params.dt_s).round() as u64).max(1);
+    /// Metrics for the run `sim` plans (its control period [`SimParams::dt_s`] and its
+    /// [`SimParams::steps`]) of `dof` joints, τc read from channel `tau_c` of the controller's
+    /// output (if it has one).
+    pub fn new(params: MetricsParams, dof: usize, sim: &SimParams, tau_c: Option<usize>) -> Self {
+        let (dt_s, steps) = (sim.dt_s, sim.steps);
+        let window_len = ((params.window_s / dt_s).round() as u64).max(1);
         // Each joint reserves its own windows (a clone would drop the reserved capacity), up
         // to a million; beyond that (runs of days) the vector grows, rarely and amortized.
         let windows = (steps.div_ceil(window_len) as usize + 1).min(1 << 20);
@@ -291,6 +300,7 @@ impl Metrics {
         Metrics {
             joints: (0..dof).map(|_| joint()).collect(),
             params,
+            dt_s,
             tau_c,
             window_len,
             rows: 0,
@@ -351,7 +361,7 @@ impl Metrics {
             _ if windows.is_empty() => None,
             None => Some(0.0),
             Some(i) if i + 1 == windows.len() => None,
-            Some(i) => Some((i as u64 + 1) as f64 * self.window_len as f64 * self.params.dt_s),
+            Some(i) => Some((i as u64 + 1) as f64 * self.window_len as f64 * self.dt_s),
         };
         JointMetrics {
             rms_e_after_rad: after.then(|| rms(a.sum_e2_after, a.n_after)),
@@ -371,7 +381,7 @@ impl Metrics {
             max_abs_tau_ideal_nm: (after && self.ideal.is_some()).then_some(a.ideal_after.max_abs),
             std_dtau_after_nm: a.tau_after.diff.std(),
             std_dtau_ideal_nm: a.ideal_after.diff.std(),
-            end_window_from_s: Some(self.end_from as f64 * self.params.dt_s),
+            end_window_from_s: Some(self.end_from as f64 * self.dt_s),
             rms_e_end_rad: (a.n_end > 0).then(|| rms(a.sum_e2_end, a.n_end)),
             model_smse_after: a.model.smse(),
             model_variance_explained_after: a.model.variance_explained(),

@@ -109,19 +109,16 @@ impl Welford {
     }
 }
 
-/// The definitions' parameters.
+/// The definitions' parameters. The run's control period and length are the loop's
+/// ([`crate::sim::SimParams`]), given to [`RobustMetrics::new`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobustParams {
     /// Start of the window (s).
     pub transient_s: f64,
-    /// Control period (s).
-    pub dt_s: f64,
     /// Half-width of the settling band (rad).
     pub settle_band_rad: f64,
     /// Keep every `trace_every`-th step's ‖e‖ for the figures.
     pub trace_every: u64,
-    /// The run's planned steps (sizes the trace once).
-    pub steps: u64,
 }
 
 /// One joint's figures (see the module docs).
@@ -168,17 +165,23 @@ struct Acc {
 #[derive(Debug, Clone)]
 pub struct RobustMetrics {
     params: RobustParams,
+    /// The loop's control period (s), [`crate::sim::SimParams::dt_s`].
+    dt_s: f64,
     joints: Vec<Acc>,
     tau_c: Option<Option<usize>>,
     trace: Vec<(f64, f64)>,
 }
 
 impl RobustMetrics {
-    /// Metrics for `dof` joints.
-    pub fn new(params: RobustParams, dof: usize) -> Self {
-        let cap = (params.steps / params.trace_every.max(1) + 2) as usize;
+    /// Metrics for `dof` joints over a run of `steps` control steps of `dt_s` seconds: the
+    /// loop's [`crate::sim::SimParams::dt_s`] and [`crate::sim::SimParams::steps`] (`smfel
+    /// compare` builds this observer before the run's `SimParams` exists, from the config
+    /// they come from). The trace is sized for `steps` here.
+    pub fn new(params: RobustParams, dof: usize, dt_s: f64, steps: u64) -> Self {
+        let cap = (steps / params.trace_every.max(1) + 2) as usize;
         RobustMetrics {
             params,
+            dt_s,
             joints: vec![Acc::default(); dof],
             tau_c: None,
             trace: Vec::with_capacity(cap),
@@ -192,7 +195,7 @@ impl RobustMetrics {
 
     /// The figures, joint 1 first.
     pub fn finish(&self) -> Vec<RobustJoint> {
-        let dt = self.params.dt_s;
+        let dt = self.dt_s;
         self.joints
             .iter()
             .map(|a| {
@@ -221,7 +224,7 @@ impl RobustMetrics {
 impl Observer for RobustMetrics {
     fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
         let t = step.input.t_s;
-        let dt = self.params.dt_s;
+        let dt = self.dt_s;
         let tau_c = *self
             .tau_c
             .get_or_insert_with(|| step.output.channel_index("tau_c"));

@@ -487,7 +487,9 @@ pub fn compare_with(
         })
         .collect();
     let outcomes = engine::run_cells(cells, stop, OnStop::Skip, &|_, _| tick(), |(.., run)| {
-        let mut metrics = RobustMetrics::new(metrics_params(&run, opts), dof);
+        let c = &run.config;
+        let mut metrics =
+            RobustMetrics::new(metrics_params(&run, opts), dof, c.sim.dt_s, c.steps());
         run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
     });
     let results: Vec<Cell> = labels
@@ -555,9 +557,7 @@ fn metrics_params(run: &RunOptions, opts: &CompareOptions) -> RobustParams {
     let c = &run.config;
     RobustParams {
         transient_s: c.metrics.transient_s,
-        dt_s: c.sim.dt_s,
         settle_band_rad: opts.settle_band_rad,
         trace_every: (c.steps() / 500).max(1),
-        steps: c.steps(),
     }
 }

@@ -18,7 +18,16 @@ fn params() -> MetricsParams {
         window_s: 0.1,
         delta: DVector::from_element(2, 0.05),
         kd: DVector::from_element(2, 100.0),
+    }
+}
+
+/// A run of `steps` steps of 1 ms.
+fn sim(steps: u64) -> SimParams {
+    SimParams {
         dt_s: 1e-3,
+        steps,
+        max_abs_dq_rad_s: 100.0,
+        lambda: DVector::from_element(2, 10.0),
     }
 }
 
@@ -27,7 +36,7 @@ fn metrics_with(
     steps: u64,
     tau_c: Option<usize>,
 ) -> Vec<JointMetrics> {
-    let mut m = Metrics::new(params(), 2, steps, tau_c);
+    let mut m = Metrics::new(params(), 2, &sim(steps), tau_c);
     let mut input = ControlInput::new(2, 1e-3);
     let mut out = ControlOutput::new(2, FEL_CHANNELS);
     for (k, (t, e, tc, tau)) in rows.enumerate() {
@@ -199,7 +208,7 @@ fn ideal_torque_of_the_reference_is_the_two_link_closed_form() {
             )
         })
         .collect();
-    let mut m = Metrics::new(params(), 2, 3, Some(0)).with_ideal_torque(chain);
+    let mut m = Metrics::new(params(), 2, &sim(3), Some(0)).with_ideal_torque(chain);
     let mut input = ControlInput::new(2, 1e-3);
     let out = ControlOutput::new(2, FEL_CHANNELS);
     let s_p = DVector::zeros(2);
