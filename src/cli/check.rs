@@ -8,7 +8,6 @@ use super::common::{after_print, bad_input, error, print_out};
 use super::exit;
 use super::DEFAULT_MODEL;
 use crate::check::{self, CheckParams};
-use crate::report::text::{lpad, pad};
 
 #[derive(Debug, Args)]
 pub(super) struct CheckArgs {
@@ -37,63 +36,7 @@ pub(super) fn check(args: &CheckArgs) -> u8 {
         Ok(r) => r,
         Err(e) => return bad_input(e),
     };
-    let mut text = format!(
-        "analytic chain model (Newton–Euler, CRBA) vs MuJoCo {} on {} ({} joints; {} random \
-         states, seed {}; {} s trajectory, {} integrator)\n",
-        crate::mujoco::version(),
-        args.model.display(),
-        report.dof,
-        report.states,
-        report.seed,
-        params.trajectory_s,
-        report.integrator
-    );
-    let masses: Vec<String> = report
-        .body_names
-        .iter()
-        .zip(&report.body_masses)
-        .map(|(b, m)| format!("{b} {m} kg"))
-        .collect();
-    text += &format!(
-        "read from the model: joints {}; bodies {}; gears {:?}; gravity {:?} m/s²\n\n",
-        report.joint_names.join(", "),
-        masses.join(", "),
-        report.gears,
-        report.gravity
-    );
-    text += &format!(
-        "{}  {:>20}  {:>10}  {:>9}  verdict\n",
-        pad("quantity", 36),
-        "worst |Δ|",
-        "worst rel",
-        "tolerance"
-    );
-    for row in &report.rows {
-        let abs = format!("{:.3e} {}", row.worst_abs, row.unit);
-        let rel = row
-            .worst_rel
-            .map_or("-".to_string(), |r| format!("{r:.3e}"));
-        let tol = match row.worst_rel {
-            Some(_) => format!("{:.0e} rel", row.tolerance),
-            None => format!("{:.0e} {}", row.tolerance, row.unit),
-        };
-        let verdict = match row.verdict() {
-            check::Verdict::Pass => "pass",
-            check::Verdict::Fail => "FAIL",
-            check::Verdict::Skipped => "skipped",
-        };
-        text += &format!(
-            "{}  {}  {:>10}  {:>9}  {verdict}\n",
-            pad(row.quantity, 36),
-            lpad(&abs, 20),
-            rel,
-            tol,
-        );
-    }
-    for note in &report.notes {
-        text += &format!("note: {note}\n");
-    }
-    let printed = print_out(&text);
+    let printed = print_out(&report.to_string());
     let code = if report.pass() {
         exit::OK
     } else {

@@ -11,7 +11,6 @@ pub(crate) fn pad(text: &str, width: usize) -> String {
 }
 
 /// Right-aligns `text` in `width` columns, not counting combining marks.
-#[cfg_attr(not(feature = "cli"), allow(dead_code))]
 pub(crate) fn lpad(text: &str, width: usize) -> String {
     let padded = pad(text, width);
     let fill = padded.len() - text.len();

@@ -14,6 +14,8 @@
 //! fail), and a note in the report says why.
 
 use std::borrow::Borrow;
+use std::fmt;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use nalgebra::DMatrix;
@@ -22,6 +24,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::dynamics::{Chain, Dynamics, Rk4};
 use crate::mujoco::{Data, MjError, Model};
+use crate::report::text::{lpad, pad};
 use crate::robot::{ModelError, Robot};
 
 /// Settings of a cross-check.
@@ -106,6 +109,10 @@ impl CheckRow {
 /// Outcome of a cross-check.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct CheckReport {
+    /// The model's file, as it was given ([`Model::path`]).
+    pub model: PathBuf,
+    /// Length of the open-loop trajectory compared (s), [`CheckParams::trajectory_s`].
+    pub trajectory_s: f64,
     /// Number of joints.
     pub dof: usize,
     /// Joint names, root to tip.
@@ -136,6 +143,74 @@ impl CheckReport {
     /// Whether no row failed (skipped rows do not fail; see [`CheckReport::notes`]).
     pub fn pass(&self) -> bool {
         self.rows.iter().all(CheckRow::pass)
+    }
+}
+
+/// The table `smfel check` prints: what was compared and read from the model, one line per
+/// row with its worst difference, tolerance and verdict, then the notes.
+impl fmt::Display for CheckReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "analytic chain model (Newton–Euler, CRBA) vs MuJoCo {} on {} ({} joints; {} random \
+             states, seed {}; {} s trajectory, {} integrator)",
+            crate::mujoco::version(),
+            self.model.display(),
+            self.dof,
+            self.states,
+            self.seed,
+            self.trajectory_s,
+            self.integrator
+        )?;
+        let masses: Vec<String> = self
+            .body_names
+            .iter()
+            .zip(&self.body_masses)
+            .map(|(b, m)| format!("{b} {m} kg"))
+            .collect();
+        writeln!(
+            f,
+            "read from the model: joints {}; bodies {}; gears {:?}; gravity {:?} m/s²\n",
+            self.joint_names.join(", "),
+            masses.join(", "),
+            self.gears,
+            self.gravity
+        )?;
+        writeln!(
+            f,
+            "{}  {:>20}  {:>10}  {:>9}  verdict",
+            pad("quantity", 36),
+            "worst |Δ|",
+            "worst rel",
+            "tolerance"
+        )?;
+        for row in &self.rows {
+            let abs = format!("{:.3e} {}", row.worst_abs, row.unit);
+            let rel = row
+                .worst_rel
+                .map_or("-".to_string(), |r| format!("{r:.3e}"));
+            let tol = match row.worst_rel {
+                Some(_) => format!("{:.0e} rel", row.tolerance),
+                None => format!("{:.0e} {}", row.tolerance, row.unit),
+            };
+            let verdict = match row.verdict() {
+                Verdict::Pass => "pass",
+                Verdict::Fail => "FAIL",
+                Verdict::Skipped => "skipped",
+            };
+            writeln!(
+                f,
+                "{}  {}  {:>10}  {:>9}  {verdict}",
+                pad(row.quantity, 36),
+                lpad(&abs, 20),
+                rel,
+                tol,
+            )?;
+        }
+        for note in &self.notes {
+            writeln!(f, "note: {note}")?;
+        }
+        Ok(())
     }
 }
 
@@ -493,6 +568,8 @@ pub fn cross_check_chain(
         skipped: false,
     };
     Ok(CheckReport {
+        model: model.path().to_path_buf(),
+        trajectory_s: params.trajectory_s,
         dof: n,
         joint_names: robot.joint_names(),
         body_names: robot.bodies.iter().map(|b| b.name.clone()).collect(),
