@@ -277,15 +277,7 @@ fn scored(tau_n: impl Fn(f64) -> f64) -> (Vec<smfel::log::JointMetrics>, Vec<Mod
             fits[0].push(star[0], -tau_n(star[0]));
             fits[1].push(star[1], 0.0);
         }
-        let step = Step {
-            k,
-            input: &input,
-            output: &out,
-            applied: out.tau.as_slice(),
-            s_p: &s_p,
-            q_true: input.q.as_slice(),
-            dq_true: input.dq.as_slice(),
-        };
+        let step = Step::unperturbed(k, &input, &out, &s_p);
         metrics.observe(&step).unwrap();
     }
     (metrics.finish(), fits)
