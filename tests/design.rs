@@ -63,7 +63,7 @@ fn the_design_is_deterministic_and_is_what_the_run_uses() {
     assert_eq!(d1, d2);
     assert_eq!(c1.pd, c2.pd);
     assert_eq!(c1.nn, c2.nn);
-    assert_eq!(d1.auto.len(), 5, "{:?}", d1.auto);
+    assert_eq!(d1.auto.len(), 7, "{:?}", d1.auto);
     assert_eq!(c1.nn.hidden, HIDDEN);
     let kp: Vec<f64> = d1.joints.iter().map(|j| j.kp).collect();
     assert_eq!(c1.pd.as_ref().unwrap().kp, PerJoint::Each(kp.clone()));
@@ -93,8 +93,8 @@ fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
     std::fs::rename(&heavy, &heavy_path).unwrap();
     let (c10, d10) = design_of(&heavy_path, &REFERENCE);
     // No armature or damping on this arm: M, G and τ* are linear in the masses, so kP
-    // (M ωn² or G / 0.13), kD = 2ζ√(kP M), α = κρ/β and δ = ρ · 1/3000 s all scale by 10; the
-    // network (n, β) does not depend on the arm.
+    // (M ωn² or G / 0.13), kD = 2ζ√(kP M), α β_j = κρ and δ = ρ · 1/3000 s all scale by 10;
+    // the network (n, β at scale 1) does not depend on the arm.
     assert_eq!(d10.hidden, d1.hidden);
     assert_eq!(d10.network_factor, d1.network_factor);
     for (a, b) in d1.joints.iter().zip(&d10.joints) {
@@ -103,7 +103,12 @@ fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
             ("tau*", a.tau_star_max_nm, b.tau_star_max_nm),
             ("kp", a.kp, b.kp),
             ("kd", a.kd, b.kd),
-            ("alpha", a.alpha, b.alpha),
+            // α_j β_j = κ ρ_j: β_j moves with the output scale (the next test).
+            (
+                "alpha beta_j",
+                a.alpha * a.network_factor,
+                b.alpha * b.network_factor,
+            ),
             ("delta", a.delta, b.delta),
         ] {
             assert!(
@@ -117,6 +122,52 @@ fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
         c10.nn.delta,
         PerJoint::Each(d10.joints.iter().map(|j| j.delta).collect())
     );
+}
+
+#[test]
+fn ten_times_the_masses_scale_the_output_layer_outside_the_band() {
+    // The output layer's scale s_j: 1 for a peak ideal torque between 1 and 80 N m, else the
+    // peak over the nearer end; the σ radius and the projection bound of w2 are 7 and 2 N m
+    // times s_j, β_j = 1 + s_j² (β − 1) and α_j = κ ρ_j / β_j.
+    let dir = tempfile::tempdir().unwrap();
+    let mut designs = Vec::new();
+    for factor in [0.1, 1.0, 10.0] {
+        let model = scaled_three_link(dir.path(), factor);
+        let path = dir.path().join(format!("three_link_{factor}.xml"));
+        std::fs::rename(&model, &path).unwrap();
+        designs.push(design_of(&path, &REFERENCE).1);
+    }
+    let band = |t: f64| {
+        if t < 1.0 {
+            t
+        } else if t > 80.0 {
+            t / 80.0
+        } else {
+            1.0
+        }
+    };
+    let mut outside = 0;
+    for d in &designs {
+        for j in &d.joints {
+            let s = band(j.tau_star_max_nm);
+            outside += usize::from(s != 1.0);
+            assert!((j.output_scale / s - 1.0).abs() < 1e-12, "{j:?}");
+            assert!((j.sigma_w2_radius - 7.0 * s).abs() < 1e-9, "{j:?}");
+            assert!((j.projection_b_w2 - 2.0 * s).abs() < 1e-9, "{j:?}");
+            let beta = 1.0 + s * s * (d.network_factor - 1.0);
+            assert!((j.network_factor / beta - 1.0).abs() < 1e-12, "{j:?}");
+            let alpha = 5.0 * j.rate_used_nm_s / beta;
+            assert!((j.alpha / alpha - 1.0).abs() < 1e-12, "{j:?}");
+        }
+    }
+    // The three-link arm's 45 / 18 / 3.5 N m: ×10 puts the shoulder and elbow above 80 N m
+    // (s = 5.7, 2.3), ×0.1 the wrist below 1 N m (s = 0.35): the rule is exercised both ways,
+    // and inside the band a 10× heavier joint keeps s = 1 (α, δ ×10 as before).
+    assert!(outside >= 3, "{outside}");
+    let (light, heavy) = (&designs[1].joints[0], &designs[2].joints[0]);
+    assert!((heavy.output_scale / (light.tau_star_max_nm * 10.0 / 80.0) - 1.0).abs() < 1e-6);
+    assert_eq!(designs[1].joints[2].output_scale, 1.0);
+    assert!((designs[0].joints[2].output_scale / 0.34857 - 1.0).abs() < 1e-3);
 }
 
 #[test]

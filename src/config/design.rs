@@ -1,7 +1,7 @@
 //! `"auto"`: the design numbers of a run derived from the arm and its reference.
 //!
-//! The keys `pd.kp`, `pd.kd`, `nn.alpha`, `nn.delta` (per joint, the whole key) and `nn.hidden`
-//! accept the string `"auto"`. [`Config::load_for_model`] then derives them, deterministically,
+//! The keys `pd.kp`, `pd.kd`, `nn.alpha`, `nn.delta` (per joint, the whole key), `nn.hidden`,
+//! `nn.robust.sigma_w2_radius` and `nn.robust.projection_b_w2` accept the string `"auto"`. [`Config::load_for_model`] then derives them, deterministically,
 //! from the analytic chain model of the MJCF (M(q) and G(q), armature and joint damping
 //! included) along the reference (`[trajectory]`) and its ideal torque τ* = M(q_des) q̈_des +
 //! C(q_des, q̇_des) q̇_des + G(q_des) − τ_passive(q̇_des) ([`crate::log::ideal`]). The rule:
@@ -34,6 +34,23 @@
 //!   α_j ≈ 0.097 ρ_j, the presets' α (2 ρ_j) / 20.
 //! * **δ of (23)**: δ_j = ρ_j × [`DELTA_S`] (1/3000 s), the presets' δ = α_preset / 6000 s: the
 //!   boundary layer is the change of ideal torque in a third of a millisecond.
+//! * **The output layer, per joint** (when `nn.robust.sigma_w2_radius` or
+//!   `nn.robust.projection_b_w2` is `"auto"`). The σ radius 7 N m ([`SIGMA_W2_RADIUS`]), the
+//!   projection bound 2 N m ([`PROJECTION_B_W2`]) and the initial w2 in ±r are sized for the
+//!   200-neuron network in ±1, not for the arm: its initial output (several N m) swamps a
+//!   joint whose τ* peaks below 1 N m, and ‖w2‖ ≲ 7 caps the output near the 80 N m of the
+//!   paper arm's shoulder. These numbers meet the five long-run properties on every shipped
+//!   joint, whose peaks max |τ*_j| span 1.1 N m (PUMA wrist) to 80 N m (paper arm shoulder),
+//!   so the rule keeps them there and scales only outside: s_j = max |τ*_j| / [`TORQUE_LOW_NM`]
+//!   (1 N m) below it, max |τ*_j| / [`TORQUE_HIGH_NM`] (80 N m) above it, 1 between (never
+//!   below [`OUTPUT_SCALE_FLOOR`]). Joint j's initial w2 (bias included) is drawn in ±r and
+//!   multiplied by s_j, its σ radius is 7 s_j and its projection bound 2 s_j (each for the key
+//!   given as `"auto"`; the radius of W1 and B_W1 are about the hidden layer, which sees the
+//!   same inputs on every arm, and stay). The network's output is linear in w2, so the whole
+//!   output layer, its initial error and its ceiling scale with the torque the joint needs.
+//!   Identity (15) then has the bracket β_j = 1 + s_j² (β − 1) (every w2_i² scales by s_j²),
+//!   and α_j = κ ρ_j / β_j keeps the effective gain α_j β_j = κ ρ_j. Condition (11)'s design
+//!   check (`theorem`) still reads the scalar B_W2 = 2 N m of the config echo.
 //! * A joint whose reference needs almost no torque change (ρ_j below max |τ*_j| / 10 s, e.g. a
 //!   joint held still against gravity) uses ρ_j = max |τ*_j| / [`SETTLE_S`], and never less than
 //!   [`RATE_FLOOR`], so that α and δ stay positive.
@@ -59,6 +76,8 @@ pub const AUTO_KEYS: &[(&str, &str)] = &[
     ("nn", "alpha"),
     ("nn", "delta"),
     ("nn", "hidden"),
+    ("nn.robust", "sigma_w2_radius"),
+    ("nn.robust", "projection_b_w2"),
 ];
 /// The reference is sampled over its first 30 s (s).
 pub const HORIZON_S: f64 = 30.0;
@@ -86,6 +105,19 @@ pub const DELTA_S: f64 = 1.0 / 3000.0;
 pub const SETTLE_S: f64 = 10.0;
 /// The smallest torque rate used (N m/s).
 pub const RATE_FLOOR: f64 = 1e-3;
+/// `nn.robust.sigma_w2_radius = "auto"` at output scale 1: M0 of the hidden w2 of the
+/// 200-neuron network in ±1 (configs/robust.toml; its initial ‖w2‖ is about 8) (N m).
+pub const SIGMA_W2_RADIUS: f64 = 7.0;
+/// `nn.robust.projection_b_w2 = "auto"` at output scale 1 (configs/robust.toml) (N m).
+pub const PROJECTION_B_W2: f64 = 2.0;
+/// The smallest peak torque max |τ*_j| the output layer at scale 1 suits (N m): the PUMA
+/// wrist's 1.1 N m, the lightest shipped joint that meets the five properties at scale 1.
+pub const TORQUE_LOW_NM: f64 = 1.0;
+/// The largest peak torque the output layer at scale 1 suits (N m): the paper arm's shoulder,
+/// 80 N m, the heaviest shipped joint that meets the five properties at scale 1.
+pub const TORQUE_HIGH_NM: f64 = 80.0;
+/// The smallest output scale (a joint that needs no torque keeps a learning output layer).
+pub const OUTPUT_SCALE_FLOOR: f64 = 1e-3;
 
 /// What `"auto"` derived for a run: `summary.json`'s `design`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -149,6 +181,21 @@ pub struct JointDesign {
     pub alpha: f64,
     /// Derived δ (N m).
     pub delta: f64,
+    /// The output layer's scale s_j (1 unless `nn.robust.sigma_w2_radius` or
+    /// `projection_b_w2` is `"auto"`): max |τ*_j| / 1 N m below 1 N m, max |τ*_j| / 80 N m
+    /// above 80 N m, 1 between.
+    #[serde(default)]
+    pub output_scale: f64,
+    /// β_j = 1 + s_j² (β − 1): the bracket of identity (15) with this joint's output layer.
+    #[serde(default)]
+    pub network_factor: f64,
+    /// M0 of the hidden w2 this joint uses when `nn.robust.sigma_w2_radius = "auto"`:
+    /// 7 N m × s_j (N m).
+    #[serde(default)]
+    pub sigma_w2_radius: f64,
+    /// B_W2 this joint uses when `nn.robust.projection_b_w2 = "auto"`: 2 N m × s_j (N m).
+    #[serde(default)]
+    pub projection_b_w2: f64,
 }
 
 /// Replaces every design key of `table` whose value is the string `"auto"` by a placeholder
@@ -156,20 +203,49 @@ pub struct JointDesign {
 pub(crate) fn take_auto(table: &mut toml::Table) -> Vec<String> {
     let mut auto = Vec::new();
     for &(t, k) in AUTO_KEYS {
-        let Some(toml::Value::Table(sub)) = table.get_mut(t) else {
+        let Some(sub) = sub_table(table, t) else {
             continue;
         };
         if sub.get(k).and_then(|v| v.as_str()) == Some("auto") {
-            let placeholder = if k == "hidden" {
-                toml::Value::Integer(HIDDEN as i64)
-            } else {
-                toml::Value::Float(1.0)
+            let placeholder = match k {
+                "hidden" => toml::Value::Integer(HIDDEN as i64),
+                "sigma_w2_radius" => toml::Value::Float(SIGMA_W2_RADIUS),
+                "projection_b_w2" => toml::Value::Float(PROJECTION_B_W2),
+                _ => toml::Value::Float(1.0),
             };
             sub.insert(k.to_string(), placeholder);
             auto.push(format!("{t}.{k}"));
         }
     }
     auto
+}
+
+/// The table at a dotted `path` (`nn.robust`) of `table`, if there is one.
+fn sub_table<'a>(table: &'a mut toml::Table, path: &str) -> Option<&'a mut toml::Table> {
+    let mut sub = table;
+    for p in path.split('.') {
+        sub = sub.get_mut(p)?.as_table_mut()?;
+    }
+    Some(sub)
+}
+
+/// The output layer's scale s_j for a joint whose peak ideal torque is `tau_max` (N m): 1 for
+/// peaks between [`TORQUE_LOW_NM`] and [`TORQUE_HIGH_NM`], else the peak over the nearer end.
+pub fn output_scale(tau_max: f64) -> f64 {
+    if tau_max < TORQUE_LOW_NM {
+        (tau_max / TORQUE_LOW_NM).max(OUTPUT_SCALE_FLOOR)
+    } else if tau_max > TORQUE_HIGH_NM {
+        tau_max / TORQUE_HIGH_NM
+    } else {
+        1.0
+    }
+}
+
+/// Whether the design scales the output layer per joint: when `nn.robust.sigma_w2_radius` or
+/// `nn.robust.projection_b_w2` is `"auto"`.
+pub fn scales_output(auto: &[String]) -> bool {
+    auto.iter()
+        .any(|k| k == "nn.robust.sigma_w2_radius" || k == "nn.robust.projection_b_w2")
 }
 
 /// β = 1 + n (r²/3) E[f'(u)], u uniform in ±r (midpoint rule, 1000 points; f'(0) at r = 0).
@@ -287,6 +363,7 @@ impl Config {
             self.nn.hidden = HIDDEN;
         }
         let beta = network_factor(self.nn.hidden, self.nn.init_range, self.nn.activation);
+        let scales = scales_output(&auto);
         let per_joint = along(chain, &reference)
             .into_iter()
             .zip(&names)
@@ -294,6 +371,8 @@ impl Config {
                 let kp = (a.m_jj_max * OMEGA_N * OMEGA_N).max(a.g_max / SAG_RAD);
                 let kd = 2.0 * ZETA * (kp * a.m_jj_max).sqrt();
                 let rate = a.rate.max(a.tau_max / SETTLE_S).max(RATE_FLOOR);
+                let s = if scales { output_scale(a.tau_max) } else { 1.0 };
+                let beta_j = 1.0 + s * s * (beta - 1.0);
                 JointDesign {
                     joint: name.clone(),
                     m_jj_max: a.m_jj_max,
@@ -304,8 +383,12 @@ impl Config {
                     rate_used_nm_s: rate,
                     kp,
                     kd,
-                    alpha: KAPPA * rate / beta,
+                    alpha: KAPPA * rate / beta_j,
                     delta: rate * DELTA_S,
+                    output_scale: s,
+                    network_factor: beta_j,
+                    sigma_w2_radius: SIGMA_W2_RADIUS * s,
+                    projection_b_w2: PROJECTION_B_W2 * s,
                 }
             })
             .collect::<Vec<_>>();
@@ -359,6 +442,7 @@ impl std::fmt::Display for Design {
             f,
             "# joint: M_jj,max (kg m^2), |G|max, |tau*|max, RMS tau* (N m), rate (N m/s) -> kp, kd, alpha, delta"
         )?;
+        let scaled = scales_output(&self.auto);
         for j in &self.joints {
             writeln!(
                 f,
@@ -374,6 +458,13 @@ impl std::fmt::Display for Design {
                 j.alpha,
                 j.delta
             )?;
+            if scaled {
+                writeln!(
+                    f,
+                    "#     output scale {:.4}, beta {:.4}, sigma_w2_radius {:.4}, projection_b_w2 {:.4}",
+                    j.output_scale, j.network_factor, j.sigma_w2_radius, j.projection_b_w2
+                )?;
+            }
         }
         Ok(())
     }
