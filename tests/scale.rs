@@ -643,3 +643,83 @@ fn a_shard_with_a_key_without_values_or_an_interrupted_point_is_refused_not_merg
     let out = in_dir(dir.path(), &merge);
     common::assert_clean_error(&out, 2, &["interrupted", "rerun the shard"]);
 }
+
+#[test]
+fn a_sweep_or_study_estimated_above_a_day_is_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    // 320 points of 1e5 s at 1 ms: about 58 h on two threads.
+    let out = dir.path().join("sweep");
+    let big = [
+        "sweep",
+        "--no-baseline",
+        "--duration",
+        "100000",
+        "--param",
+        "nn.alpha",
+        "--values",
+        "100,200,300,400,500,600,700,800",
+        "--param",
+        "nn.delta",
+        "--values",
+        "0.05,0.1,0.2,0.3",
+        "--seeds",
+        "1..10",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let refused = common::run(&big);
+    let err = common::stderr(&refused);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("320 runs") && err.contains(" h ") && err.contains("--max-hours 24"),
+        "the estimate and the flag are named: {err}"
+    );
+    assert!(!out.exists(), "nothing written");
+    // The flag sets the limit both ways: a 2-point sweep of 2 s is refused under a nanohour.
+    let small = dir.path().join("small");
+    let refused = common::run(&[
+        "sweep",
+        "--duration",
+        "2",
+        "--param",
+        "nn.alpha",
+        "--values",
+        "100,200",
+        "--max-hours",
+        "1e-9",
+        "--out",
+        small.to_str().unwrap(),
+    ]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(common::stderr(&refused).contains("--max-hours 0.000000001"));
+    assert!(!small.exists());
+    let study = dir.path().join("study");
+    let refused = common::run(&[
+        "compare",
+        "--duration",
+        "100000",
+        "--seeds",
+        "1..10",
+        "--controllers",
+        "pd",
+        "--scenarios",
+        "nominal",
+        "--max-hours",
+        "1",
+        "--out",
+        study.to_str().unwrap(),
+    ]);
+    let err = common::stderr(&refused);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("study would take about 1.8 h") && err.contains("--max-hours 1;"),
+        "{err}"
+    );
+    assert!(!study.exists(), "nothing written");
+    for bad in ["0", "-1", "NaN"] {
+        let flag = format!("--max-hours={bad}");
+        let refused = common::run(&["sweep", "--param", "nn.alpha", "--values", "1", &flag]);
+        assert_eq!(refused.status.code(), Some(2), "{bad}");
+        assert!(common::stderr(&refused).contains("--max-hours"), "{bad}");
+    }
+}

@@ -45,6 +45,11 @@ pub(super) struct CompareArgs {
     /// raise it to run a bigger study).
     #[arg(long, value_name = "N", default_value_t = crate::study::MAX_POINTS)]
     max_cells: u64,
+    /// The longest estimated run time (hours) run without asking: a study estimated longer is
+    /// refused before anything runs, naming the estimate (see `smfel::study::budget`); raise
+    /// it (e.g. --max-hours 72, or inf) to run it anyway.
+    #[arg(long, value_name = "H", default_value_t = crate::study::budget::DEFAULT_MAX_HOURS)]
+    max_hours: f64,
 }
 
 /// The largest study file read: a study is a page of keys, as a config is.
@@ -63,6 +68,12 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         if !(v.is_finite() && v > 0.0) {
             return bad_input(format!("{flag} must be a finite number > 0, got {v}"));
         }
+    }
+    if args.max_hours.is_nan() || args.max_hours <= 0.0 {
+        return bad_input(format!(
+            "--max-hours must be a number of hours > 0 (inf: no limit), got {}",
+            args.max_hours
+        ));
     }
     let model = args.common.model.clone();
     let config = match Config::load_for_model(&model, args.common.config.config.as_deref(), &sets) {
@@ -156,7 +167,7 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         settle_band_rad: args.settle_band,
     };
     let tick = || bar.inc(1);
-    let report = compare::compare(&opts, &STOP, &tick);
+    let report = compare::compare_within(&opts, args.max_hours, &STOP, &tick);
     bar.finish_and_clear();
     let report = match report {
         Ok(r) => r,

@@ -56,6 +56,11 @@ pub(super) struct SweepArgs {
     /// raise it to run a bigger grid).
     #[arg(long, value_name = "N", default_value_t = study::MAX_POINTS)]
     max_points: u64,
+    /// The longest estimated run time (hours) run without asking: a sweep estimated longer is
+    /// refused before anything runs, naming the estimate (see `smfel::study::budget`); raise
+    /// it (e.g. --max-hours 72, or inf) to run it anyway.
+    #[arg(long, value_name = "H", default_value_t = crate::study::budget::DEFAULT_MAX_HOURS)]
+    max_hours: f64,
     /// Run only shard K of N of the points (i mod N = K-1); merge the shards' tables with
     /// `smfel sweep merge`.
     #[arg(long, value_name = "K/N")]
@@ -174,12 +179,18 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
             ));
         }
     }
+    if args.max_hours.is_nan() || args.max_hours <= 0.0 {
+        return bad_input(format!(
+            "--max-hours must be a number of hours > 0 (inf: no limit), got {}",
+            args.max_hours
+        ));
+    }
     let bar = progress_bar(0, "sweep {bar:40} {pos}/{len} points, eta {eta}");
     let progress = |done: usize, total: usize| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let result = study::sweep_observed(&opts, &STOP, &progress);
+    let result = study::sweep_within(&opts, args.max_hours, &STOP, &progress);
     bar.finish_and_clear();
     let report = match result {
         Ok(r) => r,

@@ -336,9 +336,34 @@ type RunCell<'a> = dyn Fn(&RunOptions, &AtomicBool, &mut RobustMetrics) -> Resul
     + Sync
     + 'a;
 
+/// [`compare`], refused before anything is written or runs when its estimated run time
+/// ([`Estimate`](super::budget::Estimate) of every cell on rayon's threads) is above
+/// `max_hours` (`smfel compare --max-hours`, a day by default).
+pub fn compare_within(
+    opts: &CompareOptions,
+    max_hours: f64,
+    stop: &AtomicBool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<CompareReport, CompareError> {
+    compare_limited(opts, Some(max_hours), stop, tick, &|run, stop, extra| {
+        experiment::run(run, stop, extra).map(|r| r.summary)
+    })
+}
+
 /// [`compare`] with `run_cell` running each cell (tests use it to make a cell fail).
 pub fn compare_with(
     opts: &CompareOptions,
+    stop: &AtomicBool,
+    tick: &(dyn Fn() + Sync),
+    run_cell: &RunCell<'_>,
+) -> Result<CompareReport, CompareError> {
+    compare_limited(opts, None, stop, tick, run_cell)
+}
+
+/// [`compare_with`], refused when estimated above `max_hours` (none: no limit).
+fn compare_limited(
+    opts: &CompareOptions,
+    max_hours: Option<f64>,
     stop: &AtomicBool,
     tick: &(dyn Fn() + Sync),
     run_cell: &RunCell<'_>,
@@ -451,6 +476,16 @@ pub fn compare_with(
     plot::ensure_font()?;
     let m = Model::from_xml(&opts.model).map_err(|e| RunError::Model(e.into()))?;
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
+    if let Some(max_hours) = max_hours {
+        // Estimated from the cells' resolved configs, before anything is written or runs.
+        super::budget::Estimate::of(
+            cells.iter().map(|(.., run)| run),
+            dof,
+            super::budget::study_threads(),
+        )
+        .check(max_hours, "study", "--max-hours")
+        .map_err(CompareError::Study)?;
+    }
     // Held for as long as the tables may be written: a run into a cell's folder, or another
     // study into this folder, is refused meanwhile, naming the holder.
     let _study = crate::output::lock_study(&opts.out_dir, None)?;

@@ -36,6 +36,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
+use super::budget::{model_dof, study_threads, Estimate};
 use super::engine::{self, CellStatus, OnStop, Outcome};
 use super::points::{param_and_value, point_folder_names, point_label, sweep_points, Point};
 use super::scale::{self, RandomSearch, Shard, ShardInfo};
@@ -480,10 +481,35 @@ fn contents_sha256(opts: &SweepOptions, all_points: &[Point]) -> Result<String, 
 /// The largest model file hashed for a shard's `contents_sha256` (256 MiB).
 const MAX_MODEL_BYTES: u64 = 256 << 20;
 
+/// [`sweep_observed`], refused before anything is written or runs when its estimated run time
+/// ([`Estimate`](super::budget::Estimate), this shard's points on rayon's threads) is above
+/// `max_hours` (`smfel sweep --max-hours`, a day by default).
+pub fn sweep_within(
+    opts: &SweepOptions,
+    max_hours: f64,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepReport, SweepError> {
+    sweep_limited(opts, Some(max_hours), stop, progress, |run, stop, plan| {
+        experiment::run_with(run, stop, &mut (), plan)
+    })
+}
+
 /// [`sweep`] with `run_point` running each point with its baseline plan (tests use it to make
 /// a point fail), and `progress` told after each point.
 pub fn sweep_with(
     opts: &SweepOptions,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    run_point: impl Fn(&RunOptions, &AtomicBool, BaselinePlan) -> Result<RunReport, RunError> + Sync,
+) -> Result<SweepReport, SweepError> {
+    sweep_limited(opts, None, stop, progress, run_point)
+}
+
+/// [`sweep_with`], refused when estimated above `max_hours` (none: no limit).
+fn sweep_limited(
+    opts: &SweepOptions,
+    max_hours: Option<f64>,
     stop: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
     run_point: impl Fn(&RunOptions, &AtomicBool, BaselinePlan) -> Result<RunReport, RunError> + Sync,
@@ -529,6 +555,17 @@ pub fn sweep_with(
             source,
         })?;
         runs.push((point.clone(), run));
+    }
+    if let Some(max_hours) = max_hours {
+        // Estimated from the resolved configs, before anything is written or runs.
+        let estimate = Estimate::of(
+            runs.iter().map(|(_, run)| run),
+            model_dof(&opts.model),
+            study_threads(),
+        );
+        estimate
+            .check(max_hours, "sweep", "--max-hours")
+            .map_err(SweepError::Usage)?;
     }
     // A shard records what its model and config files held before its points read them.
     let contents = match opts.shard {
