@@ -697,7 +697,7 @@ fn a_sweep_or_study_estimated_above_a_day_is_refused_before_anything_runs() {
     let refused = common::run(&[
         "compare",
         "--duration",
-        "100000",
+        "1000",
         "--seeds",
         "1..10",
         "--controllers",
@@ -705,14 +705,16 @@ fn a_sweep_or_study_estimated_above_a_day_is_refused_before_anything_runs() {
         "--scenarios",
         "nominal",
         "--max-hours",
-        "1",
+        "0.01",
         "--out",
         study.to_str().unwrap(),
     ]);
     let err = common::stderr(&refused);
     assert_eq!(refused.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("study would take about 1.8 h") && err.contains("--max-hours 1;"),
+        err.contains("study would take about")
+            && err.contains("(10 runs, 1.000e7 control steps")
+            && err.contains("--max-hours 0.01;"),
         "{err}"
     );
     assert!(!study.exists(), "nothing written");
