@@ -482,7 +482,7 @@ fn contents_sha256(opts: &SweepOptions, all_points: &[Point]) -> Result<String, 
 const MAX_MODEL_BYTES: u64 = 256 << 20;
 
 /// [`sweep_observed`], refused before anything is written or runs when its estimated run time
-/// ([`Estimate`](super::budget::Estimate), this shard's points on rayon's threads) is above
+/// ([`Estimate`], this shard's points on rayon's threads) is above
 /// `max_hours` (`smfel sweep --max-hours`, a day by default).
 pub fn sweep_within(
     opts: &SweepOptions,
