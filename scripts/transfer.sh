@@ -9,7 +9,8 @@
 #
 # Writes docs/figures/transfer/: ARM/CONTROLLER_LEARNs/{summary.json,run.txt}; table.csv (long
 # format, one row per run, phase and joint: the phase's RMS e, PD alone's on the same phase, the
-# ratios to the last learning phase and to PD, SMSE of −τn against τ*); frozen_error.png and
+# ratios to the last learning phase (whole, and its end window as long as a frozen phase
+# measures: the claim's bound) and to PD, SMSE of −τn against τ*); frozen_error.png and
 # tau_n_vs_tau_star.png (examples/transfer_figure.rs: the held-out frozen RMS e against the
 # learning time per controller, and −τn against τ* over a held-out phase of the 300 s gradient
 # run on the paper arm, whose trajectory.csv is kept for it). 54 runs: 28 min wall on 2 cores
@@ -65,7 +66,8 @@ wait
 # table.csv, long format: one row per run, phase and joint. Empty where a run diverged.
 {
     echo "arm,controller,learn_s,phase,reference,learn,joint,rms_e_mrad,pd_rms_e_mrad,\
-ratio_to_learning,ratio_to_pd,smse,w1_norm_initial,w1_norm_final,w2_norm_initial,w2_norm_final,status"
+ratio_to_learning,ratio_to_pd,smse,w1_norm_initial,w1_norm_final,w2_norm_initial,w2_norm_final,status,\
+learning_end_rms_e_mrad,ratio_to_learning_end"
     for s in "$out"/*/*/summary.json; do
         d=${s%/summary.json}
         arm=$(basename "$(dirname "$d")")
@@ -87,12 +89,14 @@ ratio_to_learning,ratio_to_pd,smse,w1_norm_initial,w1_norm_final,w2_norm_initial
           | range(0; $ph.metrics | length) as $j
           | $ph.metrics[$j] as $m
           | ($p[$last].metrics[$j].rms_e_rad) as $lr
+          | ($p[$last].metrics[$j].end_rms_e_rad) as $le
           | ($ph.baseline_rms_e_rad[$j]) as $pd
           | [$arm, $ctl, ($learn | tonumber), $i, $names[$i], $ph.learn, $j + 1,
              mul($m.rms_e_rad; 1000), mul($pd; 1000), div($m.rms_e_rad; $lr),
              div($m.rms_e_rad; $pd), $m.model_smse,
              ($w0[$j].w1 | flatten | norm), ($w[$j].w1 | flatten | norm),
-             ($w0[$j].w2 | norm), ($w[$j].w2 | norm), ($status.state)]
+             ($w0[$j].w2 | norm), ($w[$j].w2 | norm), ($status.state),
+             mul($le; 1000), div($m.rms_e_rad; $le)]
           | @csv' "$s"
     done
 } > "$out/table.csv"

@@ -63,6 +63,25 @@ fn law_10_on_e_and_de_learns_no_model_and_both_claims_say_so() {
     let rows: Vec<&str> = lines.collect();
     assert!(rows[2999].starts_with("2.999,") && rows[2999].ends_with(",0"));
     assert!(rows[3000].starts_with("3.0,") && rows[3000].ends_with(",1"));
+    // The learning phase's end window is as long as the frozen phase measures (2 s less its
+    // 1 s transient): its RMS e recomputed from the log's e columns over t in [2, 3).
+    assert_eq!(phases[0].end_window_s, Some(1.0));
+    assert_eq!(phases[1].end_window_s, None);
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    for j in 0..2 {
+        let col = header
+            .iter()
+            .position(|h| *h == format!("e{}", j + 1))
+            .unwrap();
+        let e: Vec<f64> = rows[2000..3000]
+            .iter()
+            .map(|r| r.split(',').nth(col).unwrap().parse().unwrap())
+            .collect();
+        let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+        let end = phases[0].metrics[j].end_rms_e_rad.unwrap();
+        assert!((end - rms).abs() <= 1e-9 * rms, "joint {j}: {end} vs {rms}");
+        assert!(phases[1].metrics[j].end_rms_e_rad.is_none());
+    }
     // summary.json reads back with its phases and claims.
     let json = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
     let back: Summary = serde_json::from_str(&json).unwrap();

@@ -423,7 +423,7 @@ fn execute(
         &scenarios,
         &params,
         ideal.as_ref().ok(),
-        &phases::starts(&phases),
+        &phases,
         extra,
     )?;
     // Every controller but PD alone itself is compared with PD alone.
@@ -596,7 +596,8 @@ fn execute(
         let base = baseline
             .as_ref()
             .and_then(|b| b.phases_rms_e_rad.as_deref());
-        phases::reports(&phases, m.finish(), base)
+        let ends = phases::end_windows(&phases, config.sim.dt_s, config.metrics.transient_s);
+        phases::reports(&phases, m.finish(), base, &ends, config.sim.dt_s)
     });
     if let Some(reports) = &phase_reports {
         claims.extend(report::phases::claims(reports, dof, &status));

@@ -20,6 +20,7 @@ use crate::sim::{Observer, SimParams, Step, WriteError};
 
 use super::setup::metrics_params;
 use crate::config::Bound;
+use crate::config::BoundPhase;
 
 /// A run's observers.
 pub(super) struct Observers<'x, X: Observer> {
@@ -70,10 +71,11 @@ impl<'x, X: Observer> Observers<'x, X> {
         scenarios: &ScenarioSet,
         params: &SimParams,
         ideal: Option<&AnalyticModel>,
-        phase_starts: &[u64],
+        phases: &[BoundPhase],
         extra: &'x mut X,
     ) -> Result<(Self, Staged), RunError> {
         let config = &opts.config;
+        let phase_starts = &super::phases::starts(phases)[..];
         let dof = controller.dof();
         let traj_file = config.log.trajectory.file_name();
         let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
@@ -171,6 +173,11 @@ impl<'x, X: Observer> Observers<'x, X> {
                 tau_c,
                 out_channels.channel_index("tau_n"),
             );
+            let m = m.with_end_windows(&super::phases::end_windows(
+                phases,
+                config.sim.dt_s,
+                config.metrics.transient_s,
+            ));
             match ideal {
                 Some(chain) => m.with_ideal_torque(chain.clone()),
                 None => m,

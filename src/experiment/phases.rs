@@ -53,18 +53,57 @@ pub(super) fn starts(phases: &[BoundPhase]) -> Vec<u64> {
     phases.iter().map(|p| p.start_step).collect()
 }
 
+/// The first step each phase measures (after its own first `transient_s`), as
+/// [`PhaseMetrics`](crate::log::phases::PhaseMetrics) counts it.
+fn first_measured(p: &BoundPhase, dt_s: f64, transient_s: f64) -> u64 {
+    let from_s = p.start_step as f64 * dt_s + transient_s - 1e-12;
+    ((from_s / dt_s).ceil().max(0.0) as u64).clamp(p.start_step, p.end_step)
+}
+
+/// Per phase, the first step of its end window: for a learning phase that a later frozen
+/// phase is judged against (the last learning phase before it), its last as many measured
+/// steps as the longest such frozen phase measures, so that the frozen phase is compared with
+/// the controller as it learned just before it froze, over a window as long; `None` for the
+/// other phases.
+pub(super) fn end_windows(phases: &[BoundPhase], dt_s: f64, transient_s: f64) -> Vec<Option<u64>> {
+    let mut longest = vec![None::<u64>; phases.len()];
+    for (f, frozen) in phases.iter().enumerate() {
+        if frozen.learn {
+            continue;
+        }
+        if let Some(l) = (0..f).rev().find(|&i| phases[i].learn) {
+            let n = frozen.end_step - first_measured(frozen, dt_s, transient_s);
+            longest[l] = Some(longest[l].map_or(n, |m: u64| m.max(n)));
+        }
+    }
+    phases
+        .iter()
+        .zip(longest)
+        .map(|(p, n)| {
+            n.map(|n| {
+                p.end_step
+                    .saturating_sub(n)
+                    .max(first_measured(p, dt_s, transient_s))
+            })
+        })
+        .collect()
+}
+
 /// The summary's `phases`: each phase with its jump at the start, its metrics and PD alone's
 /// RMS e on it (when the baseline ran).
 pub(super) fn reports(
     phases: &[BoundPhase],
     metrics: Vec<Vec<PhaseJoint>>,
     baseline: Option<&[Vec<Option<f64>>]>,
+    end_windows: &[Option<u64>],
+    dt_s: f64,
 ) -> Vec<PhaseReport> {
     phases
         .iter()
         .zip(metrics)
+        .zip(end_windows)
         .enumerate()
-        .map(|(i, (p, metrics))| PhaseReport {
+        .map(|(i, ((p, metrics), end))| PhaseReport {
             start_s: p.start_s,
             end_s: p.end_s,
             learn: p.learn,
@@ -83,6 +122,7 @@ pub(super) fn reports(
             }),
             metrics,
             baseline_rms_e_rad: baseline.and_then(|b| b.get(i).cloned()),
+            end_window_s: end.map(|k| (p.end_step - k) as f64 * dt_s),
         })
         .collect()
 }

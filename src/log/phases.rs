@@ -1,7 +1,8 @@
 //! Per-phase metrics of a run with `[[phases]]`: per phase and joint, after that phase's own
 //! first `metrics.transient_s`, the RMS and max |e| (true error), max |τ| (applied), the τc
 //! share RMS(τc)/RMS(τ), and how well −τn predicts τ* ([`ModelFit`]: SMSE and variance
-//! explained). Streaming, sized once, allocation-free per step.
+//! explained); optionally the RMS e over a window at a phase's end
+//! ([`PhaseMetrics::with_end_windows`]). Streaming, sized once, allocation-free per step.
 
 use serde::{Deserialize, Serialize};
 
@@ -26,11 +27,16 @@ pub struct PhaseJoint {
     pub model_smse: Option<f64>,
     /// 1 − SMSE.
     pub model_variance_explained: Option<f64>,
+    /// RMS of e over the phase's end window (rad), for the phases given one
+    /// ([`PhaseMetrics::with_end_windows`]); absent (not `null`) for the others.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_rms_e_rad: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Acc {
     window: Window,
+    end: Window,
     max_e: f64,
     max_tau: f64,
     fit: ModelFit,
@@ -42,6 +48,8 @@ pub struct PhaseMetrics {
     starts: Vec<u64>,
     /// Measured from t ≥ start_s + transient_s of each phase.
     from_s: Vec<f64>,
+    /// Per phase, the first control step of its end window (`u64::MAX`: none).
+    end_from: Vec<u64>,
     acc: Vec<Vec<Acc>>,
     current: usize,
     ideal: Option<IdealTorque>,
@@ -71,6 +79,7 @@ impl PhaseMetrics {
             .collect();
         PhaseMetrics {
             acc: vec![vec![Acc::default(); dof]; starts.len()],
+            end_from: vec![u64::MAX; starts.len()],
             starts,
             from_s,
             current: 0,
@@ -83,6 +92,22 @@ impl PhaseMetrics {
     /// The same metrics, also scoring −τn against τ* on `model`.
     pub fn with_ideal_torque(mut self, model: Chain) -> Self {
         self.ideal = Some(IdealTorque::new(model));
+        self
+    }
+
+    /// The same metrics, also the RMS e of phase i over its control steps from
+    /// `end_from[i]` to its end (`None`: no end window); an end window starts no earlier than
+    /// its phase's transient ends.
+    ///
+    /// # Panics
+    /// If `end_from` does not have one entry per phase.
+    pub fn with_end_windows(mut self, end_from: &[Option<u64>]) -> Self {
+        assert_eq!(
+            end_from.len(),
+            self.starts.len(),
+            "one end window per phase"
+        );
+        self.end_from = end_from.iter().map(|k| k.unwrap_or(u64::MAX)).collect();
         self
     }
 
@@ -102,6 +127,7 @@ impl PhaseMetrics {
                             tau_c_share: self.tau_c.and(a.window.tau_c_share()),
                             model_smse: a.fit.smse(),
                             model_variance_explained: a.fit.variance_explained(),
+                            end_rms_e_rad: a.end.rms_e(),
                         }
                     })
                     .collect()
@@ -129,10 +155,15 @@ impl Observer for PhaseMetrics {
         });
         let tau_c = self.tau_c.map(|k| step.output.channel(k));
         let tau_n = self.tau_n.map(|k| step.output.channel(k));
+        let in_end = step.k >= self.end_from[p];
         for (j, a) in self.acc[p].iter_mut().enumerate() {
             let e = step.e_true(j);
             let tau = step.applied[j];
-            a.window.push(e, tau_c.map_or(0.0, |c| c[j]), tau);
+            let c = tau_c.map_or(0.0, |c| c[j]);
+            a.window.push(e, c, tau);
+            if in_end {
+                a.end.push(e, c, tau);
+            }
             a.max_e = a.max_e.max(e.abs());
             a.max_tau = a.max_tau.max(tau.abs());
             if let Some(ts) = tau_star {
@@ -176,5 +207,29 @@ mod tests {
         assert_eq!(r[0][0].tau_c_share, Some(0.5));
         assert_eq!(r[1][0].tau_c_share, Some(0.25));
         assert_eq!(r[0][0].model_smse, None, "no τ* without a model");
+        assert_eq!(r[0][0].end_rms_e_rad, None, "no end window asked for");
+    }
+
+    /// Phase 0 (steps 0..6) with its end window from step 4: its RMS e over steps 2..6 (after
+    /// the transient), its end RMS over steps 4, 5 only; phase 1 has none.
+    #[test]
+    fn end_window_covers_the_phase_end_only() {
+        let mut m = PhaseMetrics::new(vec![0, 6], 0.5, 1.0, 1, None, None)
+            .with_end_windows(&[Some(4), None]);
+        let mut input = ControlInput::new(1, 0.5);
+        let out = ControlOutput::new(1, &[]);
+        let s_p = DVector::zeros(1);
+        for k in 0..9u64 {
+            input.t_s = k as f64 * 0.5;
+            input.q_des[0] = k as f64 * 0.1;
+            input.update_errors();
+            m.observe(&Step::unperturbed(k, &input, &out, &s_p))
+                .unwrap();
+        }
+        let r = m.finish();
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        assert!((r[0][0].rms_e_rad.unwrap() - rms(&[0.2, 0.3, 0.4, 0.5])).abs() < 1e-15);
+        assert!((r[0][0].end_rms_e_rad.unwrap() - rms(&[0.4, 0.5])).abs() < 1e-15);
+        assert_eq!(r[1][0].end_rms_e_rad, None);
     }
 }

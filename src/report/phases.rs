@@ -2,7 +2,10 @@
 //! learned model: per frozen phase that follows a learning phase,
 //!
 //! * *a model was learned*: per joint, the frozen phase's RMS e ≤ [`FROZEN_VS_LEARNING`] × the
-//!   last learning phase's before it, and ≤ [`FROZEN_VS_PD`] × PD alone's on the same phase;
+//!   RMS e at the end of the last learning phase before it (its end window, as long as the
+//!   frozen phase measures: the controller as it learned just before it froze, not the whole
+//!   phase with its early, larger errors), and ≤ [`FROZEN_VS_PD`] × PD alone's on the same
+//!   phase;
 //! * *the network predicts the inverse dynamics*: SMSE of −τn against τ* ≤ [`MAX_SMSE`] in
 //!   the frozen phase.
 //!
@@ -16,7 +19,7 @@ use crate::log::phases::PhaseJoint;
 use crate::sim::Status;
 use crate::trajectory::TrajectoryConfig;
 
-/// The frozen phase's RMS e may be this many times the last learning phase's.
+/// The frozen phase's RMS e may be this many times the end of the last learning phase's.
 pub const FROZEN_VS_LEARNING: f64 = 1.5;
 /// The frozen phase's RMS e may be this fraction of PD alone's on the same phase.
 pub const FROZEN_VS_PD: f64 = 0.1;
@@ -52,6 +55,11 @@ pub struct PhaseReport {
     pub metrics: Vec<PhaseJoint>,
     /// PD alone's RMS e on the same phase, per joint (rad), when the baseline ran.
     pub baseline_rms_e_rad: Option<Vec<Option<f64>>>,
+    /// The length of the phase's end window (s; the metrics' `end_rms_e_rad`): a learning
+    /// phase that a later frozen phase is judged against has one, as long as the longest of
+    /// those frozen phases measures; absent for the others.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_window_s: Option<f64>,
 }
 
 fn rows_na(dof: usize, reason: &str) -> Vec<Claim> {
@@ -95,7 +103,7 @@ pub fn claims(phases: &[PhaseReport], dof: usize, status: &Status) -> Vec<Claim>
         for j in 0..dof {
             let joint = j as u32 + 1;
             let e_f = frozen.metrics[j].rms_e_rad;
-            let e_l = learning.metrics[j].rms_e_rad;
+            let e_l = learning.metrics[j].end_rms_e_rad;
             let e_pd = frozen
                 .baseline_rms_e_rad
                 .as_ref()
@@ -103,7 +111,7 @@ pub fn claims(phases: &[PhaseReport], dof: usize, status: &Status) -> Vec<Claim>
             let (this_run, pass) = match (e_f, e_l, e_pd) {
                 (Some(ef), Some(el), Some(pd)) if el > 0.0 && pd > 0.0 => (
                     format!(
-                        "{:.2} × learning, {:.3} × PD ({:.3} mrad)",
+                        "{:.2} × end of learning, {:.3} × PD ({:.3} mrad)",
                         ef / el,
                         ef / pd,
                         ef * 1e3
@@ -118,11 +126,14 @@ pub fn claims(phases: &[PhaseReport], dof: usize, status: &Status) -> Vec<Claim>
             out.push(Claim {
                 id: ClaimId::ModelLearned,
                 claim: format!(
-                    "{}: RMS e, phase {f} (frozen) vs {l}, PD",
-                    ClaimId::ModelLearned.lead()
+                    "{}: RMS e, phase {f} (frozen) vs the last {} s of {l}, PD",
+                    ClaimId::ModelLearned.lead(),
+                    learning
+                        .end_window_s
+                        .map_or("?".into(), |s| format!("{s:.3}"))
                 ),
                 joint,
-                paper: format!("≤ {FROZEN_VS_LEARNING} × learning, ≤ {FROZEN_VS_PD} × PD"),
+                paper: format!("≤ {FROZEN_VS_LEARNING} × end of learning, ≤ {FROZEN_VS_PD} × PD"),
                 this_run,
                 pass,
             });
@@ -170,10 +181,12 @@ mod tests {
                 .map(|j| PhaseJoint {
                     rms_e_rad: Some(rms[j]),
                     model_smse: Some(smse[j]),
+                    end_rms_e_rad: learn.then_some(rms[j]),
                     ..PhaseJoint::default()
                 })
                 .collect(),
             baseline_rms_e_rad: Some(pd.iter().map(|v| Some(*v)).collect()),
+            end_window_s: learn.then_some(1.0),
         }
     }
 
@@ -207,6 +220,24 @@ mod tests {
         let mut worse = frozen.clone();
         worse.metrics[0].rms_e_rad = Some(1.6e-3);
         assert_eq!(verdicts(&[learn.clone(), worse])[0], (L, 1, Some(false)));
+        // The bound is the end of learning, not the whole phase with its early errors: a
+        // learning phase at 3 mrad over all but 1 mrad at its end, frozen at 2 mrad, fails.
+        let mut early = learn.clone();
+        early.metrics[0].rms_e_rad = Some(3e-3);
+        let mut frozen_2 = frozen.clone();
+        frozen_2.metrics[0].rms_e_rad = Some(2e-3);
+        let c = claims(&[early, frozen_2], 2, &Status::Completed);
+        assert_eq!((c[0].id, c[0].pass), (L, Some(false)), "{}", c[0].this_run);
+        assert!(
+            c[0].this_run.starts_with("2.00 × end of learning"),
+            "{}",
+            c[0].this_run
+        );
+        assert!(
+            c[0].claim.contains("the last 1.000 s of 0"),
+            "{}",
+            c[0].claim
+        );
         // Only frozen phases after a learning one are judged, against the last learning one.
         let v = verdicts(&[
             frozen.clone(),
