@@ -5,7 +5,8 @@
 # five-joint arm with a two-joint wrist; link masses from 0.1 to 20 kg). Prints, per run and
 # joint, the five long-run properties (W, tau, e, tau_c, dtau: src/report/long_horizon.rs) as
 # read from the claims of its summary.json, and keeps each run's summary.json (with the derived
-# numbers under "design") and seconds.csv in OUT/NAME/.
+# numbers under "design") and seconds.csv in OUT/NAME/. The paper arm's auto design also runs
+# 600 s (two_link_auto_600s: the long-run target of issue 18).
 # Usage: scripts/any_arm.sh [OUT] (default docs/figures/any_arm). Needs jq.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,10 +15,10 @@ cargo build --release --quiet
 out=${1:-docs/figures/any_arm}
 mkdir -p "$out"
 duration=120
-run() { # NAME MODEL ARGS...
+run() { # NAME MODEL ARGS... (DURATION in the environment overrides $duration)
     local name=$1 model=$2
     shift 2
-    target/release/smfel run "$model" "$@" --duration $duration --set log.seconds=true \
+    target/release/smfel run "$model" "$@" --duration "${DURATION:-$duration}" --set log.seconds=true \
         --set log.trajectory=none --no-plots --no-baseline --force --out "$out/$name" > /dev/null || true
 }
 for arm in two_link three_link puma560; do
@@ -25,9 +26,11 @@ for arm in two_link three_link puma560; do
     run "${arm}_preset" "models/$arm.xml" &
     wait
 done
+DURATION=600 run two_link_auto_600s models/two_link.xml --config configs/auto.toml &
 for arm in light_four_link heavy_two_link spatial_wrist; do
     run "${arm}_auto" "models/generated/$arm.xml" --config configs/auto.toml
 done
+wait
 table="$out/table.md"
 {
     echo "| run | properties met (W, τ, e, τc, Δτ) per joint | all five on every joint |"
