@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Regenerates every figure and number the README shows, on MuJoCo:
+# Regenerates every figure and number docs/results.md shows, on MuJoCo:
 #   docs/figures/default/  the default preset (α = 300), 4 s
 #   docs/figures/paper/    the paper preset (α = 25), 4 s
-#   docs/figures/alpha_sweep/, alpha_high/  the α sweeps of the README's findings
+#   docs/figures/alpha_sweep/, alpha_high/  the α sweeps of the findings of docs/results.md
 #   docs/figures/long/     the default preset over 30 s (weight drift)
 #   docs/figures/alpha_map/            hidden × init_range × α × 5 seeds, the α = 25 map
 #   docs/figures/alpha_map_init*/      its hidden × α heat maps at one init_range each

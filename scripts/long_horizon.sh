@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# The long-horizon study of README "Learning that stays bounded": the paper arm
+# The long-horizon study of docs/results.md, "Learning that stays bounded": the paper arm
 # (models/two_link.xml) for 600 s on MuJoCo under the paper's law (10) and each robust variant of
 # [nn.robust], on the default network (5 hidden neurons in +-0.1, alpha = 300) and on
 # configs/paper_wide.toml's (200 in +-1, alpha = 25), configs/robust.toml last, with the per-second
 # record seconds.csv. Keeps seconds.csv and summary.json of every run in
 # docs/figures/long_horizon/NAME/ (the 240 MB trajectory.csv of each run stays in a temporary
-# folder and is deleted), then prints the README's markdown table and draws
+# folder and is deleted), then prints the markdown table of docs/results.md and draws
 # docs/figures/long_horizon/long_horizon.png (examples/long_horizon.rs).
 #
 #   scripts/long_horizon.sh [DURATION_S]   (default 600; ARMS_S=120 for the other arms; about

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # See the run (issue 21): the default run of each shipped arm (its preset, 4 s), its video drawn
 # by MuJoCo's renderer headless (`smfel render`: video.mp4, 1280×720, 30 fps, the desired pose
-# as a translucent ghost), its report.html, and one frame at t = 2 s as a PNG for the README.
+# as a translucent ghost), its report.html, and one frame at t = 2 s as a PNG for docs/results.md.
 # Writes docs/figures/render/ARM/ (video.mp4, report.html, summary.json) and
 # docs/figures/render/ARM.png. About a minute on 2 cores.
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's "Performance and scale" numbers, into docs/figures/scale/:
+# The numbers of docs/performance.md, "Performance and scale", into docs/figures/scale/:
 #   bench.txt, bench.json   smfel bench (the paper arm, 3- and 6-joint arms, mujoco-testspeed)
 #   wall.txt                a whole 600 s run (no baseline, no figures; with figures) next to
 #                           mujoco-testspeed for the same number of steps, interleaved, medians

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README's table of the transfer study, from docs/figures/transfer/table.csv (written by
+"""The table of the transfer study in docs/results.md, from docs/figures/transfer/table.csv (written by
 scripts/transfer.sh): per arm and controller, after LEARN seconds of learning (default 300),
 over joints 1-3, the ranges of the RMS e at the end of learning (its last 19 s, as long as a
 frozen phase measures), of the frozen error on the training reference and on the five held-out
