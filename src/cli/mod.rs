@@ -17,6 +17,7 @@ pub mod exit;
 #[cfg(feature = "render")]
 mod render;
 mod run;
+mod shell;
 mod sweep;
 
 const DEFAULT_MODEL: &str = "models/two_link.xml";
@@ -48,6 +49,27 @@ enum Command {
     /// Draw a finished run with MuJoCo's renderer: video.mp4 (H.264), or PNG frames.
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
+    /// Print the completion script of a shell (bash, zsh, fish, elvish, powershell).
+    Completions(shell::CompletionsArgs),
+    /// Write the man pages (smfel.1, smfel-COMMAND.1) into a folder.
+    Man(shell::ManArgs),
+}
+
+/// The command line's definition, its version line naming the MuJoCo library it runs on.
+fn command() -> clap::Command {
+    let v = crate::mujoco::version();
+    // Made once per process, for clap's 'static version string.
+    let version: &'static str = Box::leak(
+        format!(
+            "{} (MuJoCo {}.{}.{})",
+            env!("CARGO_PKG_VERSION"),
+            v / 100,
+            v / 10 % 10,
+            v % 10
+        )
+        .into_boxed_str(),
+    );
+    Cli::command().version(version)
 }
 
 /// The whole command line: parses `std::env::args`, runs the command, prints its report and
@@ -70,7 +92,7 @@ pub fn main() -> ExitCode {
             msg.replace('\n', "; ")
         ));
     }));
-    let parsed = Cli::command()
+    let parsed = command()
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     let cli = match parsed {
@@ -108,6 +130,8 @@ pub fn main() -> ExitCode {
         Some(Command::Bench(args)) => bench::bench(args),
         #[cfg(feature = "render")]
         Some(Command::Render(args)) => render::render(args),
+        Some(Command::Completions(args)) => shell::completions(&args, command()),
+        Some(Command::Man(args)) => shell::man(&args, command()),
     };
     ExitCode::from(code)
 }
