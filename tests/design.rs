@@ -218,3 +218,34 @@ fn an_arm_without_preset_or_gains_is_pointed_to_auto_toml() {
     let err = c.bind(&model, &names).unwrap_err().to_string();
     assert!(err.contains("configs/auto.toml"), "{err}");
 }
+
+#[test]
+fn the_output_band_is_a_key_and_a_point_band_scales_every_joint() {
+    // nn.robust.auto_output_band_nm = [20, 20]: every joint's output layer by max |τ*_j| / 20,
+    // the rest of the design unchanged; the band is recorded in the design's rule.
+    let model = root().join("models/three_link.xml");
+    let (_, base) = design_of(&model, &REFERENCE);
+    let mut sets = REFERENCE.to_vec();
+    sets.push("nn.robust.auto_output_band_nm=[20, 20]");
+    let (_, point) = design_of(&model, &sets);
+    assert_eq!(base.rule.output_band_nm, Some([1.0, 80.0]));
+    assert_eq!(point.rule.output_band_nm, Some([20.0, 20.0]));
+    for (b, p) in base.joints.iter().zip(&point.joints) {
+        let s = p.tau_star_max_nm / 20.0;
+        assert!((p.output_scale / s - 1.0).abs() < 1e-12, "{p:?}");
+        assert!((p.sigma_w2_radius - 7.0 * s).abs() < 1e-9, "{p:?}");
+        assert_eq!((p.kp, p.kd, p.rate_used_nm_s), (b.kp, b.kd, b.rate_used_nm_s));
+        let beta = 1.0 + s * s * (point.network_factor - 1.0);
+        assert!((p.alpha / (5.0 * p.rate_used_nm_s / beta) - 1.0).abs() < 1e-12);
+    }
+    // A band upside down, or not positive, is refused naming the key.
+    for bad in ["[80, 1]", "[0, 80]", "[1, inf]"] {
+        let mut sets: Vec<String> = REFERENCE.iter().map(|s| s.to_string()).collect();
+        sets.push(format!("nn.robust.auto_output_band_nm={bad}"));
+        let err = Config::load_for_model(&model, Some(&auto_toml()), &sets).unwrap_err();
+        assert!(
+            err.to_string().contains("nn.robust.auto_output_band_nm"),
+            "{bad}: {err}"
+        );
+    }
+}

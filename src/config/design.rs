@@ -154,6 +154,10 @@ pub struct Rule {
     pub settle_s: f64,
     /// The window of the torque rate (s).
     pub rate_window_s: f64,
+    /// The band of max |τ*_j| in which the output layer is not scaled (N m), when it is
+    /// scaled (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_band_nm: Option<[f64; 2]>,
 }
 
 /// One joint's derived numbers and the quantities they came from.
@@ -230,12 +234,13 @@ fn sub_table<'a>(table: &'a mut toml::Table, path: &str) -> Option<&'a mut toml:
 }
 
 /// The output layer's scale s_j for a joint whose peak ideal torque is `tau_max` (N m): 1 for
-/// peaks between [`TORQUE_LOW_NM`] and [`TORQUE_HIGH_NM`], else the peak over the nearer end.
-pub fn output_scale(tau_max: f64) -> f64 {
-    if tau_max < TORQUE_LOW_NM {
-        (tau_max / TORQUE_LOW_NM).max(OUTPUT_SCALE_FLOOR)
-    } else if tau_max > TORQUE_HIGH_NM {
-        tau_max / TORQUE_HIGH_NM
+/// peaks within `[low, high]` (by default [`TORQUE_LOW_NM`], [`TORQUE_HIGH_NM`];
+/// `nn.robust.auto_output_band_nm`), else the peak over the nearer end.
+pub fn output_scale(tau_max: f64, [low, high]: [f64; 2]) -> f64 {
+    if tau_max < low {
+        (tau_max / low).max(OUTPUT_SCALE_FLOOR)
+    } else if tau_max > high {
+        tau_max / high
     } else {
         1.0
     }
@@ -364,6 +369,12 @@ impl Config {
         }
         let beta = network_factor(self.nn.hidden, self.nn.init_range, self.nn.activation);
         let scales = scales_output(&auto);
+        let band = self
+            .nn
+            .robust
+            .as_ref()
+            .and_then(|r| r.auto_output_band_nm)
+            .unwrap_or([TORQUE_LOW_NM, TORQUE_HIGH_NM]);
         let per_joint = along(chain, &reference)
             .into_iter()
             .zip(&names)
@@ -371,7 +382,11 @@ impl Config {
                 let kp = (a.m_jj_max * OMEGA_N * OMEGA_N).max(a.g_max / SAG_RAD);
                 let kd = 2.0 * ZETA * (kp * a.m_jj_max).sqrt();
                 let rate = a.rate.max(a.tau_max / SETTLE_S).max(RATE_FLOOR);
-                let s = if scales { output_scale(a.tau_max) } else { 1.0 };
+                let s = if scales {
+                    output_scale(a.tau_max, band)
+                } else {
+                    1.0
+                };
                 let beta_j = 1.0 + s * s * (beta - 1.0);
                 JointDesign {
                     joint: name.clone(),
@@ -420,6 +435,7 @@ impl Config {
                 horizon_s: HORIZON_S,
                 settle_s: SETTLE_S,
                 rate_window_s: RATE_WINDOW_S,
+                output_band_nm: scales.then_some(band),
             },
             joints: per_joint,
         });

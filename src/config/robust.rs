@@ -53,6 +53,13 @@ pub struct RobustConfig {
     /// Adaptive α: α_max (N m/s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha_max: Option<f64>,
+    /// With `sigma_w2_radius` or `projection_b_w2` given as `"auto"`: the band [low, high] of
+    /// a joint's peak ideal torque max |τ*_j| (N m) in which its output layer keeps the base
+    /// numbers; below it the layer is scaled by max |τ*_j| / low, above by max |τ*_j| / high
+    /// (absent: [1, 80], [`crate::config::design::TORQUE_LOW_NM`] and `TORQUE_HIGH_NM`;
+    /// `[T, T]` scales every joint by max |τ*_j| / T).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub auto_output_band_nm: Option<[f64; 2]>,
 }
 
 /// The largest radius or gain a key takes (beyond it the products in the law overflow long
@@ -111,6 +118,16 @@ impl RobustConfig {
             ("projection_b_w1", self.projection_b_w1),
             ("projection_b_w2", self.projection_b_w2),
         ])?;
+        if let Some([low, high]) = self.auto_output_band_nm {
+            range("auto_output_band_nm", low, true)?;
+            range("auto_output_band_nm", high, true)?;
+            if low > high {
+                return bad(
+                    "auto_output_band_nm",
+                    format!("its low end {low} must be <= its high end {high}"),
+                );
+            }
+        }
         if let Some(v) = self.projection_b_w1 {
             range("projection_b_w1", v, true)?;
         }
