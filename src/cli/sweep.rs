@@ -8,7 +8,6 @@ use clap::{Args, Subcommand};
 use super::common::{after_print, bad_input, error, fail, install_stop_handler, print_out};
 use super::common::{progress_bar, ExperimentArgs, STOP};
 use super::exit::{self, Classify};
-use crate::report::text::pad;
 use crate::study::{self, SweepAxis, SweepOptions};
 
 #[derive(Debug, Args)]
@@ -201,50 +200,7 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
 
 /// Prints a sweep's (or a merge's) table and maps its outcome to an exit code.
 fn sweep_report(report: study::SweepReport) -> u8 {
-    let cell =
-        |v: Option<f64>, scale: f64| v.map_or("n/a".to_string(), |v| format!("{:.3}", v * scale));
-    let joints = |vs: &[Option<f64>], scale: f64| {
-        vs.iter()
-            .map(|v| cell(*v, scale))
-            .collect::<Vec<_>>()
-            .join("/")
-    };
-    let param: String = report
-        .rows
-        .first()
-        .map(|r| r.param.clone())
-        .unwrap_or_default();
-    let width = report
-        .rows
-        .iter()
-        .map(|r| r.value.chars().count())
-        .chain([param.chars().count(), 16])
-        .max()
-        .unwrap_or(16);
-    let mut text = format!(
-        "{}  {:>11}  {:>16}  {:>16}  {:>16}  {:>13}\n",
-        pad(&param, width),
-        "status",
-        "RMS e mrad",
-        "τc share %",
-        "PD RMS e mrad",
-        "τc elim s"
-    );
-    for r in &report.rows {
-        text += &format!(
-            "{}  {:>11}  {:>16}  {:>16}  {:>16}  {:>13}\n",
-            pad(&r.value, width),
-            r.status,
-            joints(&r.rms_e_rad, 1e3),
-            joints(&r.tau_c_share, 100.0),
-            joints(&r.pd_rms_e_rad, 1e3),
-            joints(&r.tau_c_eliminated_from_s, 1.0),
-        );
-    }
-    text += &format!("\nsweep table in {}\n", report.csv.display());
-    if let Some(Ok(png)) = &report.heatmap {
-        text += &format!("heat map in {}\n", png.display());
-    }
+    let text = report.to_string();
     let printed = print_out(&text);
     let code = if let Some(Err(reason)) = &report.heatmap {
         error(format!(

@@ -17,6 +17,8 @@
 //! * **Statuses**: [`CellStatus`], serialized as the strings of the tables (`completed`,
 //!   `diverged`, `interrupted`, `output_failed`, `failed`, `skipped`).
 
+use std::collections::HashSet;
+use std::ffi::OsString;
 use std::fmt;
 use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -191,14 +193,15 @@ pub fn preflight(run: &RunOptions) -> Result<(), RunError> {
 /// Refuses, unless `force`, the first cell folder among `folders` that holds one of the
 /// files a run writes (`experiment::OUTPUTS`): without this a cell would refuse its folder
 /// only once the others had run.
-pub fn refuse_existing_results<'a>(
-    folders: impl IntoIterator<Item = &'a Path>,
+pub fn refuse_existing_results(
+    folders: impl IntoIterator<Item = impl AsRef<Path>>,
     force: bool,
 ) -> Result<(), OutputError> {
     if force {
         return Ok(());
     }
     for folder in folders {
+        let folder = folder.as_ref();
         for file in crate::experiment::OUTPUTS {
             let path = folder.join(file);
             if std::fs::symlink_metadata(&path).is_ok() {
@@ -219,11 +222,11 @@ pub fn refuse_existing_results<'a>(
 pub fn retire_tables(
     tables: impl IntoIterator<Item = PathBuf>,
     dir: &Path,
-    writes: &[PathBuf],
+    writes: impl IntoIterator<Item = impl AsRef<Path>>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let names: std::collections::HashSet<&std::ffi::OsStr> =
-        writes.iter().filter_map(|w| w.file_name()).collect();
-    let mut removed = Vec::new();
+    // Each table's listed folder names (the tables are read first, so that `writes`, which
+    // may be a whole sweep's points made one by one, is walked once).
+    let mut listed: Vec<(PathBuf, HashSet<OsString>)> = Vec::new();
     for table in tables {
         let Ok(mut reader) = csv::Reader::from_path(&table) else {
             continue;
@@ -235,12 +238,31 @@ pub fn retire_tables(
         else {
             continue;
         };
-        let stale = reader.records().map_while(Result::ok).any(|record| {
-            record
-                .get(column)
-                .and_then(|f| Path::new(f).file_name())
-                .is_some_and(|name| names.contains(name) && dir.join(name).exists())
-        });
+        let names = reader
+            .records()
+            .map_while(Result::ok)
+            .filter_map(|record| {
+                let name = Path::new(record.get(column)?).file_name()?;
+                Some(name.to_os_string())
+            })
+            .collect();
+        listed.push((table, names));
+    }
+    let mut stale = vec![false; listed.len()];
+    if !listed.is_empty() {
+        for write in writes {
+            let Some(name) = write.as_ref().file_name() else {
+                continue;
+            };
+            for (k, (_, names)) in listed.iter().enumerate() {
+                if !stale[k] && names.contains(name) && dir.join(name).exists() {
+                    stale[k] = true;
+                }
+            }
+        }
+    }
+    let mut removed = Vec::new();
+    for ((table, _), stale) in listed.into_iter().zip(stale) {
         if stale {
             std::fs::remove_file(&table).map_err(|source| {
                 OutputError::Io(WriteError {
@@ -279,7 +301,7 @@ pub fn shard_tables(dir: &Path, table: &str) -> Vec<PathBuf> {
 pub fn remove_unlisted_runs(
     table: &Path,
     dir: &Path,
-    keep: &[PathBuf],
+    keep: impl IntoIterator<Item = impl AsRef<Path>>,
 ) -> Result<Vec<PathBuf>, OutputError> {
     let Ok(mut reader) = csv::Reader::from_path(table) else {
         return Ok(Vec::new());
@@ -291,16 +313,24 @@ pub fn remove_unlisted_runs(
     else {
         return Ok(Vec::new());
     };
+    // The listed folders in table order, once each, less the ones kept (`keep` walked once).
     let mut listed: Vec<PathBuf> = Vec::new();
+    let mut unkept: HashSet<PathBuf> = HashSet::new();
     for record in reader.records().map_while(Result::ok) {
         let Some(name) = record.get(column).and_then(|f| Path::new(f).file_name()) else {
             continue;
         };
         let folder = dir.join(name);
-        if !keep.contains(&folder) && !listed.contains(&folder) {
+        if unkept.insert(folder.clone()) {
             listed.push(folder);
         }
     }
+    if !listed.is_empty() {
+        for folder in keep {
+            unkept.remove(folder.as_ref());
+        }
+    }
+    listed.retain(|folder| unkept.contains(folder));
     // Every folder checked (and locked) first, then removed: a refusal removes nothing.
     let mut held = Vec::new();
     for folder in listed {

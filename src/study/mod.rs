@@ -22,7 +22,7 @@ pub mod sweep;
 pub use self::engine::CellStatus;
 pub use self::points::{
     folder_names, grid_points, point_count, point_folder_names, seed_values, sweep_points, Point,
-    SweepAxis,
+    SweepAxis, SweepPoints,
 };
 pub use self::scale::{merge, RandomRange, RandomSearch, Shard, ShardInfo};
 pub use self::sweep::{

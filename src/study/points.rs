@@ -9,6 +9,7 @@
 
 use std::collections::{HashMap, HashSet};
 
+use super::scale::RandomSearch;
 use super::sweep::{SweepError, SweepOptions, SEED_KEY};
 use crate::config::clip;
 use crate::config::layers::set_value;
@@ -229,9 +230,29 @@ pub fn point_count(opts: &SweepOptions) -> Option<u64> {
 
 /// Every point of the sweep in order: the random points (if any) crossed with the grid.
 pub fn sweep_points(opts: &SweepOptions) -> Result<Vec<Point>, SweepError> {
+    check_keys(opts)?;
+    let grid = grid_points(&opts.axes);
     let Some(random) = &opts.random else {
-        check_axes(&opts.axes)?;
-        return Ok(grid_points(&opts.axes));
+        return Ok(grid);
+    };
+    Ok(random
+        .points()
+        .into_iter()
+        .flat_map(|r| {
+            grid.iter().map(move |g| {
+                let mut p = r.clone();
+                p.extend(g.iter().cloned());
+                p
+            })
+        })
+        .collect())
+}
+
+/// Refuses the sweep's keys as [`sweep_points`] does: an empty or malformed axis, a key given
+/// twice (among the axes and the random ranges), a malformed random search.
+fn check_keys(opts: &SweepOptions) -> Result<(), SweepError> {
+    let Some(random) = &opts.random else {
+        return check_axes(&opts.axes);
     };
     random.check()?;
     if !opts.axes.is_empty() {
@@ -256,18 +277,154 @@ pub fn sweep_points(opts: &SweepOptions) -> Result<Vec<Point>, SweepError> {
             }
         }
     }
-    let grid = grid_points(&opts.axes);
-    Ok(random
-        .points()
-        .into_iter()
-        .flat_map(|r| {
-            grid.iter().map(move |g| {
-                let mut p = r.clone();
-                p.extend(g.iter().cloned());
-                p
-            })
-        })
-        .collect())
+    Ok(())
+}
+
+/// The points of a sweep without listing them: point `i` (in [`sweep_points`] order) and its
+/// folder name (as [`point_folder_names`] names it among all the points) are computed from
+/// `i` alone, so a sweep's memory does not grow with its grid.
+///
+/// A grid point is `i` written in the mixed radix of the axes' lengths (the last axis
+/// fastest); a random point is drawn alone ([`RandomSearch::point`]). The folder names that
+/// need a `-2`, `-3`, … suffix are found once, when the points are made, and kept (they are
+/// few): for a grid whose keys' values each give a name part of their own (and whose names
+/// are not cut), no name can repeat and nothing is kept or listed; otherwise every point's
+/// name is made once, to find the repeats.
+#[derive(Debug, Clone)]
+pub struct SweepPoints {
+    axes: Vec<SweepAxis>,
+    random: Option<RandomSearch>,
+    grid_len: usize,
+    len: usize,
+    /// The folder names that are not the point's own sanitized name, by point index.
+    renamed: HashMap<usize, String>,
+}
+
+impl SweepPoints {
+    /// The points of `opts`, its keys checked as [`sweep_points`] checks them; refused when
+    /// they are more than a `usize` counts.
+    pub fn new(opts: &SweepOptions) -> Result<Self, SweepError> {
+        check_keys(opts)?;
+        let too_many = || SweepError::Usage("the sweep has more points than can be counted".into());
+        let grid_len = opts
+            .axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+            .ok_or_else(too_many)?;
+        let len = match &opts.random {
+            Some(r) => grid_len.checked_mul(r.points).ok_or_else(too_many)?,
+            None => grid_len,
+        };
+        let mut points = SweepPoints {
+            axes: opts.axes.clone(),
+            random: opts.random.clone(),
+            grid_len,
+            len,
+            renamed: HashMap::new(),
+        };
+        if points.random.is_some() || !points.distinct_by_parts() {
+            points.renamed = points.repeated_names();
+        }
+        Ok(points)
+    }
+
+    /// How many points.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The keys of every point, in order (the random keys first).
+    pub fn keys(&self) -> Vec<String> {
+        let random = self.random.iter().flat_map(|r| &r.ranges).map(|r| &r.param);
+        random
+            .chain(self.axes.iter().map(|a| &a.param))
+            .cloned()
+            .collect()
+    }
+
+    /// Point `i` (0-based, below [`len`](Self::len)).
+    pub fn point(&self, i: usize) -> Point {
+        let (r, mut g) = (i / self.grid_len.max(1), i % self.grid_len.max(1));
+        let mut point = match &self.random {
+            Some(random) => random.point(r),
+            None => Vec::with_capacity(self.axes.len()),
+        };
+        let at = point.len();
+        for axis in self.axes.iter().rev() {
+            let n = axis.values.len();
+            point.insert(at, (axis.param.clone(), axis.values[g % n].clone()));
+            g /= n;
+        }
+        point
+    }
+
+    /// The folder name of point `i`: its [`point_folder_names`] name among all the points.
+    pub fn folder_name(&self, i: usize) -> String {
+        match self.renamed.get(&i) {
+            Some(name) => name.clone(),
+            None => point_folder_name(&self.point(i)),
+        }
+    }
+
+    /// The points in order.
+    pub fn iter(&self) -> impl Iterator<Item = Point> + '_ {
+        (0..self.len).map(|i| self.point(i))
+    }
+
+    /// Whether no two grid points can give one folder name: on every axis no two values give
+    /// the same name part (ignoring case), and no name is long enough to be cut.
+    fn distinct_by_parts(&self) -> bool {
+        // The commas between the parts, then each axis's longest part.
+        let mut longest = self.axes.len().saturating_sub(1);
+        for axis in &self.axes {
+            let mut parts = HashSet::new();
+            let mut widest = 0;
+            for v in &axis.values {
+                let part = point_folder_name(&[(axis.param.clone(), v.clone())]);
+                widest = widest.max(part.len());
+                if part.len() >= MAX_FOLDER_NAME || !parts.insert(part.to_lowercase()) {
+                    return false;
+                }
+            }
+            longest += widest;
+        }
+        longest <= MAX_FOLDER_NAME
+    }
+
+    /// The names [`unique_names`] gives the points whose own name an earlier point took, made
+    /// without listing the names: a point keeps its own name unless an earlier point has it
+    /// (ignoring case); then it takes the first `-2`, `-3`, … that is no point's own name and
+    /// no earlier point's suffixed name.
+    fn repeated_names(&self) -> HashMap<usize, String> {
+        let key = |name: &str| name.to_lowercase();
+        let mut all = HashSet::new();
+        let mut repeats = Vec::new();
+        for i in 0..self.len {
+            if !all.insert(key(&point_folder_name(&self.point(i)))) {
+                repeats.push(i);
+            }
+        }
+        let mut suffixed = HashSet::new();
+        let mut renamed = HashMap::new();
+        for i in repeats {
+            let base = point_folder_name(&self.point(i));
+            let mut k = 2u64;
+            let name = loop {
+                let name = format!("{base}-{k}");
+                if !all.contains(&key(&name)) && suffixed.insert(key(&name)) {
+                    break name;
+                }
+                k += 1;
+            };
+            renamed.insert(i, name);
+        }
+        renamed
+    }
 }
 
 #[cfg(test)]
@@ -363,6 +520,95 @@ mod tests {
         assert!(key_twice("nn.alpha", "nn.alpha").is_err());
         assert!(key_twice("nn", "nn.alpha").is_err());
         key_twice("nn.alpha", "nn.alphabet").unwrap();
+    }
+
+    fn options(axes: &[(&str, &[&str])], random: Option<RandomSearch>) -> SweepOptions {
+        SweepOptions {
+            model: "m.xml".into(),
+            config: None,
+            sets: Vec::new(),
+            axes: axes
+                .iter()
+                .map(|(param, v)| SweepAxis {
+                    param: param.to_string(),
+                    values: values(v),
+                })
+                .collect(),
+            out_dir: "out".into(),
+            force: false,
+            plant: crate::experiment::PlantKind::Mujoco,
+            plots: false,
+            random,
+            shard: None,
+        }
+    }
+
+    /// Point i of the lazy points, and its folder name, are the i-th of the listed ones.
+    fn assert_same_as_listed(opts: &SweepOptions) -> SweepPoints {
+        let listed = sweep_points(opts).unwrap();
+        let names = point_folder_names(&listed);
+        let lazy = SweepPoints::new(opts).unwrap();
+        assert_eq!(lazy.len(), listed.len());
+        for (i, (point, name)) in listed.iter().zip(&names).enumerate() {
+            assert_eq!(&lazy.point(i), point, "point {i}");
+            assert_eq!(&lazy.folder_name(i), name, "folder of point {i}");
+        }
+        assert_eq!(lazy.iter().collect::<Vec<_>>(), listed);
+        if let Some(first) = listed.first() {
+            let keys: Vec<String> = first.iter().map(|(k, _)| k.clone()).collect();
+            assert_eq!(lazy.keys(), keys);
+        }
+        lazy
+    }
+
+    #[test]
+    fn points_by_index_are_the_listed_points_with_their_folder_names() {
+        // A grid whose names cannot repeat: nothing is kept.
+        let plain = options(
+            &[
+                ("a", &["1", "2", "3"]),
+                ("b", &["x", "y"]),
+                ("c", &["p", "q"]),
+            ],
+            None,
+        );
+        assert!(assert_same_as_listed(&plain).renamed.is_empty());
+        // Names that repeat (TOML-distinct values, one sanitized name, or one name but for
+        // case), a suffix that is another point's own name, and names cut at the limit.
+        // Each part is under the limit, the joined name is not.
+        let long = "x".repeat(196);
+        let (long1, long2) = (format!("{long}1"), format!("{long}2"));
+        for axes in [
+            &[("a", &["3_00", "3#00", "3 00"][..]), ("b", &["1", "2"])][..],
+            &[("a", &["a b", "a_b", "a_b-2", "A_B"]), ("b", &["u", "U"])],
+            &[("k", &["v", "V", "v-2"])],
+            &[("a", &[long1.as_str(), long2.as_str()]), ("b", &["1", "2"])],
+        ] {
+            let lazy = assert_same_as_listed(&options(axes, None));
+            assert!(!lazy.renamed.is_empty(), "{axes:?}");
+        }
+        // Random search crossed with a grid; whole numbers in a small range repeat points.
+        let random = |points, ranges: &[&str]| {
+            Some(RandomSearch {
+                points,
+                seed: 3,
+                ranges: ranges
+                    .iter()
+                    .map(|r| super::super::scale::parse_range(r, false).unwrap())
+                    .collect(),
+            })
+        };
+        let lazy = assert_same_as_listed(&options(
+            &[("nn.seed", &["1", "2"])],
+            random(40, &["nn.hidden=2:4", "nn.alpha=10.0:1000.0:log"]),
+        ));
+        assert!(
+            lazy.renamed.is_empty(),
+            "real draws do not repeat: {:?}",
+            lazy.renamed
+        );
+        let lazy = assert_same_as_listed(&options(&[], random(30, &["nn.hidden=2:4"])));
+        assert_eq!(lazy.renamed.len(), 27, "3 values, 30 points");
     }
 
     #[test]

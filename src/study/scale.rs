@@ -123,6 +123,17 @@ impl RandomSearch {
         Ok(())
     }
 
+    /// The point `r` (0-based) of [`points`](Self::points), drawn alone: the stream is
+    /// sought to its first draw (each draw takes two 32-bit words of the stream).
+    pub fn point(&self, r: usize) -> Vec<(String, String)> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_word_pos(r as u128 * self.ranges.len() as u128 * 2);
+        self.ranges
+            .iter()
+            .map(|range| (range.param.clone(), range.draw(rng.gen::<f64>())))
+            .collect()
+    }
+
     /// The points, each key with its value as `--set` takes it, in range order.
     pub fn points(&self) -> Vec<Vec<(String, String)>> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
@@ -598,6 +609,10 @@ mod tests {
         };
         let a = search(7).points();
         assert_eq!(a, search(7).points());
+        // Each point drawn alone (the stream sought to it) is the same point.
+        for r in [0, 1, 2, 63, 100, 199] {
+            assert_eq!(search(7).point(r), a[r], "point {r}");
+        }
         assert_ne!(a, search(8).points());
         let mut hidden_seen = [false; 10];
         for p in &a {

@@ -1,5 +1,7 @@
 //! Unit tests of [`super`].
 
+use std::path::Path;
+
 use super::*;
 
 /// A short sweep of `nn.alpha` over `alpha` on the paper's arm, into `dir/sweep`.

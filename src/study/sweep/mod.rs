@@ -32,13 +32,13 @@
 //!   folders: [`points`](super::points); the parallel runs: [`engine`].
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
 use super::budget::{model_dof, study_threads, Estimate};
 use super::engine::{self, CellStatus, OnStop, Outcome};
-use super::points::{param_and_value, point_folder_names, point_label, sweep_points, Point};
+use super::points::{point_label, Point, SweepPoints};
 use super::scale::{self, RandomSearch, Shard, ShardInfo};
 use crate::config::{clip, Config, ConfigError};
 use crate::experiment::{
@@ -49,6 +49,13 @@ use crate::plot::{self, PlotError};
 use crate::sim::WriteError;
 
 pub use super::points::SweepAxis;
+pub(super) use heatmap::{draw_heatmap, heatmap_axes};
+
+use table::{row_of, write_rows};
+pub use table::{sweep_columns, SweepReport, SweepRow};
+
+mod heatmap;
+mod table;
 
 /// The sweep's table, in the sweep folder.
 pub const SWEEP_CSV: &str = "sweep.csv";
@@ -90,123 +97,6 @@ pub struct SweepOptions {
     pub random: Option<RandomSearch>,
     /// Run only this shard of the points (its table in `out_dir/shard-K-of-N/`).
     pub shard: Option<Shard>,
-}
-
-/// One row of `sweep.csv` (empty cells where a metric does not exist). Per-joint metrics
-/// have one entry per joint; the CSV numbers them `rms_e1_rad, rms_e2_rad, …`.
-#[derive(Debug, Clone, PartialEq)]
-#[allow(missing_docs)]
-pub struct SweepRow {
-    /// The point: each key with its value as given, in axis order.
-    pub point: Point,
-    /// The `param` cell: the keys joined by `;` (a rendering of `point`).
-    pub param: String,
-    /// The `value` cell: the values joined by `;` (a rendering of `point`).
-    pub value: String,
-    pub status: CellStatus,
-    pub rows: u64,
-    pub rms_e_rad: Vec<Option<f64>>,
-    pub tau_c_share: Vec<Option<f64>>,
-    pub tau_c_eliminated_from_s: Vec<Option<f64>>,
-    pub hitting_time_s: Vec<Option<f64>>,
-    pub condition_11_holds: Vec<Option<bool>>,
-    pub pd_rms_e_rad: Vec<Option<f64>>,
-    pub folder: String,
-    /// Why the point failed (status `failed`); empty otherwise.
-    pub error: String,
-}
-
-/// The per-joint columns of `sweep.csv`: (prefix, suffix) around the joint number.
-const JOINT_COLUMNS: [(&str, &str); 6] = [
-    ("rms_e", "_rad"),
-    ("tau_c_share", ""),
-    ("tau_c_eliminated_from", "_s"),
-    ("hitting_time", "_s"),
-    ("condition_11_holds", ""),
-    ("pd_rms_e", "_rad"),
-];
-
-/// The header of `sweep.csv` for an arm of `dof` joints; `grid_keys` are the keys of a grid
-/// of several keys (each gets a column after `value`), empty for one key.
-pub fn sweep_columns(grid_keys: &[String], dof: usize) -> Vec<String> {
-    let mut names: Vec<String> = vec!["param".into(), "value".into()];
-    names.extend(grid_keys.iter().cloned());
-    names.extend(["status".to_string(), "rows".to_string()]);
-    for (prefix, suffix) in JOINT_COLUMNS {
-        for j in 1..=dof {
-            names.push(format!("{prefix}{j}{suffix}"));
-        }
-    }
-    names.push("folder".into());
-    names.push("error".into());
-    names
-}
-
-impl SweepRow {
-    /// The row's cells, in the order of [`sweep_columns`] for `dof` joints (a failed point has
-    /// no per-joint values: its cells are empty); `grid` adds one cell per key.
-    pub fn cells(&self, grid: bool, dof: usize) -> Vec<String> {
-        let num = |v: &Option<f64>| v.map(|v| ryu::Buffer::new().format(v).to_string());
-        let mut cells = vec![self.param.clone(), self.value.clone()];
-        if grid {
-            cells.extend(self.point.iter().map(|(_, v)| v.clone()));
-        }
-        cells.extend([self.status.name().to_string(), self.rows.to_string()]);
-        let padded = |mut group: Vec<String>| {
-            group.resize(dof, String::new());
-            group
-        };
-        for group in [
-            &self.rms_e_rad,
-            &self.tau_c_share,
-            &self.tau_c_eliminated_from_s,
-            &self.hitting_time_s,
-        ] {
-            cells.extend(padded(
-                group.iter().map(|v| num(v).unwrap_or_default()).collect(),
-            ));
-        }
-        cells.extend(padded(
-            self.condition_11_holds
-                .iter()
-                .map(|v| v.map(|b| b.to_string()).unwrap_or_default())
-                .collect(),
-        ));
-        cells.extend(padded(
-            self.pd_rms_e_rad
-                .iter()
-                .map(|v| num(v).unwrap_or_default())
-                .collect(),
-        ));
-        cells.push(self.folder.clone());
-        cells.push(self.error.clone());
-        cells
-    }
-
-    /// The largest RMS e after the transient over the joints, when every joint has one.
-    pub fn max_rms_e_rad(&self) -> Option<f64> {
-        max_over_joints(&self.rms_e_rad)
-    }
-
-    /// The row of a point that failed.
-    pub(super) fn failed(point: &[(String, String)], folder: &Path, error: String) -> Self {
-        let (param, value) = param_and_value(point);
-        SweepRow {
-            point: point.to_vec(),
-            param,
-            value,
-            status: CellStatus::Failed,
-            rows: 0,
-            rms_e_rad: Vec::new(),
-            tau_c_share: Vec::new(),
-            tau_c_eliminated_from_s: Vec::new(),
-            hitting_time_s: Vec::new(),
-            condition_11_holds: Vec::new(),
-            pd_rms_e_rad: Vec::new(),
-            folder: folder.display().to_string(),
-            error,
-        }
-    }
 }
 
 /// Why a sweep could not run or save.
@@ -284,58 +174,6 @@ pub struct PointFailure {
     pub error: PointError,
 }
 
-/// What a sweep reports.
-#[derive(Debug)]
-pub struct SweepReport {
-    /// One row per point, in [`grid_points`](super::grid_points) order; failed points included.
-    pub rows: Vec<SweepRow>,
-    /// Where `sweep.csv` is.
-    pub csv: PathBuf,
-    /// Whether a signal stopped any run.
-    pub interrupted: bool,
-    /// The points that failed, in point order (their rows are `failed`).
-    pub failures: Vec<PointFailure>,
-    /// `sweep_heatmap.png` when the grid has two heat-map axes: where it is, or why it could
-    /// not be drawn (the table is written either way).
-    pub heatmap: Option<Result<PathBuf, String>>,
-}
-
-fn max_over_joints(values: &[Option<f64>]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values
-        .iter()
-        .try_fold(f64::NEG_INFINITY, |m, v| v.map(|v| m.max(v)))
-}
-
-fn row_of(point: &[(String, String)], folder: &Path, summary: &crate::report::Summary) -> SweepRow {
-    let m = &summary.metrics;
-    let th = summary.theorem.as_ref();
-    let base = summary.baseline.as_ref().map(|b| &b.metrics);
-    let n = m.len();
-    let (param, value) = param_and_value(point);
-    SweepRow {
-        point: point.to_vec(),
-        param,
-        value,
-        status: CellStatus::from(&summary.status),
-        rows: summary.rows,
-        rms_e_rad: m.iter().map(|j| j.rms_e_after_rad).collect(),
-        tau_c_share: m.iter().map(|j| j.tau_c_share_after).collect(),
-        tau_c_eliminated_from_s: m.iter().map(|j| j.tau_c_eliminated_from_s).collect(),
-        hitting_time_s: m.iter().map(|j| j.hitting_time_s).collect(),
-        condition_11_holds: (0..n)
-            .map(|j| th.and_then(|t| t.get(j)).map(|t| t.condition_11_holds))
-            .collect(),
-        pd_rms_e_rad: (0..n)
-            .map(|j| base.and_then(|b| b.get(j)).and_then(|b| b.rms_e_after_rad))
-            .collect(),
-        folder: folder.display().to_string(),
-        error: String::new(),
-    }
-}
-
 /// Runs the sweep. Every value's config is resolved (and validated) before any run starts.
 pub fn sweep(opts: &SweepOptions, stop: &AtomicBool) -> Result<SweepReport, SweepError> {
     sweep_observed(opts, stop, &|_, _| {})
@@ -350,83 +188,6 @@ pub fn sweep_observed(
     sweep_with(opts, stop, progress, |run, stop, plan| {
         experiment::run_with(run, stop, &mut (), plan)
     })
-}
-
-/// The two axes of the heat map: the keys other than [`SEED_KEY`] with several values, when
-/// there are exactly two.
-pub(super) fn heatmap_axes(axes: &[SweepAxis]) -> Option<(usize, usize)> {
-    let varying: Vec<usize> = (0..axes.len())
-        .filter(|&i| axes[i].param != SEED_KEY && axes[i].values.len() > 1)
-        .collect();
-    match varying[..] {
-        [a, b] => Some((a, b)),
-        _ => None,
-    }
-}
-
-/// Draws the heat map of `rows` (in [`grid_points`](super::grid_points) order) over axes `a`
-/// (rows of the map) and `b` (columns).
-pub(super) fn draw_heatmap(
-    png: &Path,
-    axes: &[SweepAxis],
-    (a, b): (usize, usize),
-    rows: &[SweepRow],
-) -> Result<(), PlotError> {
-    let (na, nb) = (axes[a].values.len(), axes[b].values.len());
-    // Which cell each point falls in: its index along axis a and along axis b.
-    let strides: Vec<usize> = (0..axes.len())
-        .map(|i| axes[i + 1..].iter().map(|x| x.values.len()).product())
-        .collect();
-    let mut sums = vec![vec![(0.0, 0usize, 0usize); nb]; na];
-    for (k, row) in rows.iter().enumerate() {
-        let (i, j) = ((k / strides[a]) % na, (k / strides[b]) % nb);
-        let cell = &mut sums[i][j];
-        cell.2 += 1;
-        if let (true, Some(e)) = (row.status == CellStatus::Completed, row.max_rms_e_rad()) {
-            cell.0 += e;
-            cell.1 += 1;
-        }
-    }
-    let cells: Vec<Vec<plot::HeatCell>> = sums
-        .iter()
-        .map(|line| {
-            line.iter()
-                .map(|&(sum, ok, all)| plot::HeatCell {
-                    value: (ok > 0).then(|| sum / ok as f64 * 1e3),
-                    note: (ok < all).then(|| format!("{ok}/{all} runs")),
-                })
-                .collect()
-        })
-        .collect();
-    let seeds = axes
-        .iter()
-        .find(|x| x.param == SEED_KEY)
-        .map_or(1, |x| x.values.len());
-    // The keys held at one value, named in the title.
-    let fixed: Vec<String> = axes
-        .iter()
-        .filter(|x| x.param != SEED_KEY && x.values.len() == 1)
-        .map(|x| format!("{}={}", x.param, x.values[0]))
-        .collect();
-    let fixed = if fixed.is_empty() {
-        String::new()
-    } else {
-        format!(", {}", fixed.join(", "))
-    };
-    plot::heatmap(
-        png,
-        &plot::HeatMap {
-            title: &format!(
-                "max-joint RMS e after the transient (mrad), mean of {seeds} seed{}{fixed}",
-                if seeds == 1 { "" } else { "s" }
-            ),
-            y_label: &axes[a].param,
-            y_ticks: &axes[a].values,
-            x_label: &axes[b].param,
-            x_ticks: &axes[b].values,
-            cells: &cells,
-        },
-    )
 }
 
 /// What identifies a sweep for its shards: the same text on every machine that runs one.
@@ -446,7 +207,7 @@ fn fingerprint(opts: &SweepOptions) -> String {
 /// What the paths of a shard held: the SHA-256 (hex) of the model file's bytes, then of the
 /// resolved config of the sweep's first point (the same in every shard; it holds the preset,
 /// `--config` and `--set` as they were read). Files the model includes are not hashed.
-fn contents_sha256(opts: &SweepOptions, all_points: &[Point]) -> Result<String, SweepError> {
+fn contents_sha256(opts: &SweepOptions, first: Option<&Point>) -> Result<String, SweepError> {
     use sha2::{Digest, Sha256};
     let model = crate::output::read_regular_file(&opts.model, MAX_MODEL_BYTES).map_err(|e| {
         SweepError::Usage(format!(
@@ -455,16 +216,13 @@ fn contents_sha256(opts: &SweepOptions, all_points: &[Point]) -> Result<String, 
         ))
     })?;
     let mut sets = opts.sets.clone();
-    if let Some(point) = all_points.first() {
+    if let Some(point) = first {
         sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
     }
     let (config, _) =
         Config::load_for_model(&opts.model, opts.config.as_deref(), &sets).map_err(|source| {
             SweepError::Config {
-                value: all_points
-                    .first()
-                    .map(|p| clip(&point_label(p)))
-                    .unwrap_or_default(),
+                value: first.map(|p| clip(&point_label(p))).unwrap_or_default(),
                 source,
             }
         })?;
@@ -507,6 +265,11 @@ pub fn sweep_with(
 }
 
 /// [`sweep_with`], refused when estimated above `max_hours` (none: no limit).
+///
+/// Memory does not grow with the grid but for the rows: the points are made from their
+/// index ([`SweepPoints`]), each point's config is resolved and checked and then dropped
+/// (the check keeps only the estimate's sums and the baselines' keys), and a point's run
+/// resolves its config again when it starts.
 fn sweep_limited(
     opts: &SweepOptions,
     max_hours: Option<f64>,
@@ -514,62 +277,69 @@ fn sweep_limited(
     progress: &(dyn Fn(usize, usize) + Sync),
     run_point: impl Fn(&RunOptions, &AtomicBool, BaselinePlan) -> Result<RunReport, RunError> + Sync,
 ) -> Result<SweepReport, SweepError> {
-    let all_points = sweep_points(opts)?;
-    let total_points = all_points.len();
+    let points = SweepPoints::new(opts)?;
+    let total_points = points.len();
     let mine: Vec<usize> = (0..total_points)
         .filter(|&i| opts.shard.is_none_or(|s| s.owns(i)))
         .collect();
     // Folder names come from the whole sweep, so a shard names its points as one machine would.
-    let all_names = point_folder_names(&all_points);
-    let points: Vec<Point> = mine.iter().map(|&i| all_points[i].clone()).collect();
-    let names: Vec<String> = mine.iter().map(|&i| all_names[i].clone()).collect();
-    let folders: Vec<PathBuf> = names.iter().map(|n| opts.out_dir.join(n)).collect();
-    // Every point's config resolved, and everything its run builds before its loop built
-    // once (the model, the config bound to the arm, the plant, the controller, the
-    // scenarios), before anything is written or runs: a point that could not start is
-    // refused here, naming its value and the key, not after the others ran.
-    let mut runs: Vec<(Point, RunOptions)> = Vec::with_capacity(points.len());
-    for (point, out_dir) in points.iter().zip(folders) {
-        // Answered within one point's check (milliseconds), however large the grid.
-        if stop.load(Ordering::Relaxed) {
-            return Err(SweepError::Interrupted);
-        }
+    let folder = |i: usize| opts.out_dir.join(points.folder_name(i));
+    let resolve = |i: usize| -> Result<(Point, RunOptions), ConfigError> {
+        let point = points.point(i);
         let mut sets = opts.sets.clone();
         sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
-        let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)
-            .map_err(|source| SweepError::Config {
-            value: clip(&point_label(point)),
-            source,
-        })?;
+        let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)?;
         let run = RunOptions {
             model: opts.model.clone(),
             config,
             preset,
-            out_dir,
+            out_dir: folder(i),
             force: opts.force,
             plant: opts.plant,
             plots: opts.plots,
         };
-        engine::preflight(&run).map_err(|source| SweepError::Point {
-            value: clip(&point_label(point)),
+        Ok((point, run))
+    };
+    // Every point's config resolved, and everything its run builds before its loop built
+    // once (the model, the config bound to the arm, the plant, the controller, the
+    // scenarios), before anything is written or runs: a point that could not start is
+    // refused here, naming its value and the key, not after the others ran. Each is dropped
+    // once checked: only the estimate's sums and one baseline per key are kept.
+    let mut steps = 0u64;
+    let mut baselines: HashMap<BaselineId, Arc<OnceLock<BaselineEnd>>> = HashMap::new();
+    for &i in &mine {
+        // Answered within one point's check (milliseconds), however large the grid.
+        if stop.load(Ordering::Relaxed) {
+            return Err(SweepError::Interrupted);
+        }
+        let (point, run) = resolve(i).map_err(|source| SweepError::Config {
+            value: clip(&point_label(&points.point(i))),
             source,
         })?;
-        runs.push((point.clone(), run));
+        engine::preflight(&run).map_err(|source| SweepError::Point {
+            value: clip(&point_label(&point)),
+            source,
+        })?;
+        let n = run.config.steps();
+        steps = steps.saturating_add(n);
+        if let Some(key) = experiment::baseline_key(&run) {
+            if baselines
+                .insert(baseline_id(&key), Arc::default())
+                .is_none()
+            {
+                steps = steps.saturating_add(n);
+            }
+        }
     }
     if let Some(max_hours) = max_hours {
         // Estimated from the resolved configs, before anything is written or runs.
-        let estimate = Estimate::of(
-            runs.iter().map(|(_, run)| run),
-            model_dof(&opts.model),
-            study_threads(),
-        );
-        estimate
+        Estimate::from_steps(mine.len(), steps, model_dof(&opts.model), study_threads())
             .check(max_hours, "sweep", "--max-hours")
             .map_err(SweepError::Usage)?;
     }
     // A shard records what its model and config files held before its points read them.
     let contents = match opts.shard {
-        Some(_) => Some(contents_sha256(opts, &all_points)?),
+        Some(_) => Some(contents_sha256(opts, points.iter().next().as_ref())?),
         None => None,
     };
     let heatmap = if opts.random.is_some() || opts.shard.is_some() {
@@ -606,63 +376,57 @@ fn sweep_limited(
         &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
         opts.force,
     )?;
-    engine::refuse_existing_results(
-        runs.iter().map(|(_, run)| run.out_dir.as_path()),
-        opts.force,
-    )?;
+    engine::refuse_existing_results(mine.iter().map(|&i| folder(i)), opts.force)?;
     if opts.force {
         // The previous table's points that this sweep (all its shards) will not run.
-        let every: Vec<PathBuf> = all_names.iter().map(|n| opts.out_dir.join(n)).collect();
-        engine::remove_unlisted_runs(&out.path(SWEEP_CSV), &opts.out_dir, &every)?;
+        engine::remove_unlisted_runs(
+            &out.path(SWEEP_CSV),
+            &opts.out_dir,
+            (0..total_points).map(folder),
+        )?;
     }
     // No table (this sweep's previous one, the merged one, a shard's) is left listing a
     // point this sweep is about to rerun.
-    let writes: Vec<PathBuf> = runs.iter().map(|(_, run)| run.out_dir.clone()).collect();
     let mut tables = vec![opts.out_dir.join(SWEEP_CSV)];
     tables.extend(engine::shard_tables(&opts.out_dir, SWEEP_CSV));
-    engine::retire_tables(tables, &opts.out_dir, &writes)?;
-    let baselines = shared_baselines(&runs);
-    let labels: Vec<(Point, PathBuf)> = runs
-        .iter()
-        .map(|(point, run)| (point.clone(), run.out_dir.clone()))
-        .collect();
-    let outcomes = engine::run_cells(runs, stop, OnStop::Skip, progress, |(_, run)| {
+    engine::retire_tables(tables, &opts.out_dir, mine.iter().map(|&i| folder(i)))?;
+    // Each point's run resolves its config again when it starts; what is kept is its row.
+    let outcomes = engine::run_cells(mine.clone(), stop, OnStop::Skip, progress, |i| {
+        let (point, run) = resolve(i).map_err(RunError::Config)?;
         let plan = experiment::baseline_key(&run)
-            .and_then(|key| baselines.get(&key).cloned())
+            .and_then(|key| baselines.get(&baseline_id(&key)).cloned())
             .map_or(BaselinePlan::Run, BaselinePlan::Once);
-        run_point(&run, stop, plan)
+        run_point(&run, stop, plan).map(|report| row_of(&point, &run.out_dir, &report.summary))
     });
     let mut rows = Vec::with_capacity(outcomes.len());
     let mut failures = Vec::new();
-    for ((point, folder), outcome) in labels.into_iter().zip(outcomes) {
+    for (&i, outcome) in mine.iter().zip(outcomes) {
         let error = match outcome {
-            Outcome::Ran(report) => {
-                rows.push(row_of(&point, &folder, &report.summary));
+            Outcome::Ran(row) => {
+                rows.push(row);
                 continue;
             }
             Outcome::Failed(e) => PointError::Run(e),
             Outcome::Panicked(message) => PointError::Panic(message),
             Outcome::Skipped => {
                 // A signal came before it started: a row that says so, and no folder.
-                let mut row = SweepRow::failed(&point, &folder, SKIPPED.into());
+                let mut row = SweepRow::failed(&points.point(i), &folder(i), SKIPPED.into());
                 row.status = CellStatus::Skipped;
                 rows.push(row);
                 continue;
             }
         };
-        rows.push(SweepRow::failed(&point, &folder, error.to_string()));
+        let point = points.point(i);
+        rows.push(SweepRow::failed(&point, &folder(i), error.to_string()));
         failures.push(PointFailure {
             value: point_label(&point),
-            folder,
+            folder: folder(i),
             error,
         });
     }
     let key_columns = opts.axes.len() > 1 || opts.random.is_some();
-    let grid_keys: Vec<String> = if key_columns {
-        all_points
-            .first()
-            .map(|p| p.iter().map(|(k, _)| k.clone()).collect())
-            .unwrap_or_default()
+    let grid_keys: Vec<String> = if key_columns && !points.is_empty() {
+        points.keys()
     } else {
         Vec::new()
     };
@@ -713,32 +477,13 @@ fn sweep_limited(
     })
 }
 
-/// One shared baseline per [`experiment::baseline_key`] among `runs`, computed by the first
-/// point that needs it (after its own loop) and used by the others.
-fn shared_baselines(runs: &[(Point, RunOptions)]) -> HashMap<String, Arc<OnceLock<BaselineEnd>>> {
-    runs.iter()
-        .filter_map(|(_, run)| experiment::baseline_key(run))
-        .map(|key| (key, Arc::new(OnceLock::new())))
-        .collect()
-}
+/// What identifies a baseline among a sweep's points: the SHA-256 of its
+/// [`experiment::baseline_key`] (the key holds a whole config; the digest is 32 bytes).
+type BaselineId = [u8; 32];
 
-/// Writes `sweep.csv` into `out`: every joint's columns for the model's `dof` (from the rows
-/// when the model cannot be read).
-fn write_rows(
-    out: &mut OutputDir,
-    grid_keys: &[String],
-    rows: &[SweepRow],
-    model_dof: Option<usize>,
-) -> Result<PathBuf, WriteError> {
-    let dof =
-        model_dof.unwrap_or_else(|| rows.iter().map(|r| r.rms_e_rad.len()).max().unwrap_or(0));
-    let grid = !grid_keys.is_empty();
-    engine::write_csv(
-        out,
-        SWEEP_CSV,
-        sweep_columns(grid_keys, dof),
-        rows.iter().map(|row| row.cells(grid, dof)),
-    )
+fn baseline_id(key: &str) -> BaselineId {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(key.as_bytes()).into()
 }
 
 #[cfg(test)]
