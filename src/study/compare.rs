@@ -404,150 +404,185 @@ fn compare_limited(
     }
     let mut sets = study.sets.clone();
     sets.extend(opts.sets.iter().cloned());
-    // Every cell's config, resolved and validated before anything runs.
-    let mut cells = Vec::new();
-    for named in &study.scenarios {
-        for &controller in &study.controllers {
-            for &seed in &study.seeds {
-                if stop.load(std::sync::atomic::Ordering::Relaxed) {
-                    return Err(CompareError::Interrupted);
-                }
-                let label = format!(
+    // Cell `i` (scenarios outermost, then controllers, then seeds): its scenario's name, its
+    // controller, its seed and its run, resolved and validated. Made from `i` alone, so no
+    // list of the cells' configs is kept: each is checked and dropped, and made again when
+    // its run starts.
+    let (nc, ns) = (study.controllers.len(), study.seeds.len());
+    let total = study.scenarios.len() * nc * ns;
+    let label_of = |i: usize| {
+        let (named, controller, seed) = (
+            &study.scenarios[i / (nc * ns)],
+            study.controllers[(i / ns) % nc],
+            study.seeds[i % ns],
+        );
+        (named, controller, seed)
+    };
+    let folder_of = |i: usize| {
+        let (named, controller, seed) = label_of(i);
+        opts.out_dir.join("cells").join(format!(
+            "{}__{}__seed{seed}",
+            folder_safe(&named.name),
+            controller_name(controller)
+        ))
+    };
+    let resolve = |i: usize| -> Result<RunOptions, CompareError> {
+        let (named, controller, seed) = label_of(i);
+        let label = format!(
+            "cell {} / {} / seed {seed}",
+            named.name,
+            controller_name(controller)
+        );
+        // The cell's controller is set after loading (below), so that a config with
+        // `[nn.robust]` for the smfel cells loads for the others too.
+        let mut cell_sets = sets.clone();
+        cell_sets.push(format!("nn.seed={seed}"));
+        cell_sets.push("sim.baseline=false".into());
+        let cfg_err = |source| CompareError::Config {
+            cell: label.clone(),
+            source,
+        };
+        let (mut config, preset) =
+            Config::load_for_model(&opts.model, opts.config.as_deref(), &cell_sets)
+                .map_err(cfg_err)?;
+        let given = config.scenario.active();
+        if !given.is_empty() {
+            // Each cell's scenario is the study's: one from the config or --set would be
+            // replaced without a word.
+            return Err(CompareError::Study(format!(
+                "{}: [scenario.{}] is set, but compare gives every cell the study's scenario; \
+                 put it into a study file (--study) as a named scenario",
+                config.origin,
+                given.join("], [scenario.")
+            )));
+        }
+        config.scenario = seeded(&named.scenario, seed);
+        config.sim.controller = controller;
+        if controller != ControllerKind::Smfel {
+            // The robust variants belong to law (10); the other cells run without them, and
+            // record that.
+            config.nn.robust = None;
+        }
+        config.validate(&config.origin.clone()).map_err(cfg_err)?;
+        Ok(RunOptions {
+            model: opts.model.clone(),
+            config,
+            preset,
+            out_dir: folder_of(i),
+            force: opts.force,
+            plant: opts.plant,
+            plots: opts.cell_plots,
+        })
+    };
+    // Every cell's config, resolved and validated before anything runs; only the estimate's
+    // sum is kept.
+    let mut steps = 0u64;
+    for i in 0..total {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(CompareError::Interrupted);
+        }
+        let run = resolve(i)?;
+        // Built up to its loop before anything runs: a cell that could not start (no [pd]
+        // for a model without a preset, a scenario the plant cannot model) refuses the
+        // study here, on stderr, not as a failed row after the others.
+        engine::preflight(&run).map_err(|source| {
+            let (named, controller, seed) = label_of(i);
+            CompareError::Cell {
+                cell: format!(
                     "cell {} / {} / seed {seed}",
                     named.name,
                     controller_name(controller)
-                );
-                // The cell's controller is set after loading (below), so that a config with
-                // `[nn.robust]` for the smfel cells loads for the others too.
-                let mut cell_sets = sets.clone();
-                cell_sets.push(format!("nn.seed={seed}"));
-                cell_sets.push("sim.baseline=false".into());
-                let cfg_err = |source| CompareError::Config {
-                    cell: label.clone(),
-                    source,
-                };
-                let (mut config, preset) =
-                    Config::load_for_model(&opts.model, opts.config.as_deref(), &cell_sets)
-                        .map_err(cfg_err)?;
-                let given = config.scenario.active();
-                if !given.is_empty() {
-                    // Each cell's scenario is the study's: one from the config or --set would
-                    // be replaced without a word.
-                    return Err(CompareError::Study(format!(
-                        "{}: [scenario.{}] is set, but compare gives every cell the study's \
-                         scenario; put it into a study file (--study) as a named scenario",
-                        config.origin,
-                        given.join("], [scenario.")
-                    )));
-                }
-                config.scenario = seeded(&named.scenario, seed);
-                config.sim.controller = controller;
-                if controller != ControllerKind::Smfel {
-                    // The robust variants belong to law (10); the other cells run without
-                    // them, and record that.
-                    config.nn.robust = None;
-                }
-                config.validate(&config.origin.clone()).map_err(cfg_err)?;
-                let folder = opts.out_dir.join("cells").join(format!(
-                    "{}__{}__seed{seed}",
-                    folder_safe(&named.name),
-                    controller_name(controller)
-                ));
-                // Built up to its loop before anything runs: a cell that could not start
-                // (no [pd] for a model without a preset, a scenario the plant cannot model)
-                // refuses the study here, on stderr, not as a failed row after the others.
-                let run = RunOptions {
-                    model: opts.model.clone(),
-                    config,
-                    preset,
-                    out_dir: folder,
-                    force: opts.force,
-                    plant: opts.plant,
-                    plots: opts.cell_plots,
-                };
-                engine::preflight(&run).map_err(|source| CompareError::Cell {
-                    cell: label.clone(),
-                    source,
-                })?;
-                cells.push((named.name.clone(), controller, seed, run));
+                ),
+                source,
             }
-        }
+        })?;
+        steps = steps.saturating_add(run.config.steps());
     }
     plot::ensure_font()?;
     let m = Model::from_xml(&opts.model).map_err(|e| RunError::Model(e.into()))?;
     let dof = Robot::from_model(&m).map_err(RunError::Model)?.dof();
     if let Some(max_hours) = max_hours {
-        // Estimated from the cells' resolved configs, before anything is written or runs.
-        super::budget::Estimate::of(
-            cells.iter().map(|(.., run)| run),
-            dof,
-            super::budget::study_threads(),
-        )
-        .check(max_hours, "study", "--max-hours")
-        .map_err(CompareError::Study)?;
+        // Estimated from the cells' resolved configs, before anything is written or runs
+        // (compare runs no baselines).
+        super::budget::Estimate::from_steps(total, steps, dof, super::budget::study_threads())
+            .check(max_hours, "study", "--max-hours")
+            .map_err(CompareError::Study)?;
     }
     // Held for as long as the tables may be written: a run into a cell's folder, or another
     // study into this folder, is refused meanwhile, naming the holder.
     let _study = crate::output::lock_study(&opts.out_dir, None)?;
     let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
-    engine::refuse_existing_results(
-        cells.iter().map(|(.., run)| run.out_dir.as_path()),
-        opts.force,
-    )?;
+    engine::refuse_existing_results((0..total).map(folder_of), opts.force)?;
+    let cells_dir = opts.out_dir.join("cells");
     if opts.force {
         // The previous table's cells that this study will not run.
-        let keep: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
-        engine::remove_unlisted_runs(&out.path(COMPARE_CSV), &opts.out_dir.join("cells"), &keep)?;
+        engine::remove_unlisted_runs(
+            &out.path(COMPARE_CSV),
+            &cells_dir,
+            (0..total).map(folder_of),
+        )?;
     }
     // The previous table no longer lists a cell this study is about to rerun.
-    let writes: Vec<PathBuf> = cells.iter().map(|(.., run)| run.out_dir.clone()).collect();
     engine::retire_tables(
         [out.path(COMPARE_CSV)],
-        &opts.out_dir.join("cells"),
-        &writes,
+        &cells_dir,
+        (0..total).map(folder_of),
     )?;
-    let labels: Vec<Cell> = cells
-        .iter()
-        .map(|(scenario, controller, seed, run)| Cell {
-            controller: *controller,
-            scenario: scenario.clone(),
-            seed: *seed,
-            folder: run.out_dir.clone(),
-            status: CellStatus::Skipped,
-            reason: None,
-            joints: Vec::new(),
-            saturation_share: None,
-            trace: Vec::new(),
-            input_error: false,
-        })
-        .collect();
-    let outcomes = engine::run_cells(cells, stop, OnStop::Skip, &|_, _| tick(), |(.., run)| {
-        let c = &run.config;
-        let mut metrics =
-            RobustMetrics::new(metrics_params(&run, opts), dof, c.sim.dt_s, c.steps());
-        run_cell(&run, stop, &mut metrics).map(|summary| (summary, metrics))
-    });
-    let results: Vec<Cell> = labels
-        .into_iter()
-        .zip(outcomes)
-        .map(|(mut cell, outcome)| {
-            match outcome {
-                Outcome::Ran((summary, metrics)) => {
-                    cell.status = CellStatus::from(&summary.status);
-                    if let crate::sim::Status::Diverged { reason, t_s, .. } = &summary.status {
-                        cell.reason = Some(format!("at t = {t_s} s: {reason}"));
-                    }
-                    cell.saturation_share = summary.scenarios.and_then(|s| s.saturation_share);
-                    cell.joints = metrics.finish();
-                    cell.trace = metrics.trace().to_vec();
-                }
-                Outcome::Failed(e) => {
-                    cell.input_error = matches!(
+    // Each cell's run resolves its config again when it starts; what is kept is its figures.
+    let outcomes = engine::run_cells(
+        (0..total).collect(),
+        stop,
+        OnStop::Skip,
+        &|_, _| tick(),
+        |i| {
+            let run = resolve(i).map_err(|e| {
+                let input = matches!(e, CompareError::Config { .. } | CompareError::Study(_));
+                (e.to_string(), input)
+            })?;
+            let c = &run.config;
+            let mut metrics =
+                RobustMetrics::new(metrics_params(&run, opts), dof, c.sim.dt_s, c.steps());
+            match run_cell(&run, stop, &mut metrics) {
+                Ok(summary) => Ok((ran(summary), metrics)),
+                Err(e) => {
+                    let input = matches!(
                         e,
                         RunError::Config(_) | RunError::Model(_) | RunError::Incompatible { .. }
                     );
+                    Err((e.to_string(), input))
+                }
+            }
+        },
+    );
+    let results: Vec<Cell> = outcomes
+        .into_iter()
+        .enumerate()
+        .map(|(i, outcome)| {
+            let (named, controller, seed) = label_of(i);
+            let mut cell = Cell {
+                controller,
+                scenario: named.name.clone(),
+                seed,
+                folder: folder_of(i),
+                status: CellStatus::Skipped,
+                reason: None,
+                joints: Vec::new(),
+                saturation_share: None,
+                trace: Vec::new(),
+                input_error: false,
+            };
+            match outcome {
+                Outcome::Ran(((status, reason, saturation_share), metrics)) => {
+                    cell.status = status;
+                    cell.reason = reason;
+                    cell.saturation_share = saturation_share;
+                    cell.joints = metrics.finish();
+                    cell.trace = metrics.trace().to_vec();
+                }
+                Outcome::Failed((reason, input_error)) => {
+                    cell.input_error = input_error;
                     cell.status = CellStatus::Failed;
-                    cell.reason = Some(e.to_string());
+                    cell.reason = Some(reason);
                 }
                 Outcome::Panicked(_) => {
                     cell.status = CellStatus::Failed;
@@ -586,6 +621,23 @@ fn compare_limited(
         out_dir: opts.out_dir.clone(),
         figure_errors,
     })
+}
+
+/// What a cell's table rows keep of its run's summary: its status, why it diverged, and the
+/// actuators' saturation share (the summary itself, with its config, is dropped).
+fn ran(summary: crate::report::Summary) -> (CellStatus, Option<String>, Option<Vec<f64>>) {
+    let reason = match &summary.status {
+        crate::sim::Status::Diverged { reason, t_s, .. } => {
+            Some(format!("at t = {t_s} s: {reason}"))
+        }
+        _ => None,
+    };
+    let status = CellStatus::from(&summary.status);
+    (
+        status,
+        reason,
+        summary.scenarios.and_then(|s| s.saturation_share),
+    )
 }
 
 fn metrics_params(run: &RunOptions, opts: &CompareOptions) -> RobustParams {
