@@ -28,6 +28,10 @@
 //! * The PD-alone baseline is computed once per sweep (per shard) for all the points that share
 //!   it (same model, plant, gains, reference, duration and metric definitions:
 //!   [`experiment::baseline_key`]): by the first point that needs it, after its own loop.
+//! * **Memory** does not grow with the grid but for the rows (under half a kilobyte a point):
+//!   the points are made from their index ([`SweepPoints`]), each point's config is resolved,
+//!   checked and dropped before anything runs, and resolved again when its run starts; a
+//!   finished run leaves only its row.
 //! * Random search, shards and their merge: see [`scale`]; the points and their
 //!   folders: [`points`](super::points); the parallel runs: [`engine`].
 
