@@ -3,7 +3,7 @@
 # scripts/any_arm.sh with nn.robust.auto_output_band_nm = [1, 80] (the default: joints whose
 # peak ideal torque lies in the band keep the base output layer), and with one-point bands
 # [20, 20], [40, 40], [80, 80] (every joint's output layer scaled by max |tau*_j| / T). Writes
-# OUT/BAND/ARM/summary.json and OUT/table.md: per band and arm the five long-run properties
+# OUT/band_LOW_HIGH/ARM/summary.json and OUT/table.md: per band and arm the five long-run properties
 # (W, tau, e, tau_c, dtau) per joint, and the count of joints meeting all five.
 # Usage: scripts/output_band.sh [OUT] (default docs/figures/any_arm/output_band). Needs jq.
 set -euo pipefail
@@ -42,4 +42,6 @@ wait
         done
     done
 } > "$out/table.md"
+# The claims are in each summary.json; the per-second logs (8 MB in all) are not kept.
+rm -f "$out"/band_*/*/seconds.csv
 cat "$out/table.md"
