@@ -33,11 +33,13 @@ pub(super) fn print_config(args: &PrintConfigArgs) -> u8 {
         config
             .bind(&args.model, &robot.joint_names())
             .map_err(|e| e.to_string())?;
-        Ok((config, preset))
+        Ok((config, preset, model))
     });
     match loaded {
-        Ok((config, _)) => match toml::to_string_pretty(&config) {
+        Ok((config, _, model)) => match toml::to_string_pretty(&config) {
             Ok(text) => {
+                // What will spoil a run, on stderr: stdout stays the TOML below.
+                warn_advice(&model, &config);
                 // The derived numbers of "auto" first, as comments: the output stays TOML.
                 let design = config.design.as_ref().map(|d| d.to_string());
                 after_print(print_out(&(design.unwrap_or_default() + &text)), exit::OK)
@@ -49,4 +51,20 @@ pub(super) fn print_config(args: &PrintConfigArgs) -> u8 {
         },
         Err(e) => bad_input(e),
     }
+}
+
+/// Prints [`crate::config::advise`]'s items as `warning: ...` lines on stderr (one line saying
+/// the advice could not be computed if it failed); never changes the exit code.
+pub(super) fn warn_advice(model: &crate::mujoco::Model, config: &Config) {
+    match crate::config::advise(model, config) {
+        Ok(items) => items.iter().for_each(warning),
+        Err(e) => warning(format!("no advice for {}: {e}", model.path().display())),
+    }
+}
+
+/// Prints `warning: {msg}` on stderr (a failed write is ignored: a warning never fails a
+/// command).
+fn warning(msg: impl std::fmt::Display) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "warning: {msg}");
 }

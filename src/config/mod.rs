@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::fel::network::{Activation, Input, InputScale, NetworkKind, RbfCentres};
 
 pub mod ablations;
+pub mod advice;
 pub mod bind;
 pub mod controllers;
 pub mod design;
@@ -32,6 +33,7 @@ pub mod tables;
 pub use crate::param as value;
 
 pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
+pub use self::advice::{advise, Advice, AdviceError};
 pub use crate::control::computed_torque::ComputedTorqueConfig;
 pub use crate::control::pd::PdConfig;
 pub use crate::trajectory::TrajectoryConfig;

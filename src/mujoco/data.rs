@@ -9,6 +9,18 @@ use super::error::N_WARNINGS;
 use super::hooks::take_last_warning;
 use super::{arrays, arrays_mut, ffi, MjError, Model, Warning};
 
+/// One contact found by MuJoCo's collision detection (`mjContact`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// The first geom's id.
+    pub geom1: usize,
+    /// The second geom's id.
+    pub geom2: usize,
+    /// Signed distance between the geoms (m): negative when they penetrate, up to the geoms'
+    /// margin when they are only near.
+    pub dist_m: f64,
+}
+
 /// Simulation state (`mjData`) of one [`Model`].
 #[derive(Debug)]
 pub struct Data {
@@ -108,6 +120,40 @@ impl Data {
         // SAFETY: model and data pointers are valid and belong together.
         unsafe { ffi::mj_inverse(self.m(), self.ptr.as_ptr()) };
         self.check_warnings(time_s)
+    }
+
+    /// The position stage of forward dynamics (`mj_fwdPosition`) at the current `qpos`:
+    /// kinematics, composite inertias and MuJoCo's collision detection, so that
+    /// [`Data::ncon`] and [`Data::contact`] read the contacts of this pose (none when the
+    /// model disables contacts or the constraint solver). Fails if MuJoCo raised a warning
+    /// (e.g. more contacts than `nconmax`).
+    pub fn fwd_position(&mut self) -> Result<(), MjError> {
+        let time_s = self.time_s();
+        // SAFETY: model and data pointers are valid and belong together.
+        unsafe { ffi::mj_fwdPosition(self.m(), self.ptr.as_ptr()) };
+        self.check_warnings(time_s)
+    }
+
+    /// Number of contacts MuJoCo's collision detection found (`ncon`), valid after
+    /// [`Data::fwd_position`], [`Data::forward`] or [`Data::step`].
+    pub fn ncon(&self) -> usize {
+        super::count(self.raw().ncon)
+    }
+
+    /// Contact `i` of the last collision detection, `None` when `i >= ncon`.
+    pub fn contact(&self, i: usize) -> Option<Contact> {
+        if i >= self.ncon() {
+            return None;
+        }
+        // SAFETY: MuJoCo keeps `contact` allocated for nconmax entries with the data and
+        // writes its first `ncon` of them in the collision stage; `i < ncon`, and `&self`
+        // excludes a concurrent step.
+        let c = unsafe { &*self.raw().contact.add(i) };
+        Some(Contact {
+            geom1: super::count(c.geom1),
+            geom2: super::count(c.geom2),
+            dist_m: c.dist,
+        })
     }
 
     /// Dense joint-space inertia matrix (`mj_fullM`), row-major nv × nv, into `dst`.

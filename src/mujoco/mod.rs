@@ -27,7 +27,7 @@ pub mod render;
 
 use std::ffi::c_int;
 
-pub use self::data::Data;
+pub use self::data::{Contact, Data};
 pub use self::error::{IndexError, MjError, Warning};
 pub use self::hooks::{version, FATAL_EXIT_CODE};
 pub use self::model::{DisableFlag, JointType, Model};
