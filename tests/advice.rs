@@ -306,3 +306,41 @@ fn the_shipped_arms_with_their_presets_and_auto_give_no_warning() {
         assert_eq!(common::stderr(&out), "", "{model}");
     }
 }
+
+#[test]
+fn a_run_warns_on_stderr_before_its_loop_and_keeps_its_stdout() {
+    let dir = tempfile::tempdir().unwrap();
+    let weak = variant(
+        dir.path(),
+        "weak.xml",
+        TAU1,
+        r#"<motor name="tau1" joint="shoulder" gear="1" ctrllimited="true" ctrlrange="-50 50"/>"#,
+    );
+    let run = |model: &Path, out: &str| {
+        common::run(&[
+            "run",
+            model.to_str().unwrap(),
+            "--no-plots",
+            "--duration",
+            "0.05",
+            "--out",
+            dir.path().join(out).to_str().unwrap(),
+        ])
+    };
+    let out = run(&weak, "weak");
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let lines = warnings(&out);
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].starts_with("warning: joint 'shoulder': motor 'tau1'")
+            && lines[0].contains("100.0 % of the reference (its first 0.05 s"),
+        "{}",
+        lines[0]
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(!stdout.contains("warning"), "{stdout}");
+    // The shipped arm warns of nothing.
+    let out = run(&common::model(), "paper");
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(common::stderr(&out), "");
+}

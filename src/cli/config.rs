@@ -68,3 +68,32 @@ fn warning(msg: impl std::fmt::Display) {
     use std::io::Write;
     let _ = writeln!(std::io::stderr().lock(), "warning: {msg}");
 }
+
+/// The advice at the start of `smfel run`, on stderr before the loop (no output file and no
+/// stdout changes). Left out: the control period, which the run refuses in its own one-line
+/// error (`smfel config` names the fix), and, on the analytic plant or under computed torque,
+/// joint ranges and contacts, which those refuse themselves. Silent when the advice cannot be
+/// computed: the run then reports the model's problem itself.
+pub(super) fn warn_before_run(
+    model: &std::path::Path,
+    config: &Config,
+    plant: crate::plant::PlantKind,
+) {
+    use crate::config::{Advice, ControllerKind};
+    let Ok(model) = crate::mujoco::Model::from_xml(model) else {
+        return;
+    };
+    let Ok(items) = crate::config::advise(&model, config) else {
+        return;
+    };
+    let analytic = plant == crate::plant::PlantKind::Analytic
+        || config.sim.controller == ControllerKind::ComputedTorque;
+    items
+        .iter()
+        .filter(|a| match a {
+            Advice::ControlPeriod { .. } => false,
+            Advice::JointRange { .. } | Advice::Contact { .. } => !analytic,
+            _ => true,
+        })
+        .for_each(warning);
+}

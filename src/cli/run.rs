@@ -51,6 +51,7 @@ pub(super) fn run(args: RunArgs) -> u8 {
         Ok(c) => c,
         Err(e) => return super::common::bad_input(e),
     };
+    super::config::warn_before_run(&args.common.model, &config, args.common.plant);
     if let Err(code) = install_stop_handler() {
         return code;
     }
