@@ -19,7 +19,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use smfel::config::Config;
 use smfel::control::{ControlInput, ControlOutput, Controller};
 use smfel::experiment::{AnyController, PlantKind, Setup};
-use smfel::log::{CsvLog, Metrics};
+use smfel::log::{CsvLog, LogFile, Metrics};
 use smfel::plant::Plant;
 use smfel::sim;
 use smfel::trajectory::Reference;

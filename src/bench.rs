@@ -31,7 +31,7 @@ use std::time::Instant;
 use crate::config::Config;
 use crate::control::{ControlInput, ControlOutput, Controller};
 use crate::experiment::{AnyController, AnyPlant, PlantKind, RunError, Setup};
-use crate::log::{CsvLog, Every, TrajectoryFormat, TrajectoryLog};
+use crate::log::{CsvLog, Every, LogFile, TrajectoryFormat, TrajectoryLog};
 use crate::plant::Plant;
 use crate::sim::{self, Observer, SimParams};
 use crate::trajectory::Reference;

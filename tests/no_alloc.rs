@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use smfel::config::Config;
 use smfel::experiment::{PlantKind, Setup};
-use smfel::log::CsvLog;
+use smfel::log::{CsvLog, LogFile};
 use smfel::sim::{self, Status};
 
 fn count_allocations(f: impl FnOnce()) -> u64 {

@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use smfel::config::Config;
 use smfel::experiment::{AnyPlant, PlantKind, Setup};
-use smfel::log::{CsvLog, Every};
+use smfel::log::{CsvLog, Every, LogFile};
 use smfel::plant::{MujocoPlant, Plant};
 use smfel::plot::{PlotData, PlotRecorder};
 use smfel::sim;

@@ -20,9 +20,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-#[cfg(feature = "arrow")]
-use super::csv::columns;
 use super::csv::CsvLog;
+#[cfg(feature = "arrow")]
+use super::csv::{columns, row, LogFile};
 use crate::sim::{Observer, Step, WriteError};
 
 /// Rows per Arrow record batch: the writer keeps one batch of columns in memory (8192 rows ×
@@ -159,15 +159,8 @@ impl std::fmt::Debug for ArrowLog {
 }
 
 #[cfg(feature = "arrow")]
-impl ArrowLog {
-    /// Creates (truncates) `path` and writes the schema.
-    pub fn create(path: &Path, dof: usize, channels: &[&str]) -> Result<Self, WriteError> {
-        let file = File::create(path).map_err(WriteError::at(path))?;
-        Self::from_file(file, path, dof, channels)
-    }
-
-    /// Writes the log into an open `file` (named `path` in messages), schema first.
-    pub fn from_file(
+impl LogFile for ArrowLog {
+    fn from_file(
         file: File,
         path: &Path,
         dof: usize,
@@ -193,7 +186,10 @@ impl ArrowLog {
             channels: channels.len(),
         })
     }
+}
 
+#[cfg(feature = "arrow")]
+impl ArrowLog {
     /// The file.
     pub fn path(&self) -> &Path {
         &self.path
@@ -260,29 +256,15 @@ impl Observer for ArrowLog {
         if self.writer.is_none() {
             return Ok(());
         }
-        let input = step.input;
+        let channels = self.channels;
         let mut cols = self.columns.iter_mut();
-        let mut push = |v: f64| {
+        let pushed = row(step, channels, false, |v| {
             if let Some(c) = cols.next() {
                 c.push(v);
             }
-        };
-        push(input.t_s);
-        for group in [
-            &input.q,
-            &input.dq,
-            &input.q_des,
-            &input.dq_des,
-            &input.e,
-            &input.de,
-        ] {
-            group.iter().for_each(|&v| push(v));
-        }
-        for k in 0..self.channels {
-            step.output.channel(k).iter().for_each(|&v| push(v));
-        }
-        step.applied.iter().for_each(|&v| push(v));
-        step.s_p.iter().for_each(|&v| push(v));
+            Ok::<(), std::convert::Infallible>(())
+        });
+        let Ok(()) = pushed;
         if self.columns[0].len() >= ARROW_BATCH_ROWS {
             self.flush_batch()?;
         }

@@ -60,7 +60,7 @@ pub fn columns_with_measured(dof: usize, channels: &[&str]) -> Vec<String> {
 ///
 /// ```
 /// use smfel::control::{ControlInput, ControlOutput};
-/// use smfel::log::CsvLog;
+/// use smfel::log::{CsvLog, LogFile};
 /// use smfel::nalgebra::DVector;
 /// use smfel::sim::{Observer, Step};
 ///
@@ -93,15 +93,28 @@ pub struct CsvLog {
     phase: usize,
 }
 
-impl CsvLog {
-    /// Creates (truncates) `path` and writes the header.
-    pub fn create(path: &Path, dof: usize, channels: &[&str]) -> Result<Self, WriteError> {
+/// A per-step log of a run written into one file: handed an open file (a staged output) or
+/// created at a path. [`CsvLog`] and, with the cargo feature `arrow`,
+/// [`super::binary::ArrowLog`].
+pub trait LogFile: Sized {
+    /// Writes the log into an open `file` (named `path` in messages), its header (or schema)
+    /// first.
+    fn from_file(
+        file: File,
+        path: &Path,
+        dof: usize,
+        channels: &[&str],
+    ) -> Result<Self, WriteError>;
+
+    /// Creates (truncates) `path` and writes the log into it ([`LogFile::from_file`]).
+    fn create(path: &Path, dof: usize, channels: &[&str]) -> Result<Self, WriteError> {
         let file = File::create(path).map_err(WriteError::at(path))?;
         Self::from_file(file, path, dof, channels)
     }
+}
 
-    /// Writes the log into an open `file` (named `path` in messages), header first.
-    pub fn from_file(
+impl LogFile for CsvLog {
+    fn from_file(
         file: File,
         path: &Path,
         dof: usize,
@@ -109,8 +122,10 @@ impl CsvLog {
     ) -> Result<Self, WriteError> {
         Self::from_file_measured(file, path, dof, channels, false)
     }
+}
 
-    /// Like [`CsvLog::from_file`], with the measured-state columns of
+impl CsvLog {
+    /// Like [`LogFile::from_file`], with the measured-state columns of
     /// [`columns_with_measured`] when `measured` is set.
     pub fn from_file_measured(
         file: File,
@@ -183,59 +198,80 @@ impl CsvLog {
         phase: Option<usize>,
     ) -> csv::Result<()> {
         let mut buf = ryu::Buffer::new();
-        let mut field = |w: &mut csv::Writer<File>, v: f64| w.write_field(buf.format(v));
-        let input = step.input;
-        field(w, input.t_s)?;
-        if measured {
-            for &v in step.q_true.iter().chain(step.dq_true) {
-                field(w, v)?;
-            }
-            for &v in input.q_des.iter().chain(input.dq_des.iter()) {
-                field(w, v)?;
-            }
-            let n = step.q_true.len();
-            for j in 0..n {
-                field(w, step.e_true(j))?;
-            }
-            for j in 0..n {
-                field(w, step.de_true(j))?;
-            }
-        } else {
-            for group in [
-                &input.q,
-                &input.dq,
-                &input.q_des,
-                &input.dq_des,
-                &input.e,
-                &input.de,
-            ] {
-                for &v in group.iter() {
-                    field(w, v)?;
-                }
-            }
-        }
-        for k in 0..channels {
-            for &v in step.output.channel(k).iter() {
-                field(w, v)?;
-            }
-        }
-        for &v in step.applied {
-            field(w, v)?;
-        }
-        for &v in step.s_p.iter() {
-            field(w, v)?;
-        }
-        if measured {
-            for &v in input.q.iter().chain(input.dq.iter()) {
-                field(w, v)?;
-            }
-        }
+        row(step, channels, measured, |v| w.write_field(buf.format(v)))?;
         if let Some(p) = phase {
             let mut digits = [0u8; 20];
             w.write_field(decimal(p, &mut digits))?;
         }
         w.write_record(None::<&[u8]>)
     }
+}
+
+/// Hands `value` the numbers of one row of the log in column order: [`columns`], or with
+/// `measured` [`columns_with_measured`] (then `q, dq, e, de` are the plant's true state and
+/// error, and the measured state follows). Every per-step trajectory log writes its rows
+/// through it. Allocates nothing.
+pub(crate) fn row<E>(
+    step: &Step<'_>,
+    channels: usize,
+    measured: bool,
+    mut value: impl FnMut(f64) -> Result<(), E>,
+) -> Result<(), E> {
+    let input = step.input;
+    value(input.t_s)?;
+    if measured {
+        for &v in step.q_true.iter().chain(step.dq_true) {
+            value(v)?;
+        }
+        for &v in input.q_des.iter().chain(input.dq_des.iter()) {
+            value(v)?;
+        }
+        let n = step.q_true.len();
+        for j in 0..n {
+            value(step.e_true(j))?;
+        }
+        for j in 0..n {
+            value(step.de_true(j))?;
+        }
+    } else {
+        for group in [
+            &input.q,
+            &input.dq,
+            &input.q_des,
+            &input.dq_des,
+            &input.e,
+            &input.de,
+        ] {
+            for &v in group.iter() {
+                value(v)?;
+            }
+        }
+    }
+    for k in 0..channels {
+        for &v in step.output.channel(k).iter() {
+            value(v)?;
+        }
+    }
+    for &v in step.applied {
+        value(v)?;
+    }
+    for &v in step.s_p.iter() {
+        value(v)?;
+    }
+    if measured {
+        for &v in input.q.iter().chain(input.dq.iter()) {
+            value(v)?;
+        }
+    }
+    Ok(())
+}
+
+/// Opens `path` as a CSV to read, with the names of its header: how every CSV the crate reads
+/// back (`seconds.csv`, a run's logs for its figures) starts.
+pub(crate) fn open_with_header(path: &Path) -> csv::Result<(csv::Reader<File>, Vec<String>)> {
+    let mut reader = csv::Reader::from_path(path)?;
+    let header = reader.headers()?.iter().map(String::from).collect();
+    Ok((reader, header))
 }
 
 /// `v` in decimal, written into `buf` without allocating.

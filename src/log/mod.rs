@@ -15,7 +15,7 @@ pub mod seconds;
 mod window;
 
 pub use self::binary::{TrajectoryFormat, TrajectoryLog};
-pub use self::csv::{columns, CsvLog};
+pub use self::csv::{columns, CsvLog, LogFile};
 pub use self::decimate::Every;
 pub use self::ideal::IdealTorque;
 pub use self::metrics::{JointMetrics, Metrics, MetricsParams};

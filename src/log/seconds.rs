@@ -287,13 +287,8 @@ impl Drop for SecondsLog {
 /// Reads a `seconds.csv` back (for figures, tables and tests); an error names the file.
 pub fn read_seconds(path: &Path) -> Result<Vec<SecondRow>, String> {
     let fail = |m: String| format!("{}: {m}", path.display());
-    let mut reader = csv::Reader::from_path(path).map_err(|e| fail(e.to_string()))?;
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| fail(e.to_string()))?
-        .iter()
-        .map(String::from)
-        .collect();
+    let (mut reader, header) =
+        super::csv::open_with_header(path).map_err(|e| fail(e.to_string()))?;
     if header != SECONDS_COLUMNS && header[..] != SECONDS_COLUMNS[..OLD_COLUMNS] {
         return Err(fail(format!("not a seconds.csv header: {header:?}")));
     }

@@ -8,39 +8,81 @@ use super::PlotError;
 /// maximum sample, so chattering survives decimation instead of aliasing away.
 pub(super) const MAX_BUCKETS: usize = 2000;
 
-/// Decimates one curve by min/max buckets.
+/// Decimates one curve by min/max buckets: each bucket keeps its lowest and its highest
+/// sample, in time order (one point when they are the same sample).
 #[derive(Debug, Clone, Default, PartialEq)]
-struct Curve {
-    points: Vec<(f64, f64)>,
-    lo: (f64, f64),
-    hi: (f64, f64),
+pub(super) struct Curve {
+    /// The points of the closed buckets.
+    pub(super) points: Vec<(f64, f64)>,
+    /// The open bucket's (lowest, highest) samples, `None` before its first.
+    open: Option<((f64, f64), (f64, f64))>,
 }
 
 impl Curve {
-    fn add(&mut self, first_in_bucket: bool, t: f64, v: f64) {
-        if first_in_bucket {
-            self.lo = (t, v);
-            self.hi = (t, v);
-        } else {
-            if v < self.lo.1 {
-                self.lo = (t, v);
-            }
-            if v > self.hi.1 {
-                self.hi = (t, v);
+    /// Adds the sample (t, v) to the open bucket (opening it when it has none yet).
+    pub(super) fn add(&mut self, t: f64, v: f64) {
+        self.open = Some(match self.open {
+            None => ((t, v), (t, v)),
+            Some((lo, hi)) => (
+                if v < lo.1 { (t, v) } else { lo },
+                if v > hi.1 { (t, v) } else { hi },
+            ),
+        });
+    }
+
+    /// Closes the open bucket: its extremes join the points (nothing when it had no sample).
+    pub(super) fn close_bucket(&mut self) {
+        if let Some((lo, hi)) = self.open.take() {
+            let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+            self.points.push(a);
+            if b.0 != a.0 {
+                self.points.push(b);
             }
         }
     }
+}
 
-    fn close_bucket(&mut self) {
-        let (a, b) = if self.lo.0 <= self.hi.0 {
-            (self.lo, self.hi)
-        } else {
-            (self.hi, self.lo)
-        };
-        self.points.push(a);
-        if b.0 != a.0 {
-            self.points.push(b);
-        }
+/// A CSV opened for min/max-bucket decimation ([`MAX_BUCKETS`]): its header, its number of
+/// rows (a first pass counts them) and the rows per bucket; errors as [`PlotError::Read`].
+pub(super) struct Bucketed {
+    pub(super) reader: csv::Reader<std::fs::File>,
+    pub(super) header: Vec<String>,
+    /// Rows of the CSV, the header not counted.
+    pub(super) rows: usize,
+    /// Rows per bucket, at least 1.
+    pub(super) bucket: usize,
+}
+
+impl Bucketed {
+    /// Opens `csv` (two passes: count, then the reader at the first row).
+    pub(super) fn open(csv: &Path) -> Result<Self, PlotError> {
+        let fail = read_error(csv);
+        let rows = csv::Reader::from_path(csv)
+            .map_err(|e| fail(e.to_string()))?
+            .records()
+            .count();
+        let bucket = rows.div_ceil(MAX_BUCKETS).max(1);
+        let (reader, header) =
+            crate::log::csv::open_with_header(csv).map_err(|e| fail(e.to_string()))?;
+        Ok(Bucketed {
+            reader,
+            header,
+            rows,
+            bucket,
+        })
+    }
+
+    /// Whether row `i` (from 0) is the last of its bucket (or of the file).
+    pub(super) fn last_in_bucket(&self, i: usize) -> bool {
+        (i + 1).is_multiple_of(self.bucket) || i + 1 == self.rows
+    }
+}
+
+/// The [`PlotError::Read`] of `csv` for a reason.
+pub(super) fn read_error(csv: &Path) -> impl Fn(String) -> PlotError + '_ {
+    move |reason| PlotError::Read {
+        path: csv.to_path_buf(),
+        reason,
     }
 }
 
@@ -61,20 +103,9 @@ impl PlotData {
     /// bucket). Columns `q_j, q_des_j, tau_j, e_j, de_j` must be there; `tau_c_j`, `tau_n_j`
     /// are drawn when present.
     pub fn from_csv(csv: &Path, dof: usize) -> Result<Self, PlotError> {
-        let fail = |reason: String| PlotError::Read {
-            path: csv.to_path_buf(),
-            reason,
-        };
-        let open = || csv::Reader::from_path(csv).map_err(|e| fail(e.to_string()));
-        let n = open()?.records().count();
-        let bucket = n.div_ceil(MAX_BUCKETS).max(1);
-        let mut reader = open()?;
-        let header: Vec<String> = reader
-            .headers()
-            .map_err(|e| fail(e.to_string()))?
-            .iter()
-            .map(String::from)
-            .collect();
+        let fail = read_error(csv);
+        let mut input = Bucketed::open(csv)?;
+        let (header, bucket) = (std::mem::take(&mut input.header), input.bucket);
         let col = |name: &str| header.iter().position(|h| h == name);
         let need = |name: &str| col(name).ok_or_else(|| fail(format!("no column `{name}`")));
         let t_col = need("t")?;
@@ -105,7 +136,8 @@ impl PlotData {
         let mut phase_ext: Vec<[Option<(f64, f64, f64)>; 4]> = vec![[None; 4]; dof];
         let mut record = csv::StringRecord::new();
         let mut i = 0usize;
-        while reader
+        while input
+            .reader
             .read_record(&mut record)
             .map_err(|e| fail(e.to_string()))?
         {
@@ -122,7 +154,7 @@ impl PlotData {
             data.t_last = t;
             let first_in_bucket = i.is_multiple_of(bucket);
             for ((_, c), (_, curve)) in wanted.iter().zip(data.series.iter_mut()) {
-                curve.add(first_in_bucket, t, get(*c)?);
+                curve.add(t, get(*c)?);
             }
             for (j, slots) in phase_ext.iter_mut().enumerate() {
                 let (e, de) = (get(phase_cols[j].0)?, get(phase_cols[j].1)?);
@@ -142,8 +174,7 @@ impl PlotData {
                     keep(&mut slots[3], cur[3].is_some_and(|c| de > c.2));
                 }
             }
-            let last_in_bucket = (i + 1).is_multiple_of(bucket) || i + 1 == n;
-            if last_in_bucket {
+            if input.last_in_bucket(i) {
                 for (_, curve) in data.series.iter_mut() {
                     curve.close_bucket();
                 }
@@ -278,7 +309,7 @@ impl crate::sim::Observer for PlotRecorder {
                 Source::Tau => step.applied[*j],
                 Source::Channel(k) => step.output.channel(*k)[*j],
             };
-            curve.add(first, t, v);
+            curve.add(t, v);
         }
         for (j, slots) in self.phase_ext.iter_mut().enumerate() {
             // The true error, as trajectory.csv logs it (the controller may have seen a

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::data::MAX_BUCKETS;
+use super::data::{read_error, Bucketed, Curve};
 use super::style::{figure, panel, Series, ACTUAL, DESIRED, TAU, TAU_N};
 use super::PlotError;
 
@@ -16,17 +16,11 @@ pub struct ColumnCurves {
 impl ColumnCurves {
     /// Reads `names` (and `t`) from `csv`; a missing column is an error naming it.
     pub fn from_csv(csv: &Path, names: &[String]) -> Result<Self, PlotError> {
-        let fail = |reason: String| PlotError::Read {
-            path: csv.to_path_buf(),
-            reason,
-        };
-        let open = || csv::Reader::from_path(csv).map_err(|e| fail(e.to_string()));
-        let n = open()?.records().count();
-        let bucket = n.div_ceil(MAX_BUCKETS).max(1);
-        let mut reader = open()?;
-        let header = reader.headers().map_err(|e| fail(e.to_string()))?.clone();
+        let fail = read_error(csv);
+        let mut input = Bucketed::open(csv)?;
         let col = |name: &str| {
-            header
+            input
+                .header
                 .iter()
                 .position(|h| h == name)
                 .ok_or_else(|| fail(format!("no column `{name}`")))
@@ -36,46 +30,32 @@ impl ColumnCurves {
             .iter()
             .map(|n| col(n))
             .collect::<Result<Vec<_>, _>>()?;
-        // Per column: the current bucket's (min, max) samples, then the closed points.
-        type Extremes = Option<((f64, f64), (f64, f64))>;
-        let mut open_bucket: Vec<Extremes> = vec![None; cols.len()];
-        let mut points: Vec<Vec<(f64, f64)>> = vec![Vec::new(); cols.len()];
+        let mut curves: Vec<Curve> = vec![Curve::default(); cols.len()];
         let mut record = csv::StringRecord::new();
         let mut i = 0usize;
-        while reader
+        while input
+            .reader
             .read_record(&mut record)
             .map_err(|e| fail(e.to_string()))?
         {
             let get = |c: usize| record.get(c).and_then(|v| v.parse::<f64>().ok());
             let t = get(t_col).ok_or_else(|| fail(format!("row {}: no time", i + 1)))?;
-            for (k, c) in cols.iter().enumerate() {
-                let Some(v) = get(*c).filter(|v| v.is_finite()) else {
-                    continue;
-                };
-                let slot = &mut open_bucket[k];
-                *slot = Some(match *slot {
-                    None => ((t, v), (t, v)),
-                    Some((lo, hi)) => (
-                        if v < lo.1 { (t, v) } else { lo },
-                        if v > hi.1 { (t, v) } else { hi },
-                    ),
-                });
-            }
-            if (i + 1).is_multiple_of(bucket) || i + 1 == n {
-                for (slot, pts) in open_bucket.iter_mut().zip(points.iter_mut()) {
-                    if let Some((lo, hi)) = slot.take() {
-                        let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
-                        pts.push(a);
-                        if b.0 != a.0 {
-                            pts.push(b);
-                        }
-                    }
+            for (c, curve) in cols.iter().zip(curves.iter_mut()) {
+                if let Some(v) = get(*c).filter(|v| v.is_finite()) {
+                    curve.add(t, v);
                 }
+            }
+            if input.last_in_bucket(i) {
+                curves.iter_mut().for_each(Curve::close_bucket);
             }
             i += 1;
         }
         Ok(ColumnCurves {
-            curves: names.iter().cloned().zip(points).collect(),
+            curves: names
+                .iter()
+                .cloned()
+                .zip(curves.into_iter().map(|c| c.points))
+                .collect(),
         })
     }
 
@@ -191,6 +171,7 @@ pub fn network_figure(
 
 #[cfg(test)]
 mod column_curve_tests {
+    use super::super::data::MAX_BUCKETS;
     use super::*;
 
     #[test]
