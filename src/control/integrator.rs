@@ -10,7 +10,7 @@
 use nalgebra::DVector;
 
 use super::fel::law::smooth_sign;
-use super::fel::LearnSchedule;
+use super::fel::{LearnSchedule, Scheduled};
 use super::pd::Pd;
 use super::{ControlInput, ControlOutput, Controller, FEL_CHANNELS};
 
@@ -54,19 +54,13 @@ impl Integrator {
             schedule: LearnSchedule::always(),
         }
     }
+}
 
-    /// The same controller whose τn stops integrating from the first step that starts at
-    /// t ≥ `t_s` (s), as `nn.freeze_after_s` freezes a network's weights.
-    pub fn frozen_after(mut self, t_s: f64) -> Self {
-        self.schedule = self.schedule.frozen(t_s, f64::INFINITY);
-        self
-    }
-
-    /// The same controller integrating by `schedule` (replacing any freeze given before): τn
-    /// holds over its frozen intervals and integrates again after them.
-    pub fn with_schedule(mut self, schedule: LearnSchedule) -> Self {
-        self.schedule = schedule;
-        self
+/// [`Scheduled::frozen_after`] stops τn integrating (it holds) as `nn.freeze_after_s` freezes
+/// a network's weights; [`Scheduled::with_schedule`] holds it over the frozen intervals.
+impl Scheduled for Integrator {
+    fn schedule_mut(&mut self) -> &mut LearnSchedule {
+        &mut self.schedule
     }
 }
 

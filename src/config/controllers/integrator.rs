@@ -3,6 +3,7 @@
 
 use crate::config::registry::Entry;
 use crate::control::any::AnyController;
+use crate::control::fel::Scheduled;
 use crate::control::integrator::Integrator;
 
 /// The registry entry.

@@ -14,7 +14,7 @@ use super::registry::Entry;
 use super::{Bound, Config};
 use crate::control::fel::any_law::AnyLaw;
 use crate::control::fel::network::{Network, NetworkKind};
-use crate::control::fel::Fel;
+use crate::control::fel::{Fel, Scheduled};
 
 /// Declares the files and the list of the built-in entries, in table order.
 macro_rules! builtins {

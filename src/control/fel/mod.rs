@@ -112,6 +112,30 @@ impl LearnSchedule {
     }
 }
 
+/// A controller that learns by a [`LearnSchedule`] ([`Fel`], whose weights freeze, and
+/// [`super::integrator::Integrator`], whose τn holds): the builders of its schedule, written
+/// once.
+pub trait Scheduled: Sized {
+    /// Its schedule, to be replaced.
+    fn schedule_mut(&mut self) -> &mut LearnSchedule;
+
+    /// The same controller learning by `schedule` (which generalises
+    /// [`Scheduled::frozen_after`]: it replaces any freeze given before); over a frozen
+    /// interval it holds, and learns again after it.
+    fn with_schedule(mut self, schedule: LearnSchedule) -> Self {
+        *self.schedule_mut() = schedule;
+        self
+    }
+
+    /// The same controller frozen (no learning) from the first step that starts at t ≥ `t_s`
+    /// (s), as `nn.freeze_after_s` asks: from then on a network is a fixed map from its inputs
+    /// to τn.
+    fn frozen_after(mut self, t_s: f64) -> Self {
+        let schedule = std::mem::take(self.schedule_mut());
+        self.with_schedule(schedule.frozen(t_s, f64::INFINITY))
+    }
+}
+
 /// The bounds of Theorem 2.2, (5) to (7), measured along a run: the largest value seen.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TheoremBounds {
@@ -236,20 +260,6 @@ impl<L: LearningLaw> Fel<L> {
         self
     }
 
-    /// The same controller with its weights frozen (no learning) from the first step that
-    /// starts at t ≥ `t_s` (s): from then on it is a fixed map from its inputs to τn.
-    pub fn frozen_after(mut self, t_s: f64) -> Self {
-        self.schedule = self.schedule.frozen(t_s, f64::INFINITY);
-        self
-    }
-
-    /// The same controller learning by `schedule` (which generalises [`Fel::frozen_after`]:
-    /// it replaces any freeze given before).
-    pub fn with_schedule(mut self, schedule: LearnSchedule) -> Self {
-        self.schedule = schedule;
-        self
-    }
-
     /// When it learns.
     pub fn schedule(&self) -> &LearnSchedule {
         &self.schedule
@@ -279,6 +289,12 @@ impl<L: LearningLaw> Fel<L> {
     /// Theorem 2.2's bounds measured so far, per joint.
     pub fn bounds(&self) -> &[TheoremBounds] {
         &self.bounds
+    }
+}
+
+impl<L: LearningLaw> Scheduled for Fel<L> {
+    fn schedule_mut(&mut self) -> &mut LearnSchedule {
+        &mut self.schedule
     }
 }
 
