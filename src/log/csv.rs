@@ -21,19 +21,10 @@ use crate::sim::{Observer, Step, WriteError};
 /// The CSV header for `dof` joints and the given channels, in column order.
 pub fn columns(dof: usize, channels: &[&str]) -> Vec<String> {
     let mut names = vec!["t".to_string()];
-    let mut group = |prefix: &str| {
-        for j in 1..=dof {
-            names.push(format!("{prefix}{j}"));
-        }
-    };
-    for prefix in ["q", "dq", "q_des", "dq_des", "e", "de"] {
-        group(prefix);
+    let groups = ["q", "dq", "q_des", "dq_des", "e", "de"].into_iter();
+    for prefix in groups.chain(channels.iter().copied()).chain(["tau", "s_p"]) {
+        push_group(&mut names, prefix, dof);
     }
-    for channel in channels {
-        group(channel);
-    }
-    group("tau");
-    group("s_p");
     names
 }
 
@@ -44,11 +35,14 @@ pub fn columns(dof: usize, channels: &[&str]) -> Vec<String> {
 pub fn columns_with_measured(dof: usize, channels: &[&str]) -> Vec<String> {
     let mut names = columns(dof, channels);
     for prefix in ["q_meas", "dq_meas"] {
-        for j in 1..=dof {
-            names.push(format!("{prefix}{j}"));
-        }
+        push_group(&mut names, prefix, dof);
     }
     names
+}
+
+/// Appends one column group, `prefix_j` for the joints j = 1..=`dof`.
+fn push_group(names: &mut Vec<String>, prefix: &str, dof: usize) {
+    names.extend((1..=dof).map(|j| format!("{prefix}{j}")));
 }
 
 /// Streams steps to a CSV file (buffered). The header is written on creation, so even a run
