@@ -89,7 +89,7 @@ pub struct CsvLog {
 
 /// A per-step log of a run written into one file: handed an open file (a staged output) or
 /// created at a path. [`CsvLog`] and, with the cargo feature `arrow`,
-/// [`super::binary::ArrowLog`].
+/// `log::binary::ArrowLog`.
 pub trait LogFile: Sized {
     /// Writes the log into an open `file` (named `path` in messages), its header (or schema)
     /// first.
