@@ -58,18 +58,13 @@ enum Command {
 /// The command line's definition, its version line naming the MuJoCo library it runs on.
 fn command() -> clap::Command {
     let v = crate::mujoco::version();
-    // Made once per process, for clap's 'static version string.
-    let version: &'static str = Box::leak(
-        format!(
-            "{} (MuJoCo {}.{}.{})",
-            env!("CARGO_PKG_VERSION"),
-            v / 100,
-            v / 10 % 10,
-            v % 10
-        )
-        .into_boxed_str(),
-    );
-    Cli::command().version(version)
+    Cli::command().version(format!(
+        "{} (MuJoCo {}.{}.{})",
+        env!("CARGO_PKG_VERSION"),
+        v / 100,
+        v / 10 % 10,
+        v % 10
+    ))
 }
 
 /// The whole command line: parses `std::env::args`, runs the command, prints its report and

@@ -6,6 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::{CompareError, NamedScenario, Study};
+use crate::config::design::HORIZON_S;
 use crate::config::scenario::{
     ActuatorConfig, DisturbanceConfig, FrictionConfig, ModelErrorConfig, PayloadConfig,
     SensorNoiseConfig,
@@ -111,16 +112,19 @@ pub fn default_scenarios(
     Some(s)
 }
 
-/// The largest |τ*_j| of the reference over the run (N m), τ* = M(q_des) q̈_des + C q̇_des +
-/// G − τ_passive on the analytic model; `None` when the model refuses the arm.
+/// The largest |τ*_j| of the reference over the run's first [`HORIZON_S`] at most (N m; the
+/// design's horizon, so that checking a long study costs no more than a short one's), τ* =
+/// M(q_des) q̈_des + C q̇_des + G − τ_passive on the analytic model; `None` when the model
+/// refuses the arm.
 pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
     let chain = experiment::analytic_model(model).ok()?;
     let bound = config
         .bind(model.path(), &chain.robot().joint_names())
         .ok()?;
+    let horizon = (HORIZON_S / config.sim.dt_s).round() as u64;
     Some(crate::log::IdealTorque::new(chain).max_abs_over(
         &bound.reference,
-        config.steps(),
+        config.steps().min(horizon),
         config.sim.dt_s,
     ))
 }
