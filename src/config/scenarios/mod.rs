@@ -2,7 +2,8 @@
 //! file here each (its hook, its `[scenario.NAME]` table and `pub fn entry() -> ScenarioEntry`)
 //! and its name in the list below. The six scenarios of [`crate::scenario::NAMES`] predate the
 //! registry and keep their typed tables in [`super::scenario`], which computed torque's
-//! `informed` and the summary read; none is here yet.
+//! `informed` and the summary read. None of these four takes part in the default study of
+//! `smfel compare`; a study file's `[[scenario]]` may give their tables.
 
 use super::registry::ScenarioEntry;
 
@@ -18,4 +19,4 @@ macro_rules! builtins {
     };
 }
 
-builtins![];
+builtins![torque_response, torque_noise, pulses, parameter_error];
