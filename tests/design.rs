@@ -234,7 +234,10 @@ fn the_output_band_is_a_key_and_a_point_band_scales_every_joint() {
         let s = p.tau_star_max_nm / 20.0;
         assert!((p.output_scale / s - 1.0).abs() < 1e-12, "{p:?}");
         assert!((p.sigma_w2_radius - 7.0 * s).abs() < 1e-9, "{p:?}");
-        assert_eq!((p.kp, p.kd, p.rate_used_nm_s), (b.kp, b.kd, b.rate_used_nm_s));
+        assert_eq!(
+            (p.kp, p.kd, p.rate_used_nm_s),
+            (b.kp, b.kd, b.rate_used_nm_s)
+        );
         let beta = 1.0 + s * s * (point.network_factor - 1.0);
         assert!((p.alpha / (5.0 * p.rate_used_nm_s / beta) - 1.0).abs() < 1e-12);
     }
