@@ -110,6 +110,10 @@ fn measure_scenarios(kind: PlantKind, controller: &str, steps: u64) -> u64 {
         "scenario.sensor_noise={cutoff_hz = 100.0}".into(),
         "scenario.actuator={torque_limit_nm = 150.0, lag_s = 0.002, delay_steps = 2}".into(),
         "scenario.model_error={mass_scale = 0.8, informed = true}".into(),
+        "scenario.torque_response={factor = 0.9}".into(),
+        "scenario.torque_noise={sigma_nm = 0.5}".into(),
+        "scenario.pulses={rate_hz = 20.0, width_s = [0.005, 0.02], amplitude_nm = 5.0}".into(),
+        "scenario.parameter_error={mass_scale = 1.1}".into(),
     ];
     let (config, _) = Config::load_for_model(&model, None, &sets).unwrap();
     let mut setup = Setup::new(&model, &config, kind).unwrap();

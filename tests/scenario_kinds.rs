@@ -7,10 +7,12 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use smfel::compare;
 use smfel::config::scenarios::parameter_error::ParameterError;
 use smfel::config::scenarios::pulses::{Pulse, PulseTrain, Pulses, PulsesConfig, Span};
-use smfel::config::scenarios::torque_noise::{self, TorqueNoise};
+use smfel::config::scenarios::torque_noise::TorqueNoise;
 use smfel::config::{Config, ConfigError};
 use smfel::dynamics::chain::Chain;
 use smfel::dynamics::{Dynamics, Rk4};
@@ -91,11 +93,17 @@ fn the_tables_are_checked_by_key_and_named_in_the_summary() {
             "scenario.torque_noise.sigma_nm=-0.5",
             "scenario.torque_noise.sigma_nm",
         ),
-        ("scenario.torque_noise.seed=-1", "scenario.torque_noise.seed"),
+        (
+            "scenario.torque_noise.seed=-1",
+            "scenario.torque_noise.seed",
+        ),
         ("scenario.pulses.rate_hz=-1", "scenario.pulses.rate_hz"),
         ("scenario.pulses.rate_hz=1e9", "scenario.pulses.rate_hz"),
         ("scenario.pulses.width_s=0", "scenario.pulses.width_s"),
-        ("scenario.pulses.width_s=[0.1, 0.05]", "scenario.pulses.width_s"),
+        (
+            "scenario.pulses.width_s=[0.1, 0.05]",
+            "scenario.pulses.width_s",
+        ),
         (
             "scenario.pulses.amplitude_nm=[-1, 2]",
             "scenario.pulses.amplitude_nm[0]",
@@ -171,7 +179,12 @@ fn none_of_them_is_in_the_default_study_but_a_study_file_may_give_them() {
     let s = &study.scenarios[0].scenario;
     assert_eq!(
         s.active(),
-        ["parameter_error", "pulses", "torque_noise", "torque_response"]
+        [
+            "parameter_error",
+            "pulses",
+            "torque_noise",
+            "torque_response"
+        ]
     );
     // The stored tables carry their `seed` key, which the study sets to each cell's seed.
     let echoed = toml::to_string(s).unwrap();
@@ -234,7 +247,10 @@ fn torque_noise_has_its_mean_and_deviation_and_is_replayable_per_seed() {
         let mean = a.iter().map(|t| t[j]).sum::<f64>() / n as f64;
         let var = a.iter().map(|t| (t[j] - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         // 5 standard errors: the mean's σ/√n, the deviation's about σ/√(2n).
-        assert!(mean.abs() < 5.0 * s / (n as f64).sqrt(), "joint {j}: {mean}");
+        assert!(
+            mean.abs() < 5.0 * s / (n as f64).sqrt(),
+            "joint {j}: {mean}"
+        );
         let sd = var.sqrt();
         assert!(
             (sd - s).abs() < 5.0 * s / (2.0 * n as f64).sqrt(),
@@ -242,7 +258,10 @@ fn torque_noise_has_its_mean_and_deviation_and_is_replayable_per_seed() {
         );
     }
     let corr = a.iter().map(|t| t[0] * t[1]).sum::<f64>() / n as f64 / (sigma[0] * sigma[1]);
-    assert!(corr.abs() < 5.0 / (n as f64).sqrt(), "joints correlated: {corr}");
+    assert!(
+        corr.abs() < 5.0 / (n as f64).sqrt(),
+        "joints correlated: {corr}"
+    );
     assert!(draw(7) == a, "the same seed, the same noise");
     assert!(draw(8)[..100] != a[..100], "another seed, another noise");
 
@@ -258,7 +277,10 @@ fn torque_noise_has_its_mean_and_deviation_and_is_replayable_per_seed() {
         ],
     );
     let log = Log::read(&noisy);
-    let mut rng = torque_noise::rng(5);
+    // ChaCha8 of the seed on stream 2, apart from the sensor noise's (0) and the
+    // disturbance's (1).
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    rng.set_stream(2);
     let (c1, c2) = (log.col("tau_c1"), log.col("tau_c2"));
     let (a1, a2) = (log.col("tau1"), log.col("tau2"));
     for k in 0..c1.len() {
@@ -312,15 +334,20 @@ fn the_pulse_train_is_a_seeded_poisson_process() {
     assert!((share(&|p| p.joint == 0) - 0.5).abs() < bound, "joints");
     assert!((share(&|p| p.torque_nm > 0.0) - 0.5).abs() < bound, "signs");
     // Exponential gaps: their coefficient of variation is 1.
-    let gaps: Vec<f64> = train.windows(2).map(|w| w[1].start_s - w[0].start_s).collect();
+    let gaps: Vec<f64> = train
+        .windows(2)
+        .map(|w| w[1].start_s - w[0].start_s)
+        .collect();
     let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
     let sd = (gaps.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / gaps.len() as f64).sqrt();
-    assert!((mean * rate - 1.0).abs() < 5.0 / n.sqrt(), "mean gap {mean}");
+    assert!(
+        (mean * rate - 1.0).abs() < 5.0 / n.sqrt(),
+        "mean gap {mean}"
+    );
     assert!((sd / mean - 1.0).abs() < 0.05, "gaps' cv {}", sd / mean);
     assert!(train
         .iter()
-        .all(|p| (0.02..=0.08).contains(&p.width_s)
-            && (5.0..=15.0).contains(&p.torque_nm.abs())));
+        .all(|p| (0.02..=0.08).contains(&p.width_s) && (5.0..=15.0).contains(&p.torque_nm.abs())));
     let width_mean = train.iter().map(|p| p.width_s).sum::<f64>() / n;
     assert!((width_mean - 0.05).abs() < 5.0 * 0.06 / 12f64.sqrt() / n.sqrt());
     let again: Vec<Pulse> = PulseTrain::new(&pulses_config(rate, 3), 2)
@@ -434,7 +461,12 @@ fn parameter_error_scales_the_engines_masses_and_inertias() {
     for (j, joint) in robot.joints.iter().enumerate() {
         let id = robot.bodies[joint.body].id;
         let rel = (mass[id] - k[j] * before_mass[id]).abs() / before_mass[id];
-        assert!(rel < 1e-14, "body {id} mass: {} vs {}", mass[id], before_mass[id]);
+        assert!(
+            rel < 1e-14,
+            "body {id} mass: {} vs {}",
+            mass[id],
+            before_mass[id]
+        );
         for a in 0..3 {
             assert_eq!(inertia[id][a], k[j] * before_inertia[id][a], "body {id}");
         }

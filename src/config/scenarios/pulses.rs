@@ -230,7 +230,17 @@ impl Pulses {
             others: vec![0.0; joints],
             written: vec![0.0; joints],
             pushing: false,
-            snapshot: Snapshot::default(),
+            // Sized beyond any plant's state and parameters, so that reading it never
+            // allocates.
+            snapshot: Snapshot {
+                q: Vec::with_capacity(joints),
+                dq: Vec::with_capacity(joints),
+                torque: Vec::with_capacity(joints),
+                external: Vec::with_capacity(joints),
+                engine: Vec::with_capacity(8 * joints + 8),
+                params: Vec::with_capacity(16 * joints + 16),
+                ..Snapshot::default()
+            },
         }
     }
 
