@@ -546,7 +546,7 @@ fn a_run_with_parameter_error_follows_the_scaled_model_and_is_nothing_at_one() {
         one_step_error(&log, &mut scaled, 1e-3),
         one_step_error(&log, &mut nominal, 1e-3),
     );
-    assert!(on_scaled < 1e-9, "scaled model: {on_scaled:e} rad/s");
+    assert!(on_scaled < 1e-12, "scaled model: {on_scaled:e} rad/s");
     assert!(
         on_nominal > 1e3 * on_scaled.max(1e-12),
         "nominal model: {on_nominal:e} rad/s"
