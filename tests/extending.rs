@@ -348,7 +348,11 @@ fn a_registered_scenarios_table_is_read_checked_and_echoed() {
         "scenario.bias.torqe"
     );
     let msg = load(&["scenario.wind.x=1"]).unwrap_err().to_string();
-    assert!(msg.contains("a registered scenario: `bias`"), "{msg}");
+    // The list of registered scenarios names it (after the crate's own).
+    assert!(
+        msg.contains("a registered scenario: `") && msg.contains("`bias`"),
+        "{msg}"
+    );
     // A built-in kind's name, `nominal` and a second `bias` are taken.
     for taken in ["payload", "nominal", "bias"] {
         #[derive(Debug, Default, Serialize, Deserialize)]
