@@ -5,14 +5,14 @@
 //! step and takes part in the default compare study. Registration is process-wide
 //! state, so these tests live in their own binary.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Once;
 
 use serde::{Deserialize, Serialize};
 use smfel::config::controllers::fel;
 use smfel::config::registry::{self, Entry, RegistryError, ScenarioEntry};
-use smfel::config::{check_each, check_range, Config, ConfigError, Joints, PerJoint, Range, Table};
+use smfel::config::{check_each, check_range, ConfigError, Joints, PerJoint, Range, Table};
 use smfel::control::any::AnyController;
 use smfel::control::fel::any_law::AnyLaw;
 use smfel::control::fel::law::{Gradient, LearningLaw};
@@ -115,21 +115,8 @@ fn register() {
     });
 }
 
-fn model() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml")
-}
-
-fn load(sets: &[&str]) -> Result<Config, ConfigError> {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Config::load_for_model(&model(), None, &sets).map(|(c, _)| c)
-}
-
-fn key_of(err: ConfigError) -> String {
-    match err {
-        ConfigError::Key { key, .. } => key,
-        other => panic!("expected a key error, got {other}"),
-    }
-}
+mod common;
+use common::{key_of, load, model};
 
 #[test]
 fn a_controllers_own_table_is_read_checked_and_echoed_like_a_built_in_one() {

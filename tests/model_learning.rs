@@ -4,17 +4,18 @@
 //! the SMSE of −τn against τ* on a known model.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 use smfel::config::{Config, ConfigError, Joints};
 use smfel::control::fel::network::{Input, InputScale};
 use smfel::control::{ControlInput, ControlOutput, FEL_CHANNELS};
-use smfel::experiment::{analytic_model, PlantKind, Setup};
+use smfel::experiment::analytic_model;
 use smfel::log::ideal::{IdealTorque, ModelFit};
 use smfel::log::{Metrics, MetricsParams};
 use smfel::nalgebra::DVector;
-use smfel::sim::{self, Observer, SimParams, Status, Step};
+use smfel::sim::{Observer, SimParams, Status, Step};
 use smfel::trajectory::{AnyReference, Reference, TrajectoryKind};
+
+mod common;
 
 fn two_link() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml")
@@ -314,23 +315,9 @@ fn a_feedforward_equal_to_tau_star_scores_zero_and_none_scores_its_closed_form()
 /// `steps` steps of `controller` on the analytic paper arm, scored by the metrics.
 fn run(controller: &str, steps: u64) -> Vec<smfel::log::JointMetrics> {
     let config = load(&[&format!("sim.controller={controller}"), MULTISINE]).unwrap();
-    let mut setup = Setup::new(&two_link(), &config, PlantKind::Analytic).unwrap();
-    let mut metrics = setup.metrics(&config);
-    let mut params = setup.params.clone();
-    params.steps = steps;
-    let stop = AtomicBool::new(false);
-    let outcome = sim::run(
-        &mut setup.plant,
-        &mut setup.controller,
-        &setup.bound.reference,
-        &mut (),
-        &params,
-        &mut metrics,
-        &stop,
-    )
-    .unwrap();
-    assert_eq!(outcome.status, Status::Completed);
-    metrics.finish()
+    let (status, metrics) = common::run_analytic(&two_link(), &config, steps);
+    assert_eq!(status, Status::Completed);
+    metrics
 }
 
 #[test]

@@ -3,15 +3,15 @@
 //! closed-loop run too.
 
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
 
 use rand::{Rng, SeedableRng};
 use smfel::config::Config;
 use smfel::control::fel::law::{smooth_sign, Gradient, LearningLaw, SlidingMode};
 use smfel::control::fel::network::{rbf_centres, Network, RbfCentres};
-use smfel::experiment::{PlantKind, Setup};
 use smfel::nalgebra::DVector;
-use smfel::sim::{self, Status};
+use smfel::sim::Status;
+
+mod common;
 
 fn target(x: &[f64]) -> f64 {
     0.5 * (std::f64::consts::PI * x[0]).sin() + x[1] * x[1] - 0.3 * x[0] * x[1]
@@ -84,23 +84,8 @@ fn rbf_runs_closed_loop_with_every_law() {
         ]
         .to_vec();
         let (config, _) = Config::load_for_model(&model, None, &sets).unwrap();
-        let mut setup = Setup::new(&model, &config, PlantKind::Analytic).unwrap();
-        let mut metrics = setup.metrics(&config);
-        let mut params = setup.params.clone();
-        params.steps = 1500;
-        let stop = AtomicBool::new(false);
-        let outcome = sim::run(
-            &mut setup.plant,
-            &mut setup.controller,
-            &setup.bound.reference,
-            &mut (),
-            &params,
-            &mut metrics,
-            &stop,
-        )
-        .unwrap();
-        assert_eq!(outcome.status, Status::Completed, "{controller}");
-        let m = metrics.finish();
+        let (status, m) = common::run_analytic(&model, &config, 1500);
+        assert_eq!(status, Status::Completed, "{controller}");
         assert!(
             m.iter()
                 .all(|j| j.rms_e_after_rad.is_some_and(f64::is_finite)),

@@ -4,7 +4,7 @@
 //! external torque and masses, one RK4 step of the scaled analytic model), and each one at
 //! its neutral value (k = 1, σ = 0, rate 0) leaves the run byte for byte as without it.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use rand::SeedableRng;
@@ -13,7 +13,6 @@ use smfel::compare;
 use smfel::config::scenarios::parameter_error::ParameterError;
 use smfel::config::scenarios::pulses::{Pulse, PulseTrain, Pulses, PulsesConfig, Span};
 use smfel::config::scenarios::torque_noise::TorqueNoise;
-use smfel::config::{Config, ConfigError};
 use smfel::dynamics::chain::Chain;
 use smfel::dynamics::{Dynamics, Rk4};
 use smfel::experiment::{self, PlantKind, RunOptions};
@@ -22,21 +21,8 @@ use smfel::plant::mujoco::MujocoPlant;
 use smfel::robot::Robot;
 use smfel::scenario::{gaussian, Disturbance, DisturbanceKind, Scenario, ScenarioSet};
 
-fn model() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_link.xml")
-}
-
-fn load(sets: &[&str]) -> Result<Config, ConfigError> {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Config::load_for_model(&model(), None, &sets).map(|(c, _)| c)
-}
-
-fn key_of(err: ConfigError) -> String {
-    match err {
-        ConfigError::Key { key, .. } => key,
-        other => panic!("expected a key error, got {other}"),
-    }
-}
+mod common;
+use common::{key_of, load, model};
 
 /// PD alone on the MuJoCo plant for `duration_s`, no baseline run.
 fn run(dir: &Path, name: &str, duration_s: f64, sets: &[&str]) -> experiment::RunReport {

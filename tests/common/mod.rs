@@ -203,3 +203,42 @@ pub fn claim(
         })
         .unwrap_or_else(|| panic!("no claim {id} for joint {joint}"))
 }
+
+/// The shipped model's config with `sets` (`key=value`) laid over its preset.
+pub fn load(sets: &[&str]) -> Result<smfel::config::Config, smfel::config::ConfigError> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    smfel::config::Config::load_for_model(&model(), None, &sets).map(|(c, _)| c)
+}
+
+/// The key a config error names (panics on any other error).
+pub fn key_of(err: smfel::config::ConfigError) -> String {
+    match err {
+        smfel::config::ConfigError::Key { key, .. } => key,
+        other => panic!("expected a key error, got {other}"),
+    }
+}
+
+/// `steps` control steps of `config` on `model`'s analytic plant with only the metrics
+/// observing: how the run ended and its per-joint metrics.
+pub fn run_analytic(
+    model: &Path,
+    config: &smfel::config::Config,
+    steps: u64,
+) -> (smfel::sim::Status, Vec<smfel::log::JointMetrics>) {
+    use smfel::experiment::{PlantKind, Setup};
+    let mut setup = Setup::new(model, config, PlantKind::Analytic).expect("the run sets up");
+    let mut metrics = setup.metrics(config);
+    let mut params = setup.params.clone();
+    params.steps = steps;
+    let outcome = smfel::sim::run(
+        &mut setup.plant,
+        &mut setup.controller,
+        &setup.bound.reference,
+        &mut (),
+        &params,
+        &mut metrics,
+        &std::sync::atomic::AtomicBool::new(false),
+    )
+    .expect("the loop runs");
+    (outcome.status, metrics.finish())
+}
