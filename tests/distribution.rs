@@ -3,14 +3,9 @@
 //! itself, and the licence files match Cargo.toml.
 
 use std::path::Path;
-use std::process::Command;
 
-fn smfel(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_smfel"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::run as smfel;
 
 fn commands() -> Vec<&'static str> {
     let mut all = vec!["run", "check", "sweep", "config", "compare", "bench"];

@@ -150,13 +150,8 @@ fn sizes_and_cameras_are_checked() {
     assert_eq!(frame.len(), 1280 * 720 * 3);
 }
 
-fn smfel(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_smfel"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common;
+use common::run as smfel;
 
 fn short_run(dir: &Path) {
     let out = smfel(&[

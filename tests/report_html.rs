@@ -8,13 +8,8 @@ use std::process::Command;
 
 use base64::Engine;
 
-fn smfel(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_smfel"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+mod common;
+use common::run as smfel;
 
 fn run(dir: &Path, extra: &[&str]) {
     let mut args = vec![
