@@ -94,6 +94,8 @@ pub struct PlotData {
     series: Vec<(String, Curve)>,
     /// (t, e, ė) per joint: each bucket's extreme samples in e and in ė.
     pub(super) phase: Vec<Vec<(f64, f64, f64)>>,
+    /// (t, |e|) per joint: each bucket's largest |e| (rad), at the time it occurred.
+    pub(super) abs_e: Vec<Vec<(f64, f64)>>,
     pub(super) t_first: f64,
     pub(super) t_last: f64,
 }
@@ -131,6 +133,7 @@ impl PlotData {
                 .map(|(name, _)| (name.clone(), Curve::default()))
                 .collect(),
             phase: vec![Vec::new(); dof],
+            abs_e: vec![Vec::new(); dof],
             ..PlotData::default()
         };
         let mut phase_ext: Vec<[Option<(f64, f64, f64)>; 4]> = vec![[None; 4]; dof];
@@ -179,6 +182,9 @@ impl PlotData {
                     curve.close_bucket();
                 }
                 for (j, slots) in phase_ext.iter().enumerate() {
+                    if let [Some(lo), Some(hi), ..] = *slots {
+                        data.abs_e[j].push(largest_abs_e(lo, hi));
+                    }
                     let mut pts: Vec<(f64, f64, f64)> = slots.iter().flatten().copied().collect();
                     pts.sort_by(|x, y| x.0.total_cmp(&y.0));
                     pts.dedup_by(|x, y| x.0 == y.0);
@@ -196,6 +202,13 @@ impl PlotData {
             .find(|(n, _)| n == name)
             .map(|(_, c)| c.points.as_slice())
     }
+}
+
+/// The bucket's point of largest |e| (t, |e|), from its lowest and its highest e samples
+/// (t, e, ė).
+fn largest_abs_e(lo: (f64, f64, f64), hi: (f64, f64, f64)) -> (f64, f64) {
+    let p = if lo.1.abs() > hi.1.abs() { lo } else { hi };
+    (p.0, p.1.abs())
 }
 
 /// Where a curve of [`PlotRecorder`] takes its values from.
@@ -256,6 +269,7 @@ impl PlotRecorder {
                 dof,
                 series,
                 phase: (0..dof).map(|_| Vec::with_capacity(4 * buckets)).collect(),
+                abs_e: (0..dof).map(|_| Vec::with_capacity(buckets)).collect(),
                 ..PlotData::default()
             },
             sources,
@@ -271,6 +285,7 @@ impl PlotRecorder {
             curve.close_bucket();
         }
         for (j, slots) in self.phase_ext.iter_mut().enumerate() {
+            self.data.abs_e[j].push(largest_abs_e(slots[0], slots[1]));
             slots.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
             let phase = &mut self.data.phase[j];
             for (k, p) in slots.iter().enumerate() {
@@ -376,6 +391,16 @@ mod tests {
         assert!(tc.windows(2).all(|w| w[0].0 < w[1].0), "time order");
         let e = &data.phase[0];
         assert!(e.iter().any(|p| p.1 > 0.0) && e.iter().any(|p| p.1 < 0.0));
+        // One |e| point per bucket, each the chatter's 0.1 rad.
+        assert_eq!(
+            data.abs_e[0].len(),
+            10_000usize.div_ceil(10_000usize.div_ceil(MAX_BUCKETS))
+        );
+        assert!(
+            data.abs_e[0].iter().all(|p| p.1 == 0.1),
+            "{:?}",
+            &data.abs_e[0][..3]
+        );
         assert_eq!((data.t_first, data.t_last), (0.0, 9.999));
         assert!(
             PlotData::from_csv(&path, 3).is_err(),

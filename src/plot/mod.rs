@@ -10,6 +10,7 @@
 //! loaded from disk, so no fontconfig is needed on a headless machine. `SMFEL_FONT` names
 //! another TTF file.
 
+mod backend;
 mod compare;
 mod data;
 mod heatmap;
@@ -18,6 +19,7 @@ mod network;
 mod paper;
 mod style;
 
+pub use self::backend::FigureFormat;
 pub use self::compare::{compare_errors, CompareCurve, CompareErrors};
 pub use self::data::{PlotData, PlotRecorder};
 pub use self::heatmap::{heatmap, HeatCell, HeatMap};

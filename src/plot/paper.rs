@@ -4,15 +4,20 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::style::{figure, panel, range, Series, ACTUAL, DESIRED, TAU, TAU_N};
+use super::style::{draw_legend, draw_log_time_mesh, figure, legend_swatch, panel, range};
+use super::style::{Area, Series, ACTUAL, DESIRED, TAU, TAU_N};
 use super::{PlotData, PlotError};
 
+/// The smallest |e| the tracking-error panel's log axis shows (rad): an exact zero (the first
+/// step) would have no place on it.
+const ERROR_FLOOR_RAD: f64 = 1e-9;
+
 /// Draws Fig. 4 (tracking and torques) of a run: one row of panels per joint (angle, τc,
-/// τn with τ).
+/// τn with τ, and the tracking error |e| on a log scale, so that a 1 mrad error is seen).
 pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
     let rows = data.dof;
     let height = 60 + 400 * rows as u32;
-    figure(png, (1800, height), title, (rows, 3), |cells| {
+    figure(png, (2400, height), title, (rows, 4), |cells| {
         let t_range = data.t_first..data.t_last.max(data.t_first + 1e-9);
         let none: &[(f64, f64)] = &[];
         for j in 0..rows {
@@ -20,7 +25,7 @@ pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
             let get = |prefix: &str| data.series(&format!("{prefix}{n}"));
             let s = Series::new;
             panel(
-                &cells[3 * j],
+                &cells[4 * j],
                 &format!("Joint {n}: angle"),
                 "t (s)",
                 &format!("q{n} (rad)"),
@@ -44,7 +49,7 @@ pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
                 .map(|tc| vec![s(format!("τc{n}"), ACTUAL, false, tc)])
                 .unwrap_or_default();
             panel(
-                &cells[3 * j + 1],
+                &cells[4 * j + 1],
                 &format!("Joint {n}: PD (CFC) torque"),
                 "t (s)",
                 &format!("τc{n} (N·m)"),
@@ -62,16 +67,56 @@ pub fn fig4(data: &PlotData, png: &Path, title: &str) -> Result<(), PlotError> {
                 torques.push(s(format!("τn{n}"), TAU_N, true, tn));
             }
             panel(
-                &cells[3 * j + 2],
+                &cells[4 * j + 2],
                 &format!("Joint {n}: network and applied torque"),
                 "t (s)",
                 "torque (N·m)",
                 &torques,
                 Some(t_range.clone()),
             )?;
+            error_panel(&cells[4 * j + 3], n, &data.abs_e[j], t_range.clone())?;
         }
         Ok(())
     })
+}
+
+/// Joint `n`'s tracking error |e| (mrad) over time on a log axis: each bucket's largest |e|.
+fn error_panel(
+    area: &Area<'_>,
+    n: usize,
+    abs_e: &[(f64, f64)],
+    t_range: std::ops::Range<f64>,
+) -> Result<(), String> {
+    let pts: Vec<(f64, f64)> = abs_e
+        .iter()
+        .map(|&(t, e)| (t, 1e3 * e.max(ERROR_FLOOR_RAD)))
+        .filter(|p| p.1.is_finite())
+        .collect();
+    let lo = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let hi = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = if lo.is_finite() {
+        (lo / 1.5, (hi * 1.5).max(lo * 10.0))
+    } else {
+        (1e-3, 1e3)
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("Joint {n}: tracking error"), ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t_range, (lo..hi).log_scale())
+        .map_err(|e| e.to_string())?;
+    draw_log_time_mesh(&mut chart, &format!("|e{n}| (mrad)"))?;
+    let width = if pts.len() > 800 { 1 } else { 2 };
+    chart
+        .draw_series(LineSeries::new(
+            pts,
+            ShapeStyle::from(ACTUAL).stroke_width(width),
+        ))
+        .map_err(|e| e.to_string())?
+        .label(format!("|e{n}|, largest per bucket"))
+        .legend(legend_swatch(ACTUAL));
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 15)
 }
 
 /// Draws Fig. 5 (phase plane e–ė with s_p = 0) of a run, one panel per joint, the transient

@@ -10,6 +10,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::backend::AnyBackend;
+
 /// Default font file.
 pub const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
@@ -95,7 +97,7 @@ pub(super) fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
-pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(super) type Area<'a> = DrawingArea<AnyBackend<'a>, Shift>;
 
 pub(super) struct Series<'s> {
     pub(super) label: String,
@@ -191,7 +193,7 @@ where
 /// The mesh of a chart over time (s) with a log-scale y axis labelled `y_label`, in the house
 /// style of the comparison and long-horizon figures: light grid, ticks as `1e-3`.
 pub(super) fn draw_log_time_mesh(
-    chart: &mut ChartContext<'_, BitMapBackend<'_>, Cartesian2d<RangedCoordf64, LogCoord<f64>>>,
+    chart: &mut ChartContext<'_, AnyBackend<'_>, Cartesian2d<RangedCoordf64, LogCoord<f64>>>,
     y_label: &str,
 ) -> Result<(), String> {
     chart
@@ -221,7 +223,7 @@ pub(super) const DESIRED: RGBColor = RGBColor(214, 39, 40);
 pub(super) const TAU_N: RGBColor = RGBColor(44, 160, 44);
 pub(super) const TAU: RGBColor = RGBColor(148, 103, 189);
 
-/// One PNG: white background, a title, a grid of `(rows, cols)` panels filled by `body`.
+/// One figure (PNG, or SVG when `png` ends in `.svg`: [`super::FigureFormat::of_path`]): white background, a title, a grid of `(rows, cols)` panels filled by `body`.
 pub(super) fn figure(
     png: &Path,
     size: (u32, u32),
@@ -231,7 +233,7 @@ pub(super) fn figure(
 ) -> Result<(), PlotError> {
     ensure_font()?;
     let draw = || -> Result<(), String> {
-        let root = BitMapBackend::new(png, size).into_drawing_area();
+        let root = AnyBackend::for_path(png, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let root = root
             .titled(title, ("sans-serif", 26))
