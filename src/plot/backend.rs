@@ -1,7 +1,8 @@
 //! One drawing backend for every figure, chosen by the file's extension: `.svg` draws vector
-//! SVG (plotters' SVG backend, text as `<text>` in the sans-serif family), anything else a
+//! SVG (plotters' SVG backend, text as `<text>` in the sans-serif family), `.pdf` that SVG
+//! converted to PDF (svg2pdf, the plot font embedded; cargo feature `pdf`), anything else a
 //! PNG (plotters' bitmap backend, text rasterised with the loaded font). Every figure is drawn
-//! once, through [`AnyBackend`], so the two formats show the same thing.
+//! once, through [`AnyBackend`], so the formats show the same thing.
 //!
 //! The delegation forwards every method of [`DrawingBackend`], the provided ones included, so a
 //! PNG drawn through it is byte for byte the PNG the bitmap backend draws alone (the golden
@@ -23,6 +24,8 @@ pub enum FigureFormat {
     Png,
     /// SVG, vector, for papers.
     Svg,
+    /// PDF, vector, for papers: the SVG converted by svg2pdf (cargo feature `pdf`).
+    Pdf,
 }
 
 impl FigureFormat {
@@ -31,14 +34,16 @@ impl FigureFormat {
         match self {
             FigureFormat::Png => "png",
             FigureFormat::Svg => "svg",
+            FigureFormat::Pdf => "pdf",
         }
     }
 
-    /// The format a figure file's extension asks for: `svg` (any case) is SVG, everything else
-    /// PNG.
+    /// The format a figure file's extension asks for: `svg` and `pdf` (any case) are SVG and
+    /// PDF, everything else PNG.
     pub fn of_path(path: &Path) -> Self {
         match path.extension().and_then(|e| e.to_str()) {
             Some(e) if e.eq_ignore_ascii_case("svg") => FigureFormat::Svg,
+            Some(e) if e.eq_ignore_ascii_case("pdf") => FigureFormat::Pdf,
             _ => FigureFormat::Png,
         }
     }
@@ -58,13 +63,19 @@ pub(super) enum AnyBackend<'a> {
 }
 
 impl<'a> AnyBackend<'a> {
-    /// The backend for `path`'s format ([`FigureFormat::of_path`]), `size` pixels (an SVG's
-    /// user units).
-    pub(super) fn for_path(path: &'a Path, size: (u32, u32)) -> Self {
-        match FigureFormat::of_path(path) {
-            FigureFormat::Png => AnyBackend::Bitmap(BitMapBackend::new(path, size)),
-            FigureFormat::Svg => AnyBackend::Svg(SVGBackend::new(path, size)),
-        }
+    /// The PNG backend of `path`, `size` pixels.
+    pub(super) fn png(path: &'a Path, size: (u32, u32)) -> Self {
+        AnyBackend::Bitmap(BitMapBackend::new(path, size))
+    }
+
+    /// The SVG backend of `path`, `size` user units.
+    pub(super) fn svg(path: &'a Path, size: (u32, u32)) -> Self {
+        AnyBackend::Svg(SVGBackend::new(path, size))
+    }
+
+    /// The SVG backend writing into `buf`, `size` user units.
+    pub(super) fn svg_string(buf: &'a mut String, size: (u32, u32)) -> Self {
+        AnyBackend::Svg(SVGBackend::with_string(buf, size))
     }
 }
 

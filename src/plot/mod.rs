@@ -6,6 +6,8 @@
 //! * `network.png`, drawn from `network.csv` when `log.network = true`: weight norms,
 //!   saturation, Σ A_i w2_i² and the two terms of identity (15) per joint.
 //!
+//! Any figure is drawn as PNG, SVG or PDF, by its file's extension ([`FigureFormat`]).
+//!
 //! Text uses DejaVu Sans (Debian's `fonts-dejavu-core`, installed by `scripts/setup.sh`),
 //! loaded from disk, so no fontconfig is needed on a headless machine. `SMFEL_FONT` names
 //! another TTF file.
@@ -17,6 +19,7 @@ mod heatmap;
 mod long_horizon;
 mod network;
 mod paper;
+mod pdf;
 mod style;
 
 pub use self::backend::FigureFormat;

@@ -52,11 +52,16 @@ pub enum PlotError {
 /// The largest font file read (64 MiB; DejaVu Sans is 0.7 MiB, the largest CJK fonts ~30 MiB).
 pub const MAX_FONT_BYTES: u64 = 64 << 20;
 
-static FONT: OnceLock<Result<(), PlotError>> = OnceLock::new();
+static FONT: OnceLock<Result<&'static [u8], PlotError>> = OnceLock::new();
 
 /// Loads the plot font once (from `SMFEL_FONT` or the default path); an error names the file.
 /// A run calls it before it starts, so a missing font is found before the simulation.
 pub fn ensure_font() -> Result<(), PlotError> {
+    ensure_font_bytes().map(|_| ())
+}
+
+/// [`ensure_font`], and the font file's bytes (a PDF embeds them).
+fn ensure_font_bytes() -> Result<&'static [u8], PlotError> {
     let result = FONT.get_or_init(|| {
         let path = std::env::var_os("SMFEL_FONT")
             .map(PathBuf::from)
@@ -72,10 +77,11 @@ pub fn ensure_font() -> Result<(), PlotError> {
         // Registered once per process for the lifetime of the program.
         let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
         plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-            .map_err(|_| fail("not a TrueType font".into()))
+            .map_err(|_| fail("not a TrueType font".into()))?;
+        Ok(bytes)
     });
     match result {
-        Ok(()) => Ok(()),
+        Ok(bytes) => Ok(bytes),
         Err(PlotError::Font { path, reason }) => Err(PlotError::Font {
             path: path.clone(),
             reason: reason.clone(),
@@ -223,7 +229,8 @@ pub(super) const DESIRED: RGBColor = RGBColor(214, 39, 40);
 pub(super) const TAU_N: RGBColor = RGBColor(44, 160, 44);
 pub(super) const TAU: RGBColor = RGBColor(148, 103, 189);
 
-/// One figure (PNG, or SVG when `png` ends in `.svg`: [`super::FigureFormat::of_path`]): white background, a title, a grid of `(rows, cols)` panels filled by `body`.
+/// One figure (PNG, SVG or PDF by `png`'s extension: [`super::FigureFormat::of_path`]): white
+/// background, a title, a grid of `(rows, cols)` panels filled by `body`.
 pub(super) fn figure(
     png: &Path,
     size: (u32, u32),
@@ -231,9 +238,9 @@ pub(super) fn figure(
     grid: (usize, usize),
     body: impl FnOnce(&[Area<'_>]) -> Result<(), String>,
 ) -> Result<(), PlotError> {
-    ensure_font()?;
-    let draw = || -> Result<(), String> {
-        let root = AnyBackend::for_path(png, size).into_drawing_area();
+    let font = ensure_font_bytes()?;
+    let draw = |backend: AnyBackend<'_>| -> Result<(), String> {
+        let root = backend.into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let root = root
             .titled(title, ("sans-serif", 26))
@@ -241,7 +248,16 @@ pub(super) fn figure(
         body(&root.split_evenly(grid))?;
         root.present().map_err(|e| e.to_string())
     };
-    draw().map_err(|reason| PlotError::Draw {
+    match super::FigureFormat::of_path(png) {
+        super::FigureFormat::Png => draw(AnyBackend::png(png, size)),
+        super::FigureFormat::Svg => draw(AnyBackend::svg(png, size)),
+        super::FigureFormat::Pdf => {
+            let mut svg = String::new();
+            draw(AnyBackend::svg_string(&mut svg, size))
+                .and_then(|()| super::pdf::write(png, &svg, font))
+        }
+    }
+    .map_err(|reason| PlotError::Draw {
         path: png.to_path_buf(),
         reason,
     })
