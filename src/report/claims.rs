@@ -182,38 +182,177 @@ pub struct Claim {
     pub pass: Option<bool>,
 }
 
-/// The claims table as `smfel run` prints it: a header line, then one line per claim with its
-/// joint, the paper's figure, this run's and the verdict (pass, FAIL or n/a).
+/// The claims table as `smfel run` prints it, at most [`TABLE_WIDTH`] columns wide: one row
+/// per claim, one column per joint (each cell the verdict, pass, FAIL or n/a, and this run's
+/// figure without its parenthesised detail; nothing is cut), the paper's figure beside the
+/// claim when it fits, joints in blocks when they do not fit side by side; then a one-line
+/// verdict ("16 of 18 claims pass …"). The full texts, the paper's figures and thresholds
+/// among them, are `summary.json`'s `claims` and `report.html`'s table.
 #[derive(Debug, Clone, Copy)]
 pub struct ClaimsTable<'a>(pub &'a [Claim]);
+
+/// The widest line of a [`ClaimsTable`].
+pub const TABLE_WIDTH: usize = 100;
+
+/// The columns `text` takes on a terminal (combining marks such as the dot of q̇ take none).
+fn width(text: &str) -> usize {
+    text.chars()
+        .filter(|c| !('\u{0300}'..='\u{036f}').contains(c))
+        .count()
+}
+
+/// A claim's verdict as the tables print it.
+fn verdict_word(pass: Option<bool>) -> &'static str {
+    match pass {
+        Some(true) => "pass",
+        Some(false) => "FAIL",
+        None => "n/a",
+    }
+}
+
+/// `text` without a trailing parenthesised detail ("1.16 × (93.1/80.3 N m)" → "1.16 ×").
+fn compact(text: &str) -> &str {
+    match text.find(" (") {
+        Some(i) if i > 0 => &text[..i],
+        _ => text,
+    }
+}
 
 impl std::fmt::Display for ClaimsTable<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         use super::text::pad;
-        let mut line = |claim: &str, joint: &str, paper: &str, this_run: &str, verdict: &str| {
-            writeln!(
-                f,
-                "{}  {:>5}  {}  {}  {verdict}",
-                pad(claim, 62),
-                joint,
-                pad(paper, 40),
-                pad(this_run, 28)
-            )
+        let claims = self.0;
+        // The claims in their order of first appearance, the joints in theirs.
+        let mut ids: Vec<ClaimId> = Vec::new();
+        let mut joints: Vec<u32> = Vec::new();
+        for c in claims {
+            if !ids.contains(&c.id) {
+                ids.push(c.id);
+            }
+            if !joints.contains(&c.joint) {
+                joints.push(c.joint);
+            }
+        }
+        let find = |id: ClaimId, joint: u32| claims.iter().find(|c| c.id == id && c.joint == joint);
+        let cell = |c: Option<&Claim>| match c {
+            Some(c) => format!("{} {}", verdict_word(c.pass), compact(&c.this_run)),
+            None => String::new(),
         };
-        line("metric", "joint", "paper", "this run", "verdict")?;
-        for c in self.0 {
-            let verdict = match c.pass {
-                Some(true) => "pass",
-                Some(false) => "FAIL",
-                None => "n/a",
+        let cells: Vec<Vec<String>> = ids
+            .iter()
+            .map(|&id| joints.iter().map(|&j| cell(find(id, j))).collect())
+            .collect();
+        let label_w = ids
+            .iter()
+            .map(|id| width(id.lead()))
+            .max()
+            .unwrap_or(0)
+            .max(5);
+        let cell_w = cells
+            .iter()
+            .flatten()
+            .map(|c| width(c))
+            .chain(joints.iter().map(|j| width(&format!("joint {j}"))))
+            .max()
+            .unwrap_or(0);
+        let paper = |id: ClaimId| {
+            claims
+                .iter()
+                .find(|c| c.id == id)
+                .map(|c| c.paper.as_str())
+                .unwrap_or_default()
+        };
+        let paper_w = ids
+            .iter()
+            .map(|&id| width(paper(id)))
+            .max()
+            .unwrap_or(0)
+            .max(5);
+        let fits = |with_paper: bool, n: usize| {
+            label_w + if with_paper { 2 + paper_w } else { 0 } + n * (2 + cell_w) <= TABLE_WIDTH
+        };
+        let with_paper = fits(true, joints.len());
+        let per_block = (1..=joints.len().max(1))
+            .rev()
+            .find(|&n| fits(with_paper, n))
+            .unwrap_or(1);
+        for (b, block) in (0..joints.len())
+            .collect::<Vec<_>>()
+            .chunks(per_block)
+            .enumerate()
+        {
+            if b > 0 {
+                writeln!(f)?;
+            }
+            let mut line = pad("claim", label_w);
+            if with_paper {
+                line += &format!("  {}", pad("paper", paper_w));
+            }
+            for &k in block {
+                line += &format!("  {}", pad(&format!("joint {}", joints[k]), cell_w));
+            }
+            writeln!(f, "{}", line.trim_end())?;
+            for (i, &id) in ids.iter().enumerate() {
+                let mut line = pad(id.lead(), label_w);
+                if with_paper {
+                    line += &format!("  {}", pad(paper(id), paper_w));
+                }
+                for &k in block {
+                    line += &format!("  {}", pad(&cells[i][k], cell_w));
+                }
+                writeln!(f, "{}", line.trim_end())?;
+            }
+        }
+        writeln!(f, "{}", Verdict(claims))
+    }
+}
+
+/// The one-line verdict of a run's claims: "16 of 18 claims pass; FAIL: condition (11)
+/// (joints 1, 2)", with the n/a count when there are any.
+#[derive(Debug, Clone, Copy)]
+pub struct Verdict<'a>(pub &'a [Claim]);
+
+impl std::fmt::Display for Verdict<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let claims = self.0;
+        let count = |v: Option<bool>| claims.iter().filter(|c| c.pass == v).count();
+        write!(f, "{} of {} claims pass", count(Some(true)), claims.len())?;
+        let na = count(None);
+        if na > 0 {
+            write!(f, ", {na} n/a")?;
+        }
+        let mut failed: Vec<(ClaimId, Vec<u32>)> = Vec::new();
+        for c in claims.iter().filter(|c| c.pass == Some(false)) {
+            match failed.iter_mut().find(|(id, _)| *id == c.id) {
+                Some((_, joints)) => joints.push(c.joint),
+                None => failed.push((c.id, vec![c.joint])),
+            }
+        }
+        if !failed.is_empty() {
+            // Which joints, or how many when the list would not fit the table's width.
+            let list = |named: bool| -> String {
+                let items: Vec<String> = failed
+                    .iter()
+                    .map(|(id, joints)| {
+                        let noun = if joints.len() == 1 { "joint" } else { "joints" };
+                        if named {
+                            let joints: Vec<String> = joints.iter().map(u32::to_string).collect();
+                            format!("{id} ({noun} {})", joints.join(", "))
+                        } else {
+                            format!("{id} ({} {noun})", joints.len())
+                        }
+                    })
+                    .collect();
+                items.join("; ")
             };
-            line(
-                &c.claim,
-                &c.joint.to_string(),
-                &c.paper,
-                &c.this_run,
-                verdict,
-            )?;
+            let head = width(&format!(
+                "{} of {} claims pass",
+                count(Some(true)),
+                claims.len()
+            ));
+            let named = list(true);
+            let fits = head + 8 + width(&named) + if na > 0 { 8 } else { 0 } <= TABLE_WIDTH;
+            write!(f, "; FAIL: {}", if fits { named } else { list(false) })?;
         }
         Ok(())
     }

@@ -13,6 +13,6 @@ pub(crate) mod text;
 pub mod theorem;
 
 pub use self::baseline::Baseline;
-pub use self::claims::{claims, Claim, ClaimId, ClaimsTable, Evidence};
+pub use self::claims::{claims, Claim, ClaimId, ClaimsTable, Evidence, Verdict};
 pub use self::summary::Summary;
 pub use self::theorem::{HittingTimes, TheoremCheck};

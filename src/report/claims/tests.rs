@@ -264,3 +264,72 @@ fn every_claim_is_recognised_by_its_text_and_read_back_with_its_id() {
     }
     assert!(ClaimId::of_text("something else").is_none());
 }
+
+#[test]
+fn the_printed_table_fits_100_columns_cuts_no_figure_and_ends_with_the_verdict() {
+    // Six joints, one of which fails its weights, and one whose figures read n/a.
+    let mut joints: Vec<JointMetrics> = (0..6).map(|_| good()).collect();
+    joints[3].set_weight_norms((1000.0, 10.0), (3000.0, 30.0));
+    joints[5].rms_e_after_rad = None;
+    let base = Baseline {
+        metrics: joints
+            .iter()
+            .map(|m| baseline(m).metrics.remove(0))
+            .collect(),
+        ..baseline(&joints[0])
+    };
+    let all = claims(
+        &joints,
+        None,
+        Some(&base),
+        1.0,
+        &Evidence::default(),
+        &Status::Completed,
+    );
+    let text = ClaimsTable(&all).to_string();
+    for line in text.lines() {
+        assert!(
+            width(line) <= TABLE_WIDTH,
+            "{} columns: {line}",
+            width(line)
+        );
+    }
+    for c in &all {
+        let figure = compact(&c.this_run);
+        assert!(
+            text.contains(figure),
+            "`{figure}` (joint {}) not printed in full",
+            c.joint
+        );
+    }
+    let pass = all.iter().filter(|c| c.pass == Some(true)).count();
+    let na = all.iter().filter(|c| c.pass.is_none()).count();
+    assert!(
+        na > 0 && pass < all.len() - na,
+        "the fixture has a FAIL and an n/a"
+    );
+    let verdict = text.lines().last().unwrap();
+    assert!(
+        verdict.starts_with(&format!(
+            "{pass} of {} claims pass, {na} n/a; FAIL: ",
+            all.len()
+        )),
+        "{verdict}"
+    );
+    assert!(verdict.contains("weights settle (joint 4)"), "{verdict}");
+    // Every joint has its column: six joints in blocks.
+    for j in 1..=6 {
+        assert!(
+            text.contains(&format!("joint {j}")),
+            "no column for joint {j}:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn the_verdict_of_a_clean_run_names_no_failure() {
+    let all = judge(good(), Some(&baseline(&good())), &Evidence::default());
+    assert!(all.iter().all(|c| c.pass != Some(false)), "{all:#?}");
+    let v = Verdict(&all).to_string();
+    assert_eq!(v, format!("{n} of {n} claims pass", n = all.len()));
+}
