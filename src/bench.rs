@@ -465,7 +465,7 @@ impl BenchReport {
             "smfel {} | MuJoCo {} | {} CPUs | {} s per repetition, median of {} interleaved \
              repetitions\n\n{:<26} {:>4} {:<26} {:>14} {:>10} {:>14}\n",
             self.smfel_version,
-            self.mujoco_version,
+            crate::mujoco::version_text(self.mujoco_version),
             self.cpus,
             self.duration_s,
             self.reps,

@@ -59,11 +59,9 @@ enum Command {
 fn command() -> clap::Command {
     let v = crate::mujoco::version();
     Cli::command().version(format!(
-        "{} (MuJoCo {}.{}.{})",
+        "{} (MuJoCo {})",
         env!("CARGO_PKG_VERSION"),
-        v / 100,
-        v / 10 % 10,
-        v % 10
+        crate::mujoco::version_text(v)
     ))
 }
 

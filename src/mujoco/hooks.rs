@@ -84,6 +84,11 @@ pub fn version() -> i32 {
     unsafe { ffi::mj_version() }
 }
 
+/// A `mj_version()` number as people write it: 222 → "2.2.2".
+pub fn version_text(v: i32) -> String {
+    format!("{}.{}.{}", v / 100, v / 10 % 10, v % 10)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -29,7 +29,7 @@ use std::ffi::c_int;
 
 pub use self::data::{Contact, Data};
 pub use self::error::{IndexError, MjError, Warning};
-pub use self::hooks::{version, FATAL_EXIT_CODE};
+pub use self::hooks::{version, version_text, FATAL_EXIT_CODE};
 pub use self::model::{DisableFlag, JointType, Model};
 pub use ffi::mjtNum;
 

@@ -105,7 +105,7 @@ impl std::fmt::Display for Summary {
             f,
             "smfel {} | MuJoCo {} | {} plant | controller {} | {} steps, {:.3} s simulated\n",
             self.smfel_version,
-            self.mujoco_version,
+            crate::mujoco::version_text(self.mujoco_version),
             self.plant,
             self.config.sim.controller,
             self.rows,

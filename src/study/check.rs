@@ -154,7 +154,7 @@ impl fmt::Display for CheckReport {
             f,
             "analytic chain model (Newton–Euler, CRBA) vs MuJoCo {} on {} ({} joints; {} random \
              states, seed {}; {} s trajectory, {} integrator)",
-            crate::mujoco::version(),
+            crate::mujoco::version_text(crate::mujoco::version()),
             self.model.display(),
             self.dof,
             self.states,
