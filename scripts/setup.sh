@@ -49,3 +49,27 @@ if ! command -v cargo >/dev/null 2>&1; then
   echo "error: cargo not found; install the Rust toolchain (rustup) first" >&2
   exit 1
 fi
+
+# ---- Python (issue 23): the package `smfel` (python/, PyO3 + maturin) in a venv `.venv/` in the
+# repo (gitignored), with the pinned tools its tests use, installed only when missing; then the
+# extension built into it (`maturin develop --release`). SMFEL_PYTHON picks the interpreter
+# (CPython >= 3.9; default python3).
+cd "$(dirname "$0")/.."
+python_pins=(maturin==1.16.0 numpy==2.4.6 pandas==3.1.2 polars==2.2.0 pytest==9.2.0)
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv (${SMFEL_PYTHON:-python3})" >&2
+  "${SMFEL_PYTHON:-python3}" -m venv .venv
+fi
+missing_py=()
+for pin in "${python_pins[@]}"; do
+  if ! .venv/bin/python -m pip show -q "${pin%%==*}" >/dev/null 2>&1 ||
+     [ "$(.venv/bin/python -m pip show "${pin%%==*}" 2>/dev/null | sed -n 's/^Version: //p')" != "${pin#*==}" ]; then
+    missing_py+=("$pin")
+  fi
+done
+if ((${#missing_py[@]})); then
+  echo "setup: pip installing ${missing_py[*]}" >&2
+  .venv/bin/python -m pip install -q "${missing_py[@]}"
+fi
+echo "setup: building the Python extension (maturin develop --release)" >&2
+(cd python && VIRTUAL_ENV="$PWD/../.venv" ../.venv/bin/maturin develop --release -q)

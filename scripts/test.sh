@@ -43,3 +43,10 @@ if [ "$code" -ne 2 ]; then
   exit 1
 fi
 echo "valgrind: no invalid access and no definitely lost block"
+
+# ---- Python (issue 23): the package's lints and its tests against the extension that
+# scripts/setup.sh built into .venv/.
+echo "== python: cargo clippy -p smfel-python -D warnings"
+cargo clippy --release -p smfel-python --all-targets -- -D warnings
+echo "== python: pytest"
+.venv/bin/python -m pytest -q python/tests

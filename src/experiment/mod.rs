@@ -165,6 +165,15 @@ pub struct RunReport {
     pub network: Option<NetworkSummary>,
 }
 
+impl RunReport {
+    /// The text `summary.json` holds for this report (its `network` key included), as a run
+    /// into a folder writes it.
+    pub fn summary_json(&self) -> serde_json::Result<String> {
+        let text = self::outputs::summary_text(&self.summary, self.network.as_ref())?;
+        Ok(String::from_utf8_lossy(&text).into_owned())
+    }
+}
+
 /// Condition (11) with the design bounds of `nn.robust`'s projection, when it is on.
 fn design_check(check: TheoremCheck, config: &Config) -> TheoremCheck {
     let Some(robust) = &config.nn.robust else {
@@ -257,7 +266,90 @@ pub fn run_with(
 ) -> Result<RunReport, RunError> {
     preflight(opts)?;
     let setup = Setup::new(&opts.model, &opts.config, opts.plant)?;
-    execute(opts, setup, stop, extra, plan)
+    execute(opts, setup, stop, extra, plan, Keep::Folder).map(|(report, _)| report)
+}
+
+/// Where a run keeps its results.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Keep {
+    /// Its output folder, [`RunOptions::out_dir`].
+    Folder,
+    /// Memory only: nothing is written.
+    Memory,
+}
+
+/// A run kept in memory ([`run_in_memory`]): its report (the summary as `summary.json` would
+/// hold it, with the `network` key apart) and its trajectory.
+#[derive(Debug, Clone)]
+pub struct MemoryRun {
+    /// The report; its `out_dir` is [`RunOptions::out_dir`], where nothing was written.
+    pub report: RunReport,
+    /// The rows `trajectory.csv` would hold (every `log.every`-th step), `None` with
+    /// `log.trajectory = "none"`.
+    pub trajectory: Option<crate::log::Trajectory>,
+}
+
+/// What `smfel run` does, kept in memory: the same loop, metrics, baseline, claims and summary
+/// as [`run`], and the trajectory as columns ([`crate::log::memory`]), without writing
+/// anything: no output folder, no figures (`opts.plots` is ignored). The summary's `outputs`
+/// list every file as skipped ("kept in memory"). With `controller`, that instance runs, as in
+/// [`run_controller`]; else the config's `sim.controller`.
+///
+/// `log.network` and `log.seconds` write files that the run reads back; without a folder they
+/// are refused with a [`ConfigError::Key`] naming the key.
+pub fn run_in_memory(
+    opts: &RunOptions,
+    controller: Option<AnyController>,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+) -> Result<MemoryRun, RunError> {
+    for (key, on, file) in [
+        ("log.network", opts.config.log.network, NETWORK_CSV),
+        ("log.seconds", opts.config.log.seconds, SECONDS_CSV),
+    ] {
+        if on {
+            return Err(RunError::Config(ConfigError::Key {
+                origin: "a run kept in memory".into(),
+                key: key.into(),
+                message: format!(
+                    "writes {file}, which needs an output folder; give one or set it to false"
+                ),
+            }));
+        }
+    }
+    let mut opts = opts.clone();
+    opts.plots = false;
+    let setup = match controller {
+        Some(controller) => {
+            opts.config.sim.controller = ControllerKind::unregistered(controller.name());
+            preflight(&opts)?;
+            Setup::with_controller(&opts.model, &opts.config, opts.plant, |_, _, _| {
+                Ok(controller)
+            })?
+        }
+        None => {
+            preflight(&opts)?;
+            Setup::new(&opts.model, &opts.config, opts.plant)?
+        }
+    };
+    let (report, trajectory) = execute(&opts, setup, stop, extra, BaselinePlan::Run, Keep::Memory)?;
+    Ok(MemoryRun { report, trajectory })
+}
+
+/// [`run_controller`] with a stop flag and an observer of every step, as [`run`] has.
+pub fn run_controller_with(
+    opts: &RunOptions,
+    controller: AnyController,
+    stop: &AtomicBool,
+    extra: &mut impl Observer,
+) -> Result<RunReport, RunError> {
+    let mut opts = opts.clone();
+    opts.config.sim.controller = ControllerKind::unregistered(controller.name());
+    preflight(&opts)?;
+    let setup = Setup::with_controller(&opts.model, &opts.config, opts.plant, |_, _, _| {
+        Ok(controller)
+    })?;
+    execute(&opts, setup, stop, extra, BaselinePlan::Run, Keep::Folder).map(|(report, _)| report)
 }
 
 /// Runs a user's controller instance through everything [`run`] does: the loop on the plant of
@@ -285,7 +377,9 @@ pub fn run_controller(
         &AtomicBool::new(false),
         &mut (),
         BaselinePlan::Run,
+        Keep::Folder,
     )
+    .map(|(report, _)| report)
 }
 
 /// What a run checks before it builds anything: a model path the summary can record, and the
@@ -389,7 +483,8 @@ fn execute(
     stop: &AtomicBool,
     extra: &mut impl Observer,
     plan: BaselinePlan,
-) -> Result<RunReport, RunError> {
+    keep: Keep,
+) -> Result<(RunReport, Option<crate::log::Trajectory>), RunError> {
     let config = &opts.config;
     let Setup {
         model,
@@ -401,7 +496,10 @@ fn execute(
         mut scenarios,
     } = setup;
 
-    let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
+    let mut out = match keep {
+        Keep::Folder => Some(OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?),
+        Keep::Memory => None,
+    };
     let initial_weights = controller.weights();
     let dof = robot.dof();
     let ideal = analytic_model(&model);
@@ -417,7 +515,7 @@ fn execute(
     }
     let (mut observers, staged) = Observers::open(
         opts,
-        &mut out,
+        out.as_mut(),
         &controller,
         &bound,
         &scenarios,
@@ -478,11 +576,16 @@ fn execute(
         seconds_log: _seconds_log,
         plot_data,
         phase_metrics,
+        memory,
         ..
     } = observers;
+    let trajectory = memory.map(|m| m.inner.finish());
     drop(csv);
     drop(network_log);
-    let mut outputs = log_states(config, &staged, failure.as_ref(), network_stats.is_some());
+    let mut outputs = match keep {
+        Keep::Folder => log_states(config, &staged, failure.as_ref(), network_stats.is_some()),
+        Keep::Memory => vec![kept_in_memory(TRAJECTORY_CSV)],
+    };
     let network = network_stats.as_ref().map(NetworkStats::finish);
     let (norms_at_75pct, taken) = (probe.norms, probe.taken);
     let mut joint_metrics = metrics.finish();
@@ -520,7 +623,8 @@ fn execute(
         _ => None,
     };
 
-    if opts.plots && rows >= 2 && failure.is_none() && status_allows_figures(&status) {
+    let drawable = opts.plots && rows >= 2 && failure.is_none() && status_allows_figures(&status);
+    if let (true, Some(out)) = (drawable, out.as_mut()) {
         // A run that stopped early has buckets sized for the planned steps: its full CSV, when
         // there is one, gives the finer ones its figures always had.
         let full_csv = (config.log.trajectory == crate::log::TrajectoryFormat::Csv
@@ -543,17 +647,19 @@ fn execute(
             data,
             &params,
             dof,
-            &mut out,
+            out,
             stop,
         ));
         if let Some(tmp) = &staged.network_tmp {
-            outputs.push(draw_network_figure(tmp, dof, &mut out, stop));
+            outputs.push(draw_network_figure(tmp, dof, out, stop));
         }
         if outputs.iter().any(|o| o.state == "skipped") && stop.load(Ordering::Relaxed) {
             status = interrupted(rows, params.dt_s, Phase::Figures);
         }
     } else {
-        let reason = if opts.plots {
+        let reason = if keep == Keep::Memory {
+            KEPT_IN_MEMORY
+        } else if opts.plots {
             "no complete trajectory to draw"
         } else {
             "--no-plots"
@@ -566,10 +672,13 @@ fn execute(
             });
         }
     }
-    outputs.push(OutputState {
-        file: SUMMARY_JSON.into(),
-        state: "written".into(),
-        reason: None,
+    outputs.push(match keep {
+        Keep::Folder => OutputState {
+            file: SUMMARY_JSON.into(),
+            state: "written".into(),
+            reason: None,
+        },
+        Keep::Memory => kept_in_memory(SUMMARY_JSON),
     });
 
     let claims = report::claims(
@@ -632,5 +741,27 @@ fn execute(
         phases: phase_reports,
         design: config.design.clone(),
     };
-    save(opts, summary, network, out, failure)
+    match out {
+        Some(out) => save(opts, summary, network, out, failure).map(|r| (r, None)),
+        None => Ok((
+            RunReport {
+                summary,
+                out_dir: opts.out_dir.clone(),
+                network,
+            },
+            trajectory,
+        )),
+    }
+}
+
+/// Why a run kept in memory skipped a file.
+const KEPT_IN_MEMORY: &str = "kept in memory (no output folder)";
+
+/// `file` skipped by a run kept in memory.
+fn kept_in_memory(file: &str) -> OutputState {
+    OutputState {
+        file: file.into(),
+        state: "skipped".into(),
+        reason: Some(KEPT_IN_MEMORY.into()),
+    }
 }

@@ -11,7 +11,7 @@ use crate::log::csv::CsvLog;
 use crate::log::network::NetworkParams;
 use crate::log::phases::PhaseMetrics;
 use crate::log::TrajectoryFormat;
-use crate::log::{Every, Metrics, NetworkLog, NetworkStats, SecondsLog, TrajectoryLog};
+use crate::log::{Every, MemoryLog, Metrics, NetworkLog, NetworkStats, SecondsLog, TrajectoryLog};
 use crate::output::OutputDir;
 use crate::plant::any::AnalyticModel;
 use crate::plot::PlotRecorder;
@@ -38,6 +38,9 @@ pub(super) struct Observers<'x, X: Observer> {
     pub plot_data: Option<PlotRecorder>,
     /// The per-phase metrics, for a run with `[[phases]]`.
     pub phase_metrics: Option<PhaseMetrics>,
+    /// The trajectory kept in memory, seeing every `log.every`-th step: a run without an
+    /// output folder ([`super::run_in_memory`]) with `log.trajectory` other than `"none"`.
+    pub memory: Option<Every<MemoryLog>>,
     /// The caller's (the CLI's progress bar).
     pub extra: &'x mut X,
 }
@@ -61,11 +64,13 @@ pub(super) struct Staged {
 }
 
 impl<'x, X: Observer> Observers<'x, X> {
-    /// Creates the staged logs in `out` and the in-memory observers of a run of `controller`.
+    /// Creates the staged logs in `out` and the in-memory observers of a run of `controller`;
+    /// without `out` (a run kept in memory) the trajectory is kept in memory, and the other
+    /// logs must be off ([`super::memory_config_error`]).
     #[allow(clippy::too_many_arguments)]
     pub fn open(
         opts: &RunOptions,
-        out: &mut OutputDir,
+        out: Option<&mut OutputDir>,
         controller: &impl Controller,
         bound: &Bound,
         scenarios: &ScenarioSet,
@@ -78,6 +83,22 @@ impl<'x, X: Observer> Observers<'x, X> {
         let phase_starts = &super::phases::starts(phases)[..];
         let dof = controller.dof();
         let traj_file = config.log.trajectory.file_name();
+        let Some(out) = out else {
+            let observers = Self::in_memory(
+                opts, controller, bound, scenarios, params, ideal, phases, extra, true,
+            );
+            let nowhere = opts.out_dir.join(TRAJECTORY_CSV);
+            let staged = Staged {
+                traj_file: None,
+                csv_path: nowhere.clone(),
+                csv_tmp: None,
+                network_csv: nowhere.clone(),
+                network_tmp: None,
+                seconds_csv: nowhere,
+                seconds_tmp: None,
+            };
+            return Ok((observers, staged));
+        };
         let csv_path = out.path(traj_file.unwrap_or(TRAJECTORY_CSV));
         let mut csv_tmp = None;
         let log = match traj_file {
@@ -113,31 +134,15 @@ impl<'x, X: Observer> Observers<'x, X> {
         };
         // `log.every`: the log sees every N-th step; metrics, claims and figures every step.
         let csv = Every::new(log, config.log.every);
-        let plot_data = opts
-            .plots
-            .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
-        let tau_c = ControlOutput::for_controller(controller).channel_index("tau_c");
-        let mut metrics = Metrics::new(metrics_params(config, bound), dof, params, tau_c);
-        // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
-        // model refuses) the torque claims read n/a with the reason.
-        if let Some(chain) = ideal {
-            metrics = metrics.with_ideal_torque(chain.clone());
-        }
-        let diagnostics = controller.diagnostics();
-        let network_stats = NetworkStats::new(
-            NetworkParams {
-                transient_s: config.metrics.transient_s,
-                freeze_after_s: config.nn.freeze_after_s,
-                steps: params.steps,
-                saturation_threshold: SATURATION_THRESHOLD,
-            },
-            dof,
-            diagnostics,
-            tau_c,
+        let mut observers = Self::in_memory(
+            opts, controller, bound, scenarios, params, ideal, phases, extra, false,
         );
+        observers.csv = csv;
+        let tau_c = ControlOutput::for_controller(controller).channel_index("tau_c");
+        let diagnostics = controller.diagnostics();
         let network_csv = out.path(NETWORK_CSV);
         let mut network_tmp = None;
-        let network_log = match (&network_stats, config.log.network) {
+        observers.network_log = match (&observers.network_stats, config.log.network) {
             (Some(_), true) => {
                 let (file, tmp) = out.create(NETWORK_CSV).map_err(output_error)?;
                 network_tmp = Some(tmp);
@@ -150,7 +155,7 @@ impl<'x, X: Observer> Observers<'x, X> {
         };
         let seconds_csv = out.path(SECONDS_CSV);
         let mut seconds_tmp = None;
-        let seconds_log = if config.log.seconds {
+        observers.seconds_log = if config.log.seconds {
             let (file, tmp) = out.create(SECONDS_CSV).map_err(output_error)?;
             seconds_tmp = Some(tmp);
             let log =
@@ -163,6 +168,71 @@ impl<'x, X: Observer> Observers<'x, X> {
         } else {
             None
         };
+        let staged = Staged {
+            traj_file,
+            csv_path,
+            csv_tmp,
+            network_csv,
+            network_tmp,
+            seconds_csv,
+            seconds_tmp,
+        };
+        Ok((observers, staged))
+    }
+
+    /// The observers that write no file: the metrics, the networks' statistics, the figures'
+    /// curves, the per-phase metrics, the caller's, and, with `keep_trajectory`, the trajectory
+    /// kept in memory (`log.trajectory` other than `"none"`).
+    #[allow(clippy::too_many_arguments)]
+    fn in_memory(
+        opts: &RunOptions,
+        controller: &impl Controller,
+        bound: &Bound,
+        scenarios: &ScenarioSet,
+        params: &SimParams,
+        ideal: Option<&AnalyticModel>,
+        phases: &[BoundPhase],
+        extra: &'x mut X,
+        keep_trajectory: bool,
+    ) -> Self {
+        let config = &opts.config;
+        let phase_starts = &super::phases::starts(phases)[..];
+        let dof = controller.dof();
+        let keep = keep_trajectory && config.log.trajectory != TrajectoryFormat::None;
+        let memory = keep.then(|| {
+            let every = config.log.every.max(1);
+            Every::new(
+                MemoryLog::new(
+                    dof,
+                    controller.channels(),
+                    scenarios.changes_measurement(),
+                    phase_starts.to_vec(),
+                    usize::try_from(params.steps.div_ceil(every)).unwrap_or(0),
+                ),
+                every,
+            )
+        });
+        let plot_data = opts
+            .plots
+            .then(|| PlotRecorder::new(dof, params.steps, controller.channels()));
+        let tau_c = ControlOutput::for_controller(controller).channel_index("tau_c");
+        let mut metrics = Metrics::new(metrics_params(config, bound), dof, params, tau_c);
+        // The ideal torque τ* of the reference needs the analytic model; without it (an arm the
+        // model refuses) the torque claims read n/a with the reason.
+        if let Some(chain) = ideal {
+            metrics = metrics.with_ideal_torque(chain.clone());
+        }
+        let network_stats = NetworkStats::new(
+            NetworkParams {
+                transient_s: config.metrics.transient_s,
+                freeze_after_s: config.nn.freeze_after_s,
+                steps: params.steps,
+                saturation_threshold: SATURATION_THRESHOLD,
+            },
+            dof,
+            controller.diagnostics(),
+            tau_c,
+        );
         let out_channels = ControlOutput::for_controller(controller);
         let phase_metrics = (!phase_starts.is_empty()).then(|| {
             let m = PhaseMetrics::new(
@@ -183,26 +253,17 @@ impl<'x, X: Observer> Observers<'x, X> {
                 None => m,
             }
         });
-        let observers = Observers {
-            csv,
-            network_log,
+        Observers {
+            csv: Every::new(TrajectoryLog::Off, config.log.every),
+            network_log: None,
             metrics,
             network_stats,
-            seconds_log,
+            seconds_log: None,
             plot_data,
             phase_metrics,
+            memory,
             extra,
-        };
-        let staged = Staged {
-            traj_file,
-            csv_path,
-            csv_tmp,
-            network_csv,
-            network_tmp,
-            seconds_csv,
-            seconds_tmp,
-        };
-        Ok((observers, staged))
+        }
     }
 
     /// Flushes the logs: the trajectory, `seconds.csv`, `network.csv`.
@@ -218,6 +279,7 @@ impl<'x, X: Observer> Observers<'x, X> {
 impl<X: Observer> Observer for Observers<'_, X> {
     fn observe(&mut self, step: &Step<'_>) -> Result<(), WriteError> {
         self.csv.observe(step)?;
+        self.memory.observe(step)?;
         self.network_log.observe(step)?;
         self.metrics.observe(step)?;
         self.network_stats.observe(step)?;

@@ -33,6 +33,21 @@ pub(super) fn write_summary(
     path: &Path,
 ) -> Result<(), WriteError> {
     use std::io::Write;
+    if network.is_none() {
+        return summary.write_to(file, path);
+    };
+    let err = WriteError::at(path);
+    let text = summary_text(summary, network).map_err(|e| err(std::io::Error::other(e)))?;
+    file.write_all(&text).map_err(err)?;
+    file.sync_all().map_err(err)
+}
+
+/// The text of `summary.json`, its last newline included: the summary's keys, then `network`
+/// when there is one.
+pub(super) fn summary_text(
+    summary: &Summary,
+    network: Option<&NetworkSummary>,
+) -> serde_json::Result<Vec<u8>> {
     #[derive(serde::Serialize)]
     struct WithNetwork<'a> {
         #[serde(flatten)]
@@ -40,18 +55,12 @@ pub(super) fn write_summary(
         #[serde(skip_serializing_if = "Option::is_none")]
         network: Option<&'a NetworkSummary>,
     }
-    let Some(network) = network else {
-        return summary.write_to(file, path);
+    let mut text = match network {
+        None => serde_json::to_vec_pretty(summary)?,
+        Some(_) => serde_json::to_vec_pretty(&WithNetwork { summary, network })?,
     };
-    let err = WriteError::at(path);
-    let value = WithNetwork {
-        summary,
-        network: Some(network),
-    };
-    let mut text = serde_json::to_vec_pretty(&value).map_err(|e| err(std::io::Error::other(e)))?;
     text.push(b'\n');
-    file.write_all(&text).map_err(err)?;
-    file.sync_all().map_err(err)
+    Ok(text)
 }
 
 pub(super) fn written(name: &str, failure: Option<&WriteError>) -> OutputState {

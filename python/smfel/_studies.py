@@ -1,0 +1,3 @@
+def check(*a, **k): raise NotImplementedError
+def sweep(*a, **k): raise NotImplementedError
+def compare(*a, **k): raise NotImplementedError
