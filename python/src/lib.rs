@@ -457,8 +457,13 @@ fn batch(
     threads: Option<usize>,
 ) -> PyResult<Vec<BatchResult>> {
     let mut prepared = Vec::with_capacity(runs.len());
-    for (model, config, sets, plant) in runs {
-        let mut opts = options(model, config, &sets, None, false, false, &plant)?;
+    for (i, (model, config, sets, plant)) in runs.into_iter().enumerate() {
+        let mut opts = options(model, config, &sets, None, false, false, &plant).map_err(|e| {
+            Python::attach(|py| {
+                let value = e.value(py);
+                PyErr::from_type(value.get_type(), format!("run {i}: {value}"))
+            })
+        })?;
         // The trajectory of a batch's runs is not returned.
         opts.config.log.trajectory = smfel::log::TrajectoryFormat::None;
         prepared.push(opts);
