@@ -121,7 +121,9 @@ class Run:
         if self.out is not None and os.path.exists(os.path.join(self.out, "trajectory.csv")):
             import pandas as pd
 
-            frame = pd.read_csv(os.path.join(self.out, "trajectory.csv"), float_precision="round_trip")
+            from ._studies import _exact_csv
+
+            frame = pd.read_csv(os.path.join(self.out, "trajectory.csv"), **_exact_csv())
             return {c: frame[c].to_numpy() for c in frame.columns}
         raise RunError("this run kept no trajectory (log.trajectory = \"none\")")
 

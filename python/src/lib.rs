@@ -443,6 +443,35 @@ fn run<'py>(
 /// One run of a batch: `(model, config, sets, plant)`.
 type BatchRun = (PathBuf, Option<PathBuf>, Vec<String>, String);
 
+/// Runs `work` on a thread of its own with the GIL released while the calling thread watches
+/// for Ctrl-C (every 20 ms): a signal handler that raises sets `stop` (the library's stop flag,
+/// which the work sees) and its error is returned beside the work's result.
+fn detached<T: Send>(
+    py: Python<'_>,
+    stop: &AtomicBool,
+    work: impl FnOnce() -> T + Send,
+) -> (T, Option<PyErr>) {
+    py.detach(|| {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(work);
+            let mut raised = None;
+            while !worker.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                if raised.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        raised = Some(e);
+                        stop.store(true, Ordering::SeqCst);
+                    }
+                }
+            }
+            let result = worker
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            (result, raised)
+        })
+    })
+}
+
 /// One run of a batch as it ended: its summary's JSON, or its error's kind and message.
 type BatchResult = (Option<String>, Option<(String, String)>);
 
@@ -473,67 +502,219 @@ fn batch(
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| RunError::new_err(e.to_string()))?;
-    let (results, raised) = py.detach(|| {
-        std::thread::scope(|scope| {
-            let worker = scope.spawn(|| {
-                pool.install(|| {
-                    prepared
-                        .par_iter()
-                        .map(|opts| {
-                            let ran =
-                                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                                    experiment::run_in_memory(opts, None, &stop, &mut ())
-                                }));
-                            match ran {
-                                Ok(Ok(m)) => match m.report.summary_json() {
-                                    Ok(json) => (Some(json), None),
-                                    Err(e) => (None, Some(("RunError".into(), e.to_string()))),
-                                },
-                                Ok(Err(e)) => {
-                                    let kind = match &e {
-                                        LibRunError::Config(_)
-                                        | LibRunError::Incompatible { .. } => "ConfigError",
-                                        LibRunError::Model(_) => "ModelError",
-                                        _ => "RunError",
-                                    };
-                                    (None, Some((kind.into(), e.to_string())))
+    let (results, raised) = detached(py, &stop, || {
+        pool.install(|| {
+            prepared
+                .par_iter()
+                .map(|opts| {
+                    let ran = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        experiment::run_in_memory(opts, None, &stop, &mut ())
+                    }));
+                    match ran {
+                        Ok(Ok(m)) => match m.report.summary_json() {
+                            Ok(json) => (Some(json), None),
+                            Err(e) => (None, Some(("RunError".into(), e.to_string()))),
+                        },
+                        Ok(Err(e)) => {
+                            let kind = match &e {
+                                LibRunError::Config(_) | LibRunError::Incompatible { .. } => {
+                                    "ConfigError"
                                 }
-                                Err(p) => (
-                                    None,
-                                    Some((
-                                        "RunError".into(),
-                                        format!(
-                                            "panicked: {}",
-                                            smfel::study::engine::panic_message(&*p)
-                                        ),
-                                    )),
-                                ),
-                            }
-                        })
-                        .collect::<Vec<_>>()
-                })
-            });
-            // The calling thread watches for Ctrl-C while the pool runs.
-            let mut raised = None;
-            while !worker.is_finished() {
-                std::thread::sleep(std::time::Duration::from_millis(20));
-                if raised.is_none() {
-                    if let Err(e) = Python::attach(|py| py.check_signals()) {
-                        raised = Some(e);
-                        stop.store(true, Ordering::SeqCst);
+                                LibRunError::Model(_) => "ModelError",
+                                _ => "RunError",
+                            };
+                            (None, Some((kind.into(), e.to_string())))
+                        }
+                        Err(p) => (
+                            None,
+                            Some((
+                                "RunError".into(),
+                                format!("panicked: {}", smfel::study::engine::panic_message(&*p)),
+                            )),
+                        ),
                     }
-                }
-            }
-            let results = worker
-                .join()
-                .unwrap_or_else(|p| std::panic::resume_unwind(p));
-            (results, raised)
+                })
+                .collect::<Vec<_>>()
         })
     });
     if let Some(e) = raised {
         return Err(e);
     }
     Ok(results)
+}
+
+/// An error of a study as the package's exception: usage and config errors are
+/// `ConfigError`, a model `ModelError`, a folder `OutputError`.
+fn study_error(kind: &str, message: String) -> PyErr {
+    match kind {
+        "model" => ModelError::new_err(message),
+        "output" => OutputError::new_err(message),
+        "run" => RunError::new_err(message),
+        _ => ConfigError::new_err(message),
+    }
+}
+
+fn sweep_error(e: smfel::study::SweepError) -> PyErr {
+    use smfel::study::SweepError;
+    let kind = match &e {
+        SweepError::Output(_) | SweepError::OutputDir(_) => "output",
+        SweepError::Interrupted => "run",
+        _ => "config",
+    };
+    study_error(kind, e.to_string())
+}
+
+/// Runs a sweep into `out` (see `smfel.sweep`); returns the path of its `sweep.csv`.
+#[pyfunction]
+#[pyo3(signature = (model, config, sets, axes, out, force=false, plots=false, plant="mujoco"))]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    py: Python<'_>,
+    model: PathBuf,
+    config: Option<PathBuf>,
+    sets: Vec<String>,
+    axes: Vec<(String, Vec<String>)>,
+    out: PathBuf,
+    force: bool,
+    plots: bool,
+    plant: &str,
+) -> PyResult<String> {
+    let opts = smfel::study::SweepOptions {
+        model,
+        config,
+        sets,
+        axes: axes
+            .into_iter()
+            .map(|(param, values)| smfel::study::SweepAxis { param, values })
+            .collect(),
+        out_dir: out,
+        force,
+        plant: plant_kind(plant)?,
+        plots,
+        random: None,
+        shard: None,
+    };
+    let stop = AtomicBool::new(false);
+    let (report, raised) = detached(py, &stop, || smfel::study::sweep(&opts, &stop));
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let report = report.map_err(sweep_error)?;
+    Ok(report.csv.display().to_string())
+}
+
+/// Runs a compare study into `out` (see `smfel.compare`); returns the paths of its
+/// `compare.csv` and `compare_summary.csv`.
+#[pyfunction]
+#[pyo3(signature = (model, config, sets, out, controllers=None, scenarios=None, seeds=None, force=false, plant="mujoco", threshold_rad=smfel::study::compare::DEFAULT_THRESHOLD_RAD, settle_band_rad=smfel::study::compare::DEFAULT_SETTLE_BAND_RAD))]
+#[allow(clippy::too_many_arguments)]
+fn compare(
+    py: Python<'_>,
+    model: PathBuf,
+    config: Option<PathBuf>,
+    sets: Vec<String>,
+    out: PathBuf,
+    controllers: Option<Vec<String>>,
+    scenarios: Option<Vec<String>>,
+    seeds: Option<String>,
+    force: bool,
+    plant: &str,
+    threshold_rad: f64,
+    settle_band_rad: f64,
+) -> PyResult<(String, String)> {
+    use smfel::study::compare as cmp;
+    let (loaded, _) = smfel::config::Config::load_for_model(&model, config.as_deref(), &sets)
+        .map_err(|e| ConfigError::new_err(e.to_string()))?;
+    let cmp_err = |e: cmp::CompareError| study_error("config", e.to_string());
+    let mut study = cmp::default_study(&model, &loaded).map_err(cmp_err)?;
+    if let Some(names) = controllers {
+        let mut kinds = Vec::new();
+        for name in names {
+            let kind = toml::Value::String(name.clone())
+                .try_into::<smfel::config::ControllerKind>()
+                .map_err(|_| {
+                    ConfigError::new_err(format!(
+                        "controllers: unknown controller `{name}`; the controllers are {}",
+                        cmp::controllers()
+                            .iter()
+                            .map(|k| k.name())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
+                })?;
+            kinds.push(kind);
+        }
+        study.controllers = kinds;
+    }
+    if let Some(names) = scenarios {
+        study.scenarios = cmp::scenarios_by_name(&model, &loaded, &names).map_err(cmp_err)?;
+    }
+    if let Some(spec) = seeds {
+        study.seeds = smfel::study::seed_values(&spec)
+            .map_err(sweep_error)?
+            .iter()
+            .filter_map(|s| s.parse().ok())
+            .collect();
+    }
+    let opts = cmp::CompareOptions {
+        model,
+        config,
+        sets,
+        study,
+        out_dir: out,
+        force,
+        plant: plant_kind(plant)?,
+        cell_plots: false,
+        threshold_rad,
+        settle_band_rad,
+    };
+    let stop = AtomicBool::new(false);
+    let (report, raised) = detached(py, &stop, || cmp::compare(&opts, &stop, &|| {}));
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let report = report.map_err(cmp_err)?;
+    let dir = report.out_dir;
+    Ok((
+        dir.join(cmp::COMPARE_CSV).display().to_string(),
+        dir.join(cmp::SUMMARY_CSV).display().to_string(),
+    ))
+}
+
+/// The analytic model against the engine at random states (see `smfel.check`): the report
+/// as JSON (its rows with their verdicts).
+#[pyfunction]
+#[pyo3(signature = (model, states=smfel::check::CheckParams::default().states, seed=smfel::check::CheckParams::default().seed))]
+fn check(py: Python<'_>, model: PathBuf, states: usize, seed: u64) -> PyResult<String> {
+    let params = smfel::check::CheckParams {
+        states,
+        seed,
+        ..smfel::check::CheckParams::default()
+    };
+    let report = py.detach(|| {
+        let m = smfel::mujoco::Model::from_xml(&model)
+            .map_err(|e| study_error("model", e.to_string()))?;
+        smfel::check::cross_check(std::sync::Arc::new(m), &params)
+            .map_err(|e| study_error("model", e.to_string()))
+    })?;
+    let rows: Vec<serde_json::Value> = report
+        .rows
+        .iter()
+        .map(|r| {
+            let mut v = serde_json::to_value(r).unwrap_or_default();
+            v["verdict"] = serde_json::to_value(r.verdict()).unwrap_or_default();
+            v
+        })
+        .collect();
+    let value = serde_json::json!({
+        "rows": rows,
+        "notes": report.notes,
+        "pass": report.pass(),
+        "states": report.states,
+        "seed": report.seed,
+        "joints": report.joint_names,
+    });
+    Ok(value.to_string())
 }
 
 /// The compiled core of `smfel`.
@@ -549,6 +730,9 @@ fn _smfel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(batch, m)?)?;
     m.add_function(wrap_pyfunction!(sets_of, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MUJOCO_VERSION", smfel::mujoco::version())?;
     Ok(())
