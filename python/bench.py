@@ -111,11 +111,16 @@ def bench_python_controller(duration: float, repeat: int) -> None:
 
 
 def bench_batch(n: int, duration: float, repeat: int) -> None:
-    runs = [{"model": MODEL, "duration": duration, "overrides": {"nn.alpha": 5.0 + i}} for i in range(n)]
-    t_par = median_time(lambda: smfel.batch(runs), repeat)
-    t_ser = median_time(lambda: smfel.batch(runs, threads=1), repeat)
-    print(f"3. batch of {n} runs of {duration:g} s: {os.cpu_count()} cores {t_par:.2f} s, one thread "
-          f"{t_ser:.2f} s: {t_ser / t_par:.2f} x (target >= 1.8 on 2 cores)")
+    # Without the PD baseline each run is one thread (with it, a run steps its baseline on a
+    # second thread, so "one at a time" already uses two cores).
+    for baseline in (False, True):
+        runs = [{"model": MODEL, "duration": duration, "baseline": baseline,
+                 "overrides": {"nn.alpha": 5.0 + i}} for i in range(n)]
+        t_par = median_time(lambda: smfel.batch(runs), repeat)
+        t_ser = median_time(lambda: smfel.batch(runs, threads=1), repeat)
+        print(f"3. batch of {n} runs of {duration:g} s (baseline {'on' if baseline else 'off'}): "
+              f"{os.cpu_count()} cores {t_par:.2f} s, one thread {t_ser:.2f} s: {t_ser / t_par:.2f} x "
+              f"(target >= 1.8 on 2 cores)")
 
 
 def main() -> None:
@@ -124,7 +129,8 @@ def main() -> None:
     a = p.parse_args()
     os.chdir(ROOT)
     repeat = 3 if a.quick else 5
-    print(f"smfel {smfel.__version__}, MuJoCo {smfel.MUJOCO_VERSION}, {os.cpu_count()} cores")
+    print(f"smfel {smfel.__version__}, MuJoCo {smfel.MUJOCO_VERSION}, {os.cpu_count()} cores, "
+          f"load average {os.getloadavg()[0]:.1f} at the start")
     bench_run_vs_cli(5.0 if a.quick else 20.0, repeat)
     bench_python_controller(5.0 if a.quick else 20.0, repeat)
     bench_batch(64, 4.0, 1 if a.quick else 3)

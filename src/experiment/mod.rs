@@ -365,21 +365,12 @@ pub fn run_controller(
     opts: &RunOptions,
     controller: impl Controller + Send + 'static,
 ) -> Result<RunReport, RunError> {
-    let mut opts = opts.clone();
-    opts.config.sim.controller = ControllerKind::unregistered(controller.name());
-    preflight(&opts)?;
-    let setup = Setup::with_controller(&opts.model, &opts.config, opts.plant, |_, _, _| {
-        Ok(AnyController::custom(controller))
-    })?;
-    execute(
-        &opts,
-        setup,
+    run_controller_with(
+        opts,
+        AnyController::custom(controller),
         &AtomicBool::new(false),
         &mut (),
-        BaselinePlan::Run,
-        Keep::Folder,
     )
-    .map(|(report, _)| report)
 }
 
 /// What a run checks before it builds anything: a model path the summary can record, and the

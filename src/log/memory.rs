@@ -152,4 +152,22 @@ mod tests {
         assert_eq!(t.phase.as_deref(), Some(&[0, 0, 1, 1][..]));
         assert_eq!(t.rows(), 4);
     }
+
+    #[test]
+    fn the_planned_rows_fit_in_what_was_reserved() {
+        // Every column keeps the buffer it got before the loop: a step allocates nothing.
+        let mut log = MemoryLog::new(2, &["tau_c"], true, Vec::new(), 100);
+        let before: Vec<*const f64> = log.trajectory.values.iter().map(|c| c.as_ptr()).collect();
+        let input = ControlInput::new(2, 1e-3);
+        let output = ControlOutput::new(2, &["tau_c"]);
+        let s_p = DVector::zeros(2);
+        for k in 0..100 {
+            log.observe(&Step::unperturbed(k, &input, &output, &s_p))
+                .unwrap();
+        }
+        let after: Vec<*const f64> = log.trajectory.values.iter().map(|c| c.as_ptr()).collect();
+        assert_eq!(before, after);
+        assert_eq!(log.trajectory.names.len(), 1 + 6 * 2 + 2 + 2 + 2 + 2 * 2);
+        assert!(log.trajectory.values.iter().all(|c| c.len() == 100));
+    }
 }
