@@ -66,7 +66,7 @@ pub(super) struct Staged {
 impl<'x, X: Observer> Observers<'x, X> {
     /// Creates the staged logs in `out` and the in-memory observers of a run of `controller`;
     /// without `out` (a run kept in memory) the trajectory is kept in memory, and the other
-    /// logs must be off ([`super::memory_config_error`]).
+    /// logs must be off ([`super::run_in_memory`] refuses them).
     #[allow(clippy::too_many_arguments)]
     pub fn open(
         opts: &RunOptions,
