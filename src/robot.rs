@@ -11,7 +11,10 @@
 //!
 //! [`Robot::check_analytic`] refuses, in addition, what the engine models but the analytic
 //! model of [`crate::dynamics`] does not: springs, friction loss, joint limits, contacts and
-//! fluid forces.
+//! fluid forces. [`Robot::check_smooth`] refuses only what acts at every state (springs,
+//! friction loss, fluid forces); [`Robot::constraints`] lists the limits and the contacts that
+//! act only where they are hit, with MuJoCo's own collision filter (contype/conaffinity, one
+//! weld body, parent and child under `filterparent`, `<contact><exclude>`) applied.
 
 use std::path::PathBuf;
 
@@ -554,8 +557,24 @@ impl Robot {
     /// Refuses what the analytic model cannot mirror: joint springs, friction loss, limits,
     /// possible contacts and fluid forces. `Err` names the element and the file. Elements that
     /// a disable flag switches off (passive forces, friction loss, limits, contacts, the whole
-    /// constraint solver) are accepted.
+    /// constraint solver) are accepted, and so are geom pairs MuJoCo never collides
+    /// ([`Robot::constraints`]). What the analytic plant and `smfel check` need; the chain
+    /// model as a belief or for τ* needs only [`Robot::check_smooth`].
     pub fn check_analytic(&self, model: &Model) -> Result<(), ModelError> {
+        self.check_smooth(model)?;
+        match self.constraints(model).into_iter().next() {
+            Some(c) => Err(ModelError::Unsupported {
+                path: self.path.clone(),
+                reason: format!("{} (the analytic model cannot mirror it)", c.reason()),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Refuses what changes the dynamics at every state and the chain model leaves out:
+    /// joint springs, friction loss and fluid forces. Limits and contacts act only where
+    /// they are hit ([`Robot::constraints`]): away from them the chain model is exact.
+    pub fn check_smooth(&self, model: &Model) -> Result<(), ModelError> {
         let fail = |reason: String| ModelError::Unsupported {
             path: self.path.clone(),
             reason: format!("{reason} (the analytic model cannot mirror it)"),
@@ -578,48 +597,6 @@ impl Robot {
                     joint.name, joint.frictionloss
                 )));
             }
-            if constraints && !model.disabled(DisableFlag::Limit) && joint.limited {
-                return Err(fail(format!(
-                    "joint '{}' is limited; limits are constraints of the engine's solver",
-                    joint.name
-                )));
-            }
-        }
-        if constraints && !model.disabled(DisableFlag::Contact) {
-            if model.npair() > 0 {
-                return Err(fail(
-                    "the model declares explicit contact pairs (<contact><pair>)".into(),
-                ));
-            }
-            let moving: Vec<bool> = {
-                let mut m = vec![false; model.nbody()];
-                for b in &self.bodies {
-                    m[b.id] = true;
-                }
-                m
-            };
-            let (ct, ca, gb) = (
-                model.geom_contype(),
-                model.geom_conaffinity(),
-                model.geom_bodyid(),
-            );
-            let body = |g: usize| index(gb[g]).unwrap_or(0);
-            for g1 in 0..model.ngeom() {
-                for g2 in g1 + 1..model.ngeom() {
-                    let (b1, b2) = (body(g1), body(g2));
-                    let compatible = ct[g1] & ca[g2] != 0 || ct[g2] & ca[g1] != 0;
-                    let can_move = moving.get(b1).copied().unwrap_or(false)
-                        || moving.get(b2).copied().unwrap_or(false);
-                    if compatible && b1 != b2 && can_move {
-                        return Err(fail(format!(
-                            "{} and {} may collide (contype/conaffinity); set contype=\"0\" \
-                             conaffinity=\"0\" or disable contacts",
-                            label("geom", model.geom_name(g1), g1),
-                            label("geom", model.geom_name(g2), g2)
-                        )));
-                    }
-                }
-            }
         }
         if self.passive && (model.viscosity() != 0.0 || model.density() != 0.0) {
             return Err(fail(format!(
@@ -629,5 +606,138 @@ impl Robot {
             )));
         }
         Ok(())
+    }
+
+    /// The engine's constraints that the chain model ignores and that can act on this arm:
+    /// the joint limits MuJoCo enforces, the explicit contact pairs, and every geom pair
+    /// MuJoCo's collision filter lets through (compatible contype/conaffinity, on two bodies
+    /// not welded together, not a parent–child pair while `filterparent` is on — MuJoCo's
+    /// default, the world body excepted —, not excluded by `<contact><exclude>`, one of them
+    /// moving). Empty when the limit, contact or constraint flag is disabled.
+    pub fn constraints(&self, model: &Model) -> Vec<Constraint> {
+        let mut out = Vec::new();
+        if model.disabled(DisableFlag::Constraint) {
+            return out;
+        }
+        if !model.disabled(DisableFlag::Limit) {
+            let ranges = model.jnt_range();
+            for joint in self.joints.iter().filter(|j| j.limited) {
+                let [lo, hi] = ranges.get(joint.id).copied().unwrap_or([0.0, 0.0]);
+                out.push(Constraint::Limit {
+                    joint: joint.name.clone(),
+                    range: (lo, hi),
+                });
+            }
+        }
+        if model.disabled(DisableFlag::Contact) {
+            return out;
+        }
+        if model.npair() > 0 {
+            out.push(Constraint::Pairs(model.npair()));
+        }
+        let mut moving = vec![false; model.nbody()];
+        for b in &self.bodies {
+            if let Some(m) = moving.get_mut(b.id) {
+                *m = true;
+            }
+        }
+        let (ct, ca, gb) = (
+            model.geom_contype(),
+            model.geom_conaffinity(),
+            model.geom_bodyid(),
+        );
+        let (weld, parent) = (model.body_weldid(), model.body_parentid());
+        let weld_of = |b: usize| weld.get(b).and_then(|&w| index(w)).unwrap_or(0);
+        let weld_parent = |w: usize| weld_of(parent.get(w).and_then(|&p| index(p)).unwrap_or(0));
+        let filterparent = !model.disabled(DisableFlag::Filterparent);
+        let excluded: Vec<(usize, usize)> = model
+            .exclude_signature()
+            .iter()
+            .map(|&s| (((s >> 16) - 1) as usize, ((s & 0xFFFF) - 1) as usize))
+            .collect();
+        let body = |g: usize| index(gb[g]).unwrap_or(0);
+        for g1 in 0..model.ngeom() {
+            for g2 in g1 + 1..model.ngeom() {
+                let (b1, b2) = (body(g1), body(g2));
+                let compatible = ct[g1] & ca[g2] != 0 || ct[g2] & ca[g1] != 0;
+                let can_move = moving.get(b1).copied().unwrap_or(false)
+                    || moving.get(b2).copied().unwrap_or(false);
+                let (w1, w2) = (weld_of(b1), weld_of(b2));
+                // MuJoCo 2.2.2's filterBodyPair: one weld body, or a weld parent and child
+                // (neither the world) with the filter on.
+                let same_weld = w1 == w2;
+                let parent_child = filterparent
+                    && w1 != 0
+                    && w2 != 0
+                    && (w1 == weld_parent(w2) || w2 == weld_parent(w1));
+                let is_excluded = excluded
+                    .iter()
+                    .any(|&(x, y)| (x, y) == (b1, b2) || (x, y) == (b2, b1));
+                if compatible && can_move && !same_weld && !parent_child && !is_excluded {
+                    out.push(Constraint::Contact {
+                        geoms: [
+                            label("geom", model.geom_name(g1), g1),
+                            label("geom", model.geom_name(g2), g2),
+                        ],
+                        bodies: [
+                            label("body", model.body_name(b1), b1),
+                            label("body", model.body_name(b2), b2),
+                        ],
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// An engine constraint the chain model leaves out ([`Robot::constraints`]).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Constraint {
+    /// A joint whose range MuJoCo enforces.
+    Limit {
+        /// The joint's name.
+        joint: String,
+        /// Its range (rad).
+        range: (f64, f64),
+    },
+    /// `<contact><pair>` elements (their number).
+    Pairs(usize),
+    /// Two geoms MuJoCo's collision filter lets collide.
+    Contact {
+        /// `geom 'name'` (or `geom #id`) of each.
+        geoms: [String; 2],
+        /// `body 'name'` of each.
+        bodies: [String; 2],
+    },
+}
+
+impl Constraint {
+    /// One line naming the element, and the fix for a contact.
+    pub fn reason(&self) -> String {
+        match self {
+            Constraint::Limit { joint, .. } => {
+                format!("joint '{joint}' is limited; limits are constraints of the engine's solver")
+            }
+            Constraint::Pairs(_) => {
+                "the model declares explicit contact pairs (<contact><pair>)".into()
+            }
+            Constraint::Contact { geoms, bodies } => format!(
+                "{} ({}) and {} ({}) may collide (contype/conaffinity, not parent and child, \
+                 not excluded); set contype=\"0\" conaffinity=\"0\", exclude the bodies \
+                 (<contact><exclude>) or disable contacts",
+                geoms[0], bodies[0], geoms[1], bodies[1]
+            ),
+        }
+    }
+
+    /// A short name: `joint 'j' limits`, `contact pairs`, `geom 'a' / geom 'b'`.
+    pub fn short(&self) -> String {
+        match self {
+            Constraint::Limit { joint, .. } => format!("joint '{joint}' limits"),
+            Constraint::Pairs(n) => format!("{n} <contact><pair>"),
+            Constraint::Contact { geoms, .. } => format!("{} / {}", geoms[0], geoms[1]),
+        }
     }
 }

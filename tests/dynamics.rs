@@ -352,9 +352,12 @@ fn refusal(dir: &Path, name: &str, xml: &str, edits: &[(&str, &str)], analytic: 
     let err: ModelError = match (robot, analytic) {
         (Err(e), false) => e,
         (Ok(r), true) => {
-            r.check_analytic(&model).expect_err(name);
+            let analytic = r.check_analytic(&model).expect_err(name);
             match Chain::from_model(&model) {
                 Err(e) => e,
+                // A limit or a contact acts only where it is hit: the chain model leaves it
+                // out (issue 22), the analytic plant and the check do not.
+                Ok(_) if !r.constraints(&model).is_empty() => analytic,
                 Ok(_) => panic!("{name}: Chain::from_model must refuse too"),
             }
         }

@@ -56,6 +56,9 @@ pub enum DisableFlag {
     Clampctrl,
     /// Actuation forces (`mjDSBL_ACTUATION`).
     Actuation,
+    /// The parent–child contact filter (`mjDSBL_FILTERPARENT`): set, a body may collide with
+    /// its (weld) parent; clear (MuJoCo's default), it may not.
+    Filterparent,
 }
 
 impl DisableFlag {
@@ -70,6 +73,7 @@ impl DisableFlag {
             DisableFlag::Gravity => ffi::mjDSBL_GRAVITY,
             DisableFlag::Clampctrl => ffi::mjDSBL_CLAMPCTRL,
             DisableFlag::Actuation => ffi::mjDSBL_ACTUATION,
+            DisableFlag::Filterparent => ffi::mjDSBL_FILTERPARENT,
         }) as c_int
     }
 }
@@ -147,7 +151,7 @@ impl Model {
                 } else {
                     msg
                 };
-                Err(load_err(msg))
+                Err(load_err(explain_load_error(&msg)))
             }
         }
     }
@@ -312,6 +316,99 @@ impl Model {
     pub const BIAS_NONE: i32 = ffi::mjBIAS_NONE as i32;
 }
 
+/// MJCF attributes and elements of MuJoCo releases after 2.2.2, with what to write for 2.2.2
+/// instead: the attribute or element name, then the advice.
+pub const NEWER_MJCF: &[(&str, &str)] = &[
+    (
+        "nativeccd",
+        "remove it: 2.2.2 always uses its libccd collision",
+    ),
+    (
+        "multiccd",
+        "remove it: 2.2.2 finds one contact per convex pair",
+    ),
+    (
+        "eulerdamp",
+        "remove it: 2.2.2's Euler integrator always treats damping implicitly",
+    ),
+    ("island", "remove it: 2.2.2 solves all constraints together"),
+    ("sdf_iterations", "remove it: 2.2.2 has no SDF collisions"),
+    ("sdf_initpoints", "remove it: 2.2.2 has no SDF collisions"),
+    (
+        "ccd_iterations",
+        "remove it: 2.2.2 has a fixed libccd iteration count",
+    ),
+    (
+        "ccd_tolerance",
+        "remove it: 2.2.2 has a fixed libccd tolerance",
+    ),
+    (
+        "actuatorfrcrange",
+        "remove it, or limit the motor instead (<motor ctrlrange=...>)",
+    ),
+    (
+        "actuatorfrclimited",
+        "remove it, or limit the motor instead (<motor ctrlrange=...>)",
+    ),
+    (
+        "actuatorgravcomp",
+        "remove it: 2.2.2 has no gravity compensation",
+    ),
+    ("gravcomp", "remove it: 2.2.2 has no gravity compensation"),
+    (
+        "frame",
+        "write the bodies and geoms out without <frame> (2.2.2 has none)",
+    ),
+    (
+        "replicate",
+        "write the repeated bodies out (2.2.2 has no <replicate>)",
+    ),
+    ("flexcomp", "remove it: 2.2.2 has no flex bodies"),
+    ("deformable", "remove it: 2.2.2 has no flex bodies"),
+];
+
+/// MuJoCo's load error, made plainer where it is about a version: a schema violation on an
+/// attribute or element that 2.2.2 does not know names the version and, for the known newer
+/// ones ([`NEWER_MJCF`]), the 2.2.2 way; `range` without `limited` names 2.2.2's default.
+pub fn explain_load_error(msg: &str) -> String {
+    const DOCS: &str = "https://mujoco.readthedocs.io/en/2.2.2/XMLreference.html";
+    if msg.contains("but not `limited`") || msg.contains("but not `ctrllimited`") {
+        let (attr, limited) = if msg.contains("ctrllimited") {
+            ("ctrlrange", "ctrllimited")
+        } else if msg.contains("forcelimited") {
+            ("forcerange", "forcelimited")
+        } else {
+            ("range", "limited")
+        };
+        return format!(
+            "{msg} [smfel links MuJoCo 2.2.2, whose compiler default is autolimits=\"false\" \
+             (MuJoCo 2.3.0 and later default to \"true\", so newer models leave `{limited}` out): \
+             write {limited}=\"true\" beside {attr}, e.g. in a <default>, or add \
+             <compiler autolimits=\"true\"/>]"
+        );
+    }
+    for what in ["unrecognized attribute: '", "unrecognized element"] {
+        let Some(at) = msg.find(what) else { continue };
+        let rest = &msg[at + what.len()..];
+        let name: String = rest
+            .trim_start_matches([' ', ':', '\'', '<'])
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let advice = NEWER_MJCF
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, a)| format!(" (a MuJoCo 2.3 or later feature): {a}"))
+            .unwrap_or_else(|| {
+                format!(
+                    ", which may be from a later MuJoCo: write the model in 2.2.2's MJCF ({DOCS})"
+                )
+            });
+        return format!("{msg} [smfel links MuJoCo 2.2.2, which does not know `{name}`{advice}]");
+    }
+    msg.to_string()
+}
+
 /// Sizes (`mjModel`'s counts), each as a `usize`.
 macro_rules! counts {
     ($( $(#[doc = $doc:literal])* fn $name:ident = $field:ident; )*) => {
@@ -345,6 +442,8 @@ counts! {
     fn neq = neq;
     /// Number of explicit contact pairs (`<contact><pair>`).
     fn npair = npair;
+    /// Number of excluded body pairs (`<contact><exclude>`).
+    fn nexclude = nexclude;
 }
 
 /// Names of elements, looked up in MuJoCo's `names` buffer through an address array.
@@ -395,6 +494,10 @@ arrays! {
         fn body_inertia / body_inertia_at -> [[f64; 3]; nbody] = body_inertia;
         /// Parent of each body.
         fn body_parentid / body_parentid_at -> [i32; nbody] = body_parentid;
+        /// The body each body is welded to (itself when it has a joint; 0: the world).
+        fn body_weldid / body_weldid_at -> [i32; nbody] = body_weldid;
+        /// Excluded body pairs (`<contact><exclude>`), each as (body1 + 1) << 16 | (body2 + 1).
+        fn exclude_signature / exclude_signature_at -> [i32; nexclude] = exclude_signature;
         /// Body each joint belongs to.
         fn jnt_bodyid / jnt_bodyid_at -> [i32; njnt] = jnt_bodyid;
         /// Joint anchors in their body frames (m).

@@ -61,7 +61,7 @@ impl AnyPlant {
                 AnyPlant::Mujoco(MujocoPlant::new(Arc::clone(model), Arc::clone(robot))?)
             }
             PlantKind::Analytic => AnyPlant::Analytic(Box::new(AnalyticPlant::new(
-                analytic_model(model)?,
+                analytic_model(model).and_then(|m| robot.check_analytic(model).map(|()| m))?,
                 Arc::clone(robot),
             ))),
         })

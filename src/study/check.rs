@@ -1,5 +1,8 @@
 //! Cross-check of the analytic dynamics against the engine (`smfel check`), for any model
-//! [`Chain::from_model`] accepts.
+//! [`Chain::from_model`] accepts. Joint limits and contacts ([`Robot::constraints`], with
+//! MuJoCo's collision filter applied) act only where they are hit, through the engine's
+//! constraint solver: a model that has any is compared with both switched off in a copy of
+//! the engine's model, and the report's notes name them.
 //!
 //! At seeded random states (per joint q ∈ (−π, π), q̇ ∈ (−10, 10) rad/s, q̈ ∈ (−50, 50) rad/s²,
 //! τ ∈ (−200, 200) N m, clamped to a motor's range when it has one): M(q) against `mj_fullM`,
@@ -23,7 +26,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::dynamics::{Chain, Dynamics, Rk4};
-use crate::mujoco::{Data, MjError, Model};
+use crate::mujoco::{Data, DisableFlag, MjError, Model};
 use crate::report::text::{lpad, pad};
 use crate::robot::{ModelError, Robot};
 
@@ -390,7 +393,23 @@ pub fn cross_check(
 ) -> Result<CheckReport, CheckError> {
     let model = model.borrow();
     let chain = Chain::from_model(model)?;
-    cross_check_chain(model, chain, params)
+    let constraints = chain.robot().constraints(model);
+    if constraints.is_empty() {
+        return cross_check_chain(model, chain, params);
+    }
+    // Limits and contacts act only where they are hit, through the engine's constraint solver,
+    // which the chain leaves out: the smooth dynamics are compared with both switched off.
+    let mut smooth = model.duplicate()?;
+    smooth.set_disabled(DisableFlag::Limit, true);
+    smooth.set_disabled(DisableFlag::Contact, true);
+    let mut report = cross_check_chain(&Arc::new(smooth), chain, params)?;
+    let names: Vec<String> = constraints.iter().map(|c| c.short()).collect();
+    report.notes.push(format!(
+        "limits and contacts are the engine's constraint solver's, left out of the chain model: \
+         off in the engine for this check, so the rows compare the dynamics away from them ({})",
+        names.join(", ")
+    ));
+    Ok(report)
 }
 
 /// The most random states a check compares.
