@@ -218,6 +218,12 @@ impl Config {
     ) -> Result<(Self, Option<PathBuf>), ConfigError> {
         let preset = preset_for(model);
         let mut config = Self::load_layers(preset.as_deref(), path, sets)?;
+        if config.design.is_some() && config.trajectory.is_none() {
+            // "auto" needs the reference: name it with whatever else a run would miss, at once.
+            if let Ok(mj) = crate::mujoco::Model::from_xml(model) {
+                config.check_runnable(&mj)?;
+            }
+        }
         config.resolve_design(model)?;
         Ok((config, preset))
     }

@@ -411,6 +411,90 @@ impl Config {
     pub fn steps(&self) -> u64 {
         (self.sim.duration_s / self.sim.dt_s).round() as u64
     }
+
+    /// [`Config::bind`] for a run on `model`, with [`Config::check_runnable`]: a missing `[pd]`
+    /// or `[trajectory]` is reported with everything else a run would miss, in one error; a
+    /// per-joint list of the wrong length keeps its own.
+    pub fn bind_for_run(
+        &self,
+        model: &crate::mujoco::Model,
+        joints: &[String],
+    ) -> Result<Bound, ConfigError> {
+        let bound = self.bind(model.path(), joints).map_err(|e| match &e {
+            ConfigError::Key { key, .. } if key == "pd" || key == "trajectory" => {
+                self.check_runnable(model).err().unwrap_or(e)
+            }
+            _ => e,
+        })?;
+        self.check_runnable(model)?;
+        Ok(bound)
+    }
+
+    /// Everything a run on `model` needs that this configuration does not give, in one error
+    /// with the fix of each: the PD gains (`[pd]`, unless `"auto"` derives them) and the
+    /// reference (`[trajectory]`), which an arm without a preset lacks, and a control period
+    /// `sim.dt_s` that is a whole multiple of the model's timestep ([`advice::control_period`],
+    /// with both ways to fix it). The key of the error lists every key at fault.
+    pub fn check_runnable(&self, model: &crate::mujoco::Model) -> Result<(), ConfigError> {
+        let path = model.path().display();
+        let derived = |table: &str| {
+            self.design
+                .as_ref()
+                .is_some_and(|d| d.auto.iter().any(|k| k.starts_with(table)))
+        };
+        let mut keys = Vec::new();
+        let mut fixes = Vec::new();
+        if self.pd.is_none() && !derived("pd.") {
+            keys.push("pd");
+            fixes.push(
+                "[pd], the PD gains, is not given: e.g. --set pd.kp=100 --set pd.kd=20, or \
+                 --config configs/auto.toml, which derives them from the model"
+                    .to_string(),
+            );
+        }
+        if self.trajectory.is_none() {
+            keys.push("trajectory");
+            fixes.push(
+                "[trajectory], the reference, is not given: e.g. --set trajectory.offset_rad=0 \
+                 --set trajectory.amplitude_rad=0.3 --set trajectory.period_s=2 --set \
+                 trajectory.phase_rad=-1.5707963267948966 (one value for every joint, or a list \
+                 of one per joint)"
+                    .to_string(),
+            );
+        }
+        if let Some(advice) = advice::control_period(self.sim.dt_s, model.timestep_s()) {
+            keys.push("sim.dt_s");
+            fixes.push(advice.to_string());
+        }
+        if keys.is_empty() {
+            return Ok(());
+        }
+        let preset = if keys.iter().any(|k| *k != "sim.dt_s") {
+            format!(
+                "; {path} has no preset (configs/NAME.toml beside models/NAME.xml, or NAME.toml \
+                 beside the model) to give them"
+            )
+        } else {
+            String::new()
+        };
+        let numbered: Vec<String> = fixes
+            .iter()
+            .enumerate()
+            .map(|(i, f)| format!("({}) {f}", i + 1))
+            .collect();
+        Err(ConfigError::Key {
+            origin: self.origin.clone(),
+            key: keys.join("`, `"),
+            message: format!(
+                "{} to fix before a run of {path}{preset}: {}",
+                match keys.len() {
+                    1 => "one setting".to_string(),
+                    n => format!("{n} settings"),
+                },
+                numbered.join("; ")
+            ),
+        })
+    }
 }
 
 #[cfg(test)]

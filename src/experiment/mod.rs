@@ -426,6 +426,12 @@ fn execute(
         &phases,
         extra,
     )?;
+    observers.limits = Some(crate::report::summary::LimitWatch::new(
+        &robot,
+        &model,
+        config.sim.dt_s,
+        config.metrics.transient_s,
+    ));
     // Every controller but PD alone itself is compared with PD alone.
     let wants_baseline = config.sim.baseline && config.sim.controller != ControllerKind::Pd;
     let baseline_run = BaselineRun {
@@ -478,8 +484,10 @@ fn execute(
         seconds_log: _seconds_log,
         plot_data,
         phase_metrics,
+        limits,
         ..
     } = observers;
+    let warnings = limits.map(|l| l.warnings()).unwrap_or_default();
     drop(csv);
     drop(network_log);
     let mut outputs = log_states(config, &staged, failure.as_ref(), network_stats.is_some());
@@ -631,6 +639,7 @@ fn execute(
         }),
         phases: phase_reports,
         design: config.design.clone(),
+        warnings,
     };
     save(opts, summary, network, out, failure)
 }

@@ -38,6 +38,9 @@ pub(super) struct Observers<'x, X: Observer> {
     pub plot_data: Option<PlotRecorder>,
     /// The per-phase metrics, for a run with `[[phases]]`.
     pub phase_metrics: Option<PhaseMetrics>,
+    /// The motors at their range and the joints at theirs, for the summary's `warnings`
+    /// (set by the caller after [`Observers::open`]).
+    pub limits: Option<crate::report::summary::LimitWatch>,
     /// The caller's (the CLI's progress bar).
     pub extra: &'x mut X,
 }
@@ -191,6 +194,7 @@ impl<'x, X: Observer> Observers<'x, X> {
             seconds_log,
             plot_data,
             phase_metrics,
+            limits: None,
             extra,
         };
         let staged = Staged {
@@ -224,6 +228,7 @@ impl<X: Observer> Observer for Observers<'_, X> {
         self.seconds_log.observe(step)?;
         self.plot_data.observe(step)?;
         self.phase_metrics.observe(step)?;
+        self.limits.observe(step)?;
         self.extra.observe(step)
     }
 }

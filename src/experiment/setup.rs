@@ -64,7 +64,7 @@ impl Setup {
         }
         let model = Arc::new(loaded);
         let robot = Arc::new(Robot::from_model(&model)?);
-        let bound = config.bind(model_path, &robot.joint_names())?;
+        let bound = config.bind_for_run(&model, &robot.joint_names())?;
         let mut plant = AnyPlant::new(kind, &model, &robot)?;
         sim::substeps(config.sim.dt_s, plant.timestep_s()).map_err(|source| {
             RunError::Incompatible {

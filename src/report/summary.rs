@@ -68,6 +68,150 @@ pub struct Summary {
     /// came from ([`crate::config::design`]); absent when no key is `"auto"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub design: Option<crate::config::design::Design>,
+    /// What spoils the run without stopping it ([`LimitWatch`]): a motor at its `ctrlrange`
+    /// in more than [`SATURATED_SHARE`] of the steps after the transient, a joint that reached
+    /// its range. One line each, as the terminal prints them; absent when there is none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// A motor held at its control range in more than this share of the steps after the transient
+/// is reported ([`LimitWatch`]): 5 %.
+pub const SATURATED_SHARE: f64 = 0.05;
+
+/// Watches a run for the engine limits that act on it: per motor with a `ctrlrange` (clamping
+/// on), the steps after `metrics.transient_s` whose applied torque sits at gear × ctrlrange;
+/// per joint whose range MuJoCo enforces, the steps whose true angle is at or beyond it, the
+/// first such time and the deepest excursion. Allocates nothing per step.
+#[derive(Debug, Clone)]
+pub struct LimitWatch {
+    dt_s: f64,
+    transient_s: f64,
+    joints: Vec<String>,
+    motors: Vec<String>,
+    torque: Vec<Option<(f64, f64)>>,
+    range: Vec<Option<(f64, f64)>>,
+    steps: u64,
+    after: u64,
+    saturated: Vec<u64>,
+    hits: Vec<u64>,
+    first_hit_s: Vec<f64>,
+    beyond_rad: Vec<f64>,
+}
+
+impl LimitWatch {
+    /// For the arm `robot` read from `model`, control period `dt_s`, transient `transient_s`.
+    pub fn new(
+        robot: &crate::robot::Robot,
+        model: &crate::mujoco::Model,
+        dt_s: f64,
+        transient_s: f64,
+    ) -> Self {
+        use crate::mujoco::DisableFlag;
+        let n = robot.dof();
+        let limits_on =
+            !model.disabled(DisableFlag::Limit) && !model.disabled(DisableFlag::Constraint);
+        let ranges = model.jnt_range();
+        LimitWatch {
+            dt_s,
+            transient_s,
+            joints: robot.joint_names(),
+            motors: robot.actuators.iter().map(|a| a.name.clone()).collect(),
+            torque: robot
+                .actuators
+                .iter()
+                .map(|a| a.ctrl_range.map(|(lo, hi)| (a.gear * lo, a.gear * hi)))
+                .collect(),
+            range: robot
+                .joints
+                .iter()
+                .map(|j| {
+                    (limits_on && j.limited)
+                        .then(|| ranges.get(j.id).map(|r| (r[0], r[1])))
+                        .flatten()
+                })
+                .collect(),
+            steps: 0,
+            after: 0,
+            saturated: vec![0; n],
+            hits: vec![0; n],
+            first_hit_s: vec![f64::NAN; n],
+            beyond_rad: vec![0.0; n],
+        }
+    }
+
+    /// The warnings, one line each: motors at their range in more than [`SATURATED_SHARE`] of
+    /// the steps after the transient, then joints that reached their range.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (j, limit) in self.torque.iter().enumerate() {
+            let Some((lo, hi)) = limit else { continue };
+            let share = self.saturated[j] as f64 / self.after.max(1) as f64;
+            if self.after > 0 && share > SATURATED_SHARE {
+                out.push(format!(
+                    "motor '{}' (joint '{}') sat at its ctrlrange (gear x ctrlrange = [{}, {}] N m) \
+                     in {:.1} % of the steps after the transient (t >= {} s), more than {} %: \
+                     the controller asks for more than the motor gives; lower the gains (pd.kp, \
+                     pd.kd, nn.alpha), slow the reference, or widen ctrlrange",
+                    self.motors[j],
+                    self.joints[j],
+                    show(lo.min(*hi)),
+                    show(lo.max(*hi)),
+                    100.0 * share,
+                    show(self.transient_s),
+                    100.0 * SATURATED_SHARE
+                ));
+            }
+        }
+        for (j, range) in self.range.iter().enumerate() {
+            let Some((lo, hi)) = range else { continue };
+            if self.hits[j] > 0 {
+                out.push(format!(
+                    "joint '{}' reached its range [{}, {}] rad: first at t = {} s, in {:.1} % \
+                     of the steps, by up to {:.4} rad; the engine's limit acted, which the \
+                     chain model's numbers (tau*, condition (11)) leave out: keep the \
+                     reference inside the range, or raise the gains",
+                    self.joints[j],
+                    show(*lo),
+                    show(*hi),
+                    show(self.first_hit_s[j]),
+                    100.0 * self.hits[j] as f64 / self.steps.max(1) as f64,
+                    self.beyond_rad[j]
+                ));
+            }
+        }
+        out
+    }
+}
+
+fn show(v: f64) -> String {
+    crate::config::show((v * 1e6).round() / 1e6)
+}
+
+impl crate::sim::Observer for LimitWatch {
+    fn observe(&mut self, step: &crate::sim::Step<'_>) -> Result<(), WriteError> {
+        let t = step.k as f64 * self.dt_s;
+        self.steps += 1;
+        let after = t >= self.transient_s;
+        self.after += u64::from(after);
+        for j in 0..self.joints.len() {
+            if let (true, Some((lo, hi)), Some(&a)) = (after, self.torque[j], step.applied.get(j)) {
+                // The plant clamps ctrl to the range and applies gear x ctrl: at a bound exactly.
+                self.saturated[j] += u64::from(a == lo || a == hi);
+            }
+            if let (Some((lo, hi)), Some(&q)) = (self.range[j], step.q_true.get(j)) {
+                let beyond = (lo - q).max(q - hi);
+                if beyond >= 0.0 {
+                    self.hits[j] += 1;
+                    self.beyond_rad[j] = self.beyond_rad[j].max(beyond);
+                    if self.first_hit_s[j].is_nan() {
+                        self.first_hit_s[j] = t;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// One output file of a run and what became of it.
@@ -114,6 +258,9 @@ impl std::fmt::Display for Summary {
         write!(f, "{}", super::ClaimsTable(&self.claims))?;
         if let Some(theorem) = &self.theorem {
             write!(f, "{}", super::HittingTimes(theorem))?;
+        }
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
         }
         Ok(())
     }
