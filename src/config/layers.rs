@@ -228,6 +228,37 @@ impl Config {
         Ok((config, preset))
     }
 
+    /// Which layer gave each leaf key of the configuration of a run on `model` (layered as
+    /// [`Config::load_for_model`] does): `"defaults"` (the built-in `configs/default.toml`),
+    /// the preset's or the `--config` file's path, or `"--set"`. Keys no layer gives (serde's
+    /// own defaults) are absent. A table given whole (an array of tables, `[[phases]]`) is one
+    /// leaf.
+    pub fn layer_origins(
+        model: &Path,
+        path: Option<&Path>,
+        sets: &[String],
+    ) -> Result<std::collections::BTreeMap<String, String>, ConfigError> {
+        let mut origins = std::collections::BTreeMap::new();
+        let mut note = |table: &toml::Table, layer: &str| {
+            for key in leaf_keys(table) {
+                origins.insert(key, layer.to_string());
+            }
+        };
+        note(
+            &parse_table("built-in default preset", DEFAULT_TOML)?,
+            "defaults",
+        );
+        for p in preset_for(model).iter().map(PathBuf::as_path).chain(path) {
+            note(&read_table(p)?, &p.display().to_string());
+        }
+        for arg in sets {
+            let mut table = toml::Table::new();
+            apply_set(&mut table, arg)?;
+            note(&table, "--set");
+        }
+        Ok(origins)
+    }
+
     fn load_layers(
         preset: Option<&Path>,
         path: Option<&Path>,
@@ -302,6 +333,11 @@ impl Config {
                         message = format!("{message}, or {whose}: {}", names.join(", "));
                     }
                 }
+                if message.starts_with("unknown field") {
+                    if let Some(near) = super::keys::did_you_mean(&key) {
+                        message = format!("{message}; did you mean `{near}`?");
+                    }
+                }
                 let message = clip_message(&message);
                 ConfigError::Key {
                     origin: origin.to_string(),
@@ -321,6 +357,28 @@ impl Config {
         }
         Ok(config)
     }
+}
+
+/// The dotted leaf keys of `table`: every value that is not a table (an array of tables
+/// included), sorted.
+pub fn leaf_keys(table: &toml::Table) -> Vec<String> {
+    fn walk(prefix: &str, table: &toml::Table, out: &mut Vec<String>) {
+        for (k, v) in table {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(t) => walk(&key, t, out),
+                _ => out.push(key),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk("", table, &mut out);
+    out.sort();
+    out
 }
 
 /// The keys of the schema whose value is a table. serde would also read a struct from a list

@@ -23,6 +23,7 @@ pub mod advice;
 pub mod bind;
 pub mod controllers;
 pub mod design;
+pub mod keys;
 pub mod layers;
 pub mod phases;
 pub mod registry;

@@ -119,7 +119,12 @@ impl Model {
                 ))
             }
             Ok(_) => {}
-            Err(e) => return Err(load_err(format!("cannot open model file: {e}"))),
+            Err(e) => {
+                let hint = nearest_model(path)
+                    .map(|p| format!("; did you mean {}?", p.display()))
+                    .unwrap_or_default();
+                return Err(load_err(format!("cannot open model file: {e}{hint}")));
+            }
         }
         if let Err(e) = std::fs::File::open(path) {
             return Err(load_err(format!("cannot open model file: {e}")));
@@ -314,6 +319,29 @@ impl Model {
     pub const GAIN_FIXED: i32 = ffi::mjGAIN_FIXED as i32;
     /// `mjBIAS_NONE`: no bias force.
     pub const BIAS_NONE: i32 = ffi::mjBIAS_NONE as i32;
+}
+
+/// The `.xml` file beside `path` (in its folder, or in the current one) whose name is nearest
+/// to `path`'s, if one is near enough to be a likely typo (normalised Damerau–Levenshtein
+/// similarity at least 0.7 on the file names).
+pub fn nearest_model(path: &Path) -> Option<PathBuf> {
+    let name = path.file_name()?.to_string_lossy().into_owned();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let mut best: Option<(f64, PathBuf)> = None;
+    for entry in std::fs::read_dir(&dir).ok()?.flatten().take(10_000) {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        if !file.ends_with(".xml") {
+            continue;
+        }
+        let score = strsim::normalized_damerau_levenshtein(&name, &file);
+        if best.as_ref().is_none_or(|(b, _)| score > *b) {
+            best = Some((score, path.with_file_name(&file)));
+        }
+    }
+    best.filter(|(s, _)| *s >= 0.7).map(|(_, p)| p)
 }
 
 /// MJCF attributes and elements of MuJoCo releases after 2.2.2, with what to write for 2.2.2
