@@ -515,6 +515,12 @@ fn execute(
         &phases,
         extra,
     )?;
+    observers.limits = Some(crate::report::summary::LimitWatch::new(
+        &robot,
+        &model,
+        config.sim.dt_s,
+        config.metrics.transient_s,
+    ));
     // Every controller but PD alone itself is compared with PD alone.
     let wants_baseline = config.sim.baseline && config.sim.controller != ControllerKind::Pd;
     let baseline_run = BaselineRun {
@@ -568,9 +574,11 @@ fn execute(
         plot_data,
         phase_metrics,
         memory,
+        limits,
         ..
     } = observers;
     let trajectory = memory.map(|m| m.inner.finish());
+    let warnings = limits.map(|l| l.warnings()).unwrap_or_default();
     drop(csv);
     drop(network_log);
     let mut outputs = match keep {
@@ -731,6 +739,7 @@ fn execute(
         }),
         phases: phase_reports,
         design: config.design.clone(),
+        warnings,
     };
     match out {
         Some(out) => save(opts, summary, network, out, failure).map(|r| (r, None)),

@@ -41,6 +41,9 @@ pub(super) struct Observers<'x, X: Observer> {
     /// The trajectory kept in memory, seeing every `log.every`-th step: a run without an
     /// output folder ([`super::run_in_memory`]) with `log.trajectory` other than `"none"`.
     pub memory: Option<Every<MemoryLog>>,
+    /// The motors at their range and the joints at theirs, for the summary's `warnings`
+    /// (set by the caller after [`Observers::open`]).
+    pub limits: Option<crate::report::summary::LimitWatch>,
     /// The caller's (the CLI's progress bar).
     pub extra: &'x mut X,
 }
@@ -262,6 +265,7 @@ impl<'x, X: Observer> Observers<'x, X> {
             plot_data,
             phase_metrics,
             memory,
+            limits: None,
             extra,
         }
     }
@@ -286,6 +290,7 @@ impl<X: Observer> Observer for Observers<'_, X> {
         self.seconds_log.observe(step)?;
         self.plot_data.observe(step)?;
         self.phase_metrics.observe(step)?;
+        self.limits.observe(step)?;
         self.extra.observe(step)
     }
 }
