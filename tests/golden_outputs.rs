@@ -4,7 +4,7 @@
 //! a run writes; a change that means to (a new column, a fixed bug) re-blesses the manifest with
 //! `SMFEL_BLESS_GOLDEN=1 cargo test --release --test golden_outputs` and says why in its commit.
 //!
-//! Text outputs have the temporary output folder replaced by `<OUT>` before hashing, so that
+//! Text outputs (HTML pages too) have the temporary output folder replaced by `<OUT>` before hashing, so that
 //! the manifest does not depend on where the test runs.
 
 mod common;
@@ -182,7 +182,7 @@ fn hash_tree(root: &Path, dir: &Path, out: &mut BTreeMap<String, String>) {
             .to_string_lossy()
             .into_owned();
         let bytes = std::fs::read(&path).unwrap();
-        let text_like = [".csv", ".json", ".md", ".txt"]
+        let text_like = [".csv", ".json", ".md", ".txt", ".html"]
             .iter()
             .any(|ext| rel.ends_with(ext));
         let bytes = if text_like {

@@ -9,6 +9,7 @@ use super::common::{progress_bar, ExperimentArgs, STOP};
 use super::exit;
 use crate::compare::{self, CompareOptions};
 use crate::config::Config;
+use crate::report::study_html::StudyKind;
 use crate::study;
 
 #[derive(Debug, Args)]
@@ -50,6 +51,9 @@ pub(super) struct CompareArgs {
     /// it (e.g. --max-hours 72, or inf) to run it anyway.
     #[arg(long, value_name = "H", default_value_t = crate::study::budget::DEFAULT_MAX_HOURS)]
     max_hours: f64,
+    /// Write no report.html (neither the study's page nor the cells' pages).
+    #[arg(long)]
+    no_report: bool,
 }
 
 /// The largest study file read: a study is a page of keys, as a config is.
@@ -173,6 +177,12 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         Ok(r) => r,
         Err(e) => return fail(&e),
     };
+    let page = super::sweep::study_page(
+        &report.out_dir,
+        args.no_report,
+        report.cells.iter().map(|c| c.folder.as_path()),
+        StudyKind::Compare,
+    );
     let mut text = report.table.clone();
     for c in report.cells.iter().filter(|c| c.status != "completed") {
         text += &format!(
@@ -228,5 +238,5 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     } else {
         exit::OK
     };
-    after_print(printed, code)
+    after_print(printed, super::sweep::page_code(page, code))
 }

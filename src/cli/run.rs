@@ -1,6 +1,6 @@
 //! `smfel run` (also what `smfel` alone does): one experiment, its table on stdout.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::ProgressBar;
@@ -22,10 +22,29 @@ pub(super) struct RunArgs {
     /// Skip the PNG figures (and report.html).
     #[arg(long)]
     pub(super) no_plots: bool,
+    /// Write no report.html (the figures are still drawn).
+    #[arg(long)]
+    pub(super) no_report: bool,
     /// After the run, draw its video.mp4 as `smfel render DIR` does (defaults).
     #[cfg(feature = "render")]
     #[arg(long)]
     pub(super) video: bool,
+}
+
+/// `--no-report`: removes the `report.html` that each finished run in `folders` wrote with
+/// its figures (the library writes the page with them; nothing else of the run changes).
+pub(super) fn remove_pages<'a>(folders: impl Iterator<Item = &'a Path>) {
+    for folder in folders.filter(|f| !f.as_os_str().is_empty()) {
+        let page = folder.join(crate::experiment::REPORT_HTML);
+        match std::fs::remove_file(&page) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => error(format!(
+                "{}: cannot remove (--no-report): {e}",
+                page.display()
+            )),
+        }
+    }
 }
 
 /// Feeds the progress bar, touching it only every 1000 steps.
@@ -71,6 +90,11 @@ pub(super) fn run(args: RunArgs) -> u8 {
     let mut progress = Progress(bar.clone(), 0);
     let result = experiment::run(&opts, &STOP, &mut progress);
     bar.finish_and_clear();
+    if args.no_report {
+        if let Ok(report) = &result {
+            remove_pages(std::iter::once(report.out_dir.as_path()));
+        }
+    }
     match result {
         Ok(report) => {
             let printed = print_out(&format!(

@@ -1,13 +1,14 @@
 //! `smfel sweep` and `smfel sweep merge`: one run per value (or grid point), in parallel, and
 //! the table of the runs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 
 use super::common::{after_print, bad_input, error, fail, install_stop_handler, print_out};
 use super::common::{progress_bar, ExperimentArgs, STOP};
 use super::exit::{self, Classify};
+use crate::report::study_html::{self as report, StudyKind, StudyPageError};
 use crate::study::{self, SweepAxis, SweepOptions};
 
 #[derive(Debug, Args)]
@@ -64,6 +65,9 @@ pub(super) struct SweepArgs {
     /// `smfel sweep merge`.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// Write no report.html (neither the study's page nor the points' pages).
+    #[arg(long)]
+    no_report: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -84,12 +88,15 @@ pub(super) struct MergeArgs {
     /// Overwrite an existing sweep.csv.
     #[arg(long)]
     force: bool,
+    /// Write no report.html for the merged sweep.
+    #[arg(long)]
+    no_report: bool,
 }
 
 pub(super) fn sweep(args: SweepArgs) -> u8 {
     if let Some(SweepAction::Merge(m)) = &args.action {
         return match study::merge(&m.dirs, &m.out, m.force) {
-            Ok(report) => sweep_report(report),
+            Ok(report) => sweep_report(report, !m.no_report),
             Err(e) => fail(&e),
         };
     }
@@ -195,13 +202,59 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
         Ok(r) => r,
         Err(e) => return fail(&e),
     };
-    sweep_report(report)
+    sweep_report(report, !args.no_report)
 }
 
-/// Prints a sweep's (or a merge's) table and maps its outcome to an exit code.
-fn sweep_report(report: study::SweepReport) -> u8 {
+/// The command line as typed, the program named `smfel`: shown on a study's page.
+pub(super) fn command_line() -> Vec<String> {
+    std::iter::once("smfel".to_string())
+        .chain(
+            std::env::args_os()
+                .skip(1)
+                .map(|a| a.to_string_lossy().into_owned()),
+        )
+        .collect()
+}
+
+/// The study's `report.html` in `dir`, or with `no_report` none at all: the pages of its runs
+/// (in `folders`) are removed too.
+pub(super) fn study_page<'a>(
+    dir: &Path,
+    no_report: bool,
+    folders: impl Iterator<Item = &'a Path>,
+    kind: StudyKind,
+) -> Result<(), StudyPageError> {
+    if no_report {
+        super::run::remove_pages(folders);
+        return Ok(());
+    }
+    report::write_study_page(dir, kind, &command_line()).map(|_| ())
+}
+
+/// The exit code once the study's page is written: `code`, or when the page failed (said on
+/// stderr) an output error if all else went well.
+pub(super) fn page_code(page: Result<(), StudyPageError>, code: u8) -> u8 {
+    match page {
+        Err(e) => {
+            error(&e);
+            if code == exit::OK {
+                exit::OUTPUT
+            } else {
+                code
+            }
+        }
+        Ok(()) => code,
+    }
+}
+
+/// Prints a sweep's (or a merge's) table, writes its page when `page`, and maps its outcome
+/// to an exit code.
+fn sweep_report(report: study::SweepReport, page: bool) -> u8 {
     let text = report.to_string();
     let printed = print_out(&text);
+    let dir = report.csv.parent().unwrap_or(Path::new("."));
+    let folders = report.rows.iter().map(|r| Path::new(&r.folder));
+    let page = study_page(dir, !page, folders, StudyKind::Sweep);
     let code = if let Some(Err(reason)) = &report.heatmap {
         error(format!(
             "{}: {reason}; the table is in {}",
@@ -228,7 +281,7 @@ fn sweep_report(report: study::SweepReport) -> u8 {
     } else {
         exit::OK
     };
-    after_print(printed, code)
+    after_print(printed, page_code(page, code))
 }
 
 /// Splits `--values` at the commas that are not inside brackets, braces or quotes, so a

@@ -35,7 +35,8 @@ pub fn escape(text: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;\
+pub(super) const STYLE: &str =
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;\
 color:#222}table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;\
 padding:.3em .6em;text-align:left;font-size:.92em}th{background:#f3f3f3}\
 td.pass{background:#d8f5d8}td.fail{background:#f8d4d4}td.na{background:#eee;color:#666}\

@@ -8,6 +8,7 @@ pub mod claims;
 pub mod html;
 pub mod long_horizon;
 pub mod phases;
+pub mod study_html;
 pub mod summary;
 pub(crate) mod text;
 pub mod theorem;
