@@ -7,6 +7,8 @@
 #   valgrind           memcheck of the FFI layer in scripts/test.sh
 #   libosmesa6-dev     Mesa's off-screen OpenGL, for MuJoCo's renderer (`smfel render`,
 #                      the default feature `render`)
+#   libegl1 libegl-mesa0  surfaceless EGL, `smfel render --gl egl` (opened at run time, not
+#                      linked; tests/render.rs draws with it)
 #   chromium           headless, loads report.html in tests/report_html.rs (no test runs
 #                      without it; the program never calls it)
 #   jq                 reads summary.json in scripts/transfer.sh (no test needs it)
@@ -18,7 +20,7 @@
 # Crates come from crates.io through cargo. Runs as root, or through sudo when it exists.
 set -euo pipefail
 
-packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev ffmpeg chromium jq)
+packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev libegl1 libegl-mesa0 ffmpeg chromium jq)
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libmujoco-samples)
 fi

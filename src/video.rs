@@ -20,7 +20,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::mujoco::render::{FreeCamera, RenderError, Renderer};
+use crate::mujoco::render::{FreeCamera, GlBackend, RenderError, Renderer};
 use crate::mujoco::{Data, MjError, Model};
 
 /// What `smfel render` draws, and where.
@@ -46,6 +46,8 @@ pub struct VideoOptions {
     pub speed: f64,
     /// Draw the desired pose as a ghost.
     pub ghost: bool,
+    /// The off-screen OpenGL context (OSMesa by default).
+    pub gl: GlBackend,
 }
 
 impl VideoOptions {
@@ -63,6 +65,7 @@ impl VideoOptions {
             to_s: None,
             speed: 1.0,
             ghost: true,
+            gl: GlBackend::OsMesa,
         }
     }
 }
@@ -91,6 +94,8 @@ pub struct VideoReport {
     pub wall_s: f64,
     /// Frames per wall-clock second.
     pub frames_per_s: f64,
+    /// The OpenGL that drew them: backend, `GL_VERSION` and `GL_RENDERER`.
+    pub gl: String,
 }
 
 /// Why a render failed.
@@ -439,7 +444,13 @@ pub fn render(
     }
     let times = frame_times(from, to, opts.fps, opts.speed);
     let rows: Vec<usize> = times.iter().map(|&t| log.row_at(t)).collect();
-    let mut renderer = Renderer::new(&model, opts.width, opts.height, 4 * model.ngeom() + 64)?;
+    let mut renderer = Renderer::with_backend(
+        &model,
+        opts.width,
+        opts.height,
+        4 * model.ngeom() + 64,
+        opts.gl,
+    )?;
     match &opts.camera {
         Some(name) => renderer.set_model_camera(name)?,
         None => {
@@ -526,5 +537,12 @@ pub fn render(
         size: (opts.width, opts.height),
         wall_s: drawn_s,
         frames_per_s: rows.len() as f64 / drawn_s.max(1e-9),
+        gl: {
+            let info = renderer.gl_info();
+            format!(
+                "{}: OpenGL {} ({})",
+                info.backend, info.version, info.renderer
+            )
+        },
     })
 }

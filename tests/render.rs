@@ -7,7 +7,7 @@ use std::process::Command;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use smfel::mujoco::render::{FreeCamera, RenderError, Renderer};
+use smfel::mujoco::render::{FreeCamera, GlBackend, RenderError, Renderer};
 use smfel::mujoco::{Data, Model};
 use smfel::video::{self, Sink, VideoError, VideoOptions};
 
@@ -322,4 +322,115 @@ fn run_video_draws_after_the_run_and_a_new_run_removes_a_stale_video() {
     );
     let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(!page.contains("<video"));
+}
+
+/// The pixels of a PNG frame that are not the black background.
+fn lit_pixels(path: &Path) -> usize {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf[..info.buffer_size()]
+        .chunks(3)
+        .filter(|p| p.iter().any(|&v| v > 40))
+        .count()
+}
+
+/// `--gl egl`: a surfaceless EGL context draws the arm as OSMesa does (as many lit pixels,
+/// within 10 %). Skipped, saying so, only when libEGL.so.1 cannot be opened at all.
+#[test]
+fn egl_draws_the_arm_as_osmesa_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    short_run(&run);
+    let mut lit = Vec::new();
+    for gl in ["osmesa", "egl"] {
+        let frames = tmp.path().join(gl);
+        let out = smfel(&[
+            "render",
+            run.to_str().unwrap(),
+            "--gl",
+            gl,
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--to",
+            "0.05",
+            "--frames",
+            frames.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        if gl == "egl" && err.contains("libEGL.so.1") && err.contains("cannot open") {
+            eprintln!("SKIPPED egl_draws_the_arm_as_osmesa_does: {err}");
+            return;
+        }
+        assert!(out.status.success(), "--gl {gl}: {err}");
+        let said = String::from_utf8_lossy(&out.stdout);
+        assert!(said.contains(&format!("{gl}: OpenGL ")), "{said}");
+        lit.push(lit_pixels(&frames.join("frame-000000.png")));
+    }
+    assert!(lit[0] > 500, "the OSMesa frame is nearly blank: {lit:?}");
+    let ratio = lit[1] as f64 / lit[0] as f64;
+    assert!(
+        (0.9..=1.1).contains(&ratio),
+        "lit pixels osmesa/egl: {lit:?}"
+    );
+}
+
+/// The OpenGL limits MuJoCo would die on are typed errors of one line naming the fix, seen
+/// before MuJoCo touches the context: a frame larger than the context's largest buffer, an
+/// OpenGL older than 1.5 (Mesa's `MESA_GL_VERSION_OVERRIDE`), a second backend in a process.
+#[test]
+fn gl_limits_are_typed_errors_naming_the_fix() {
+    let model = two_link();
+    // This process draws with OSMesa (every test of this file does).
+    let _first = Renderer::new(&model, 64, 48, 10).unwrap();
+    match Renderer::new(&model, 20_000, 100, 10) {
+        Err(RenderError::BufferTooSmall {
+            width: 20_000,
+            height: 100,
+            got_width,
+            got_height,
+        }) => assert!(
+            (1280..20_000).contains(&got_width) && got_height >= 720,
+            "{got_width}×{got_height}"
+        ),
+        other => panic!("expected BufferTooSmall, got {other:?}"),
+    }
+    assert!(matches!(
+        Renderer::with_backend(&model, 64, 48, 10, GlBackend::Egl),
+        Err(RenderError::OtherBackend {
+            first: GlBackend::OsMesa,
+            asked: GlBackend::Egl
+        })
+    ));
+
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    short_run(&run);
+    let frames = tmp.path().join("frames");
+    let args = [
+        "render",
+        run.to_str().unwrap(),
+        "--width",
+        "20000",
+        "--height",
+        "100",
+        "--frames",
+        frames.to_str().unwrap(),
+    ];
+    common::assert_clean_error(
+        &smfel(&args),
+        2,
+        &["smaller than the 20000×100 asked", "--width/--height"],
+    );
+    let old = common::smfel()
+        .args(&args[..2])
+        .args(["--frames", frames.to_str().unwrap()])
+        .env("MESA_GL_VERSION_OVERRIDE", "1.4")
+        .output()
+        .unwrap();
+    common::assert_clean_error(&old, 1, &["OpenGL 1.4", "too old", "1.5"]);
+    assert!(!frames.exists(), "nothing drawn");
 }

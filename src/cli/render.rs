@@ -8,6 +8,7 @@ use clap::Args;
 use super::common::{after_print, bad_input, error, install_stop_handler, print_out, STOP};
 use super::exit;
 use crate::experiment::REPORT_HTML;
+use crate::mujoco::render::{GlBackend, RenderError};
 use crate::output::OutputDir;
 use crate::video::{self, Sink, VideoError, VideoOptions};
 
@@ -51,13 +52,18 @@ pub(super) struct RenderArgs {
     /// Overwrite an existing video.mp4.
     #[arg(long)]
     force: bool,
+    /// The off-screen OpenGL context: osmesa (Mesa's, linked) or egl (surfaceless EGL,
+    /// Debian's libegl1).
+    #[arg(long, value_name = "osmesa|egl", default_value = "osmesa")]
+    gl: GlBackend,
 }
 
 /// The file `smfel render` writes.
 const VIDEO: &str = crate::experiment::VIDEO_MP4;
 
-/// `smfel run --video`: the default video of the run just written into `run_dir`.
-pub(super) fn after_run(run_dir: &Path) -> u8 {
+/// `smfel run --video`: the default video of the run just written into `run_dir`, drawn on
+/// a `gl` context.
+pub(super) fn after_run(run_dir: &Path, gl: GlBackend) -> u8 {
     render(RenderArgs {
         run_dir: run_dir.to_path_buf(),
         model: None,
@@ -72,6 +78,7 @@ pub(super) fn after_run(run_dir: &Path) -> u8 {
         frames: None,
         out: None,
         force: true,
+        gl,
     })
 }
 
@@ -112,6 +119,7 @@ pub(super) fn render(args: RenderArgs) -> u8 {
         to_s: args.to,
         speed: args.speed,
         ghost: !args.no_ghost,
+        gl: args.gl,
     };
     let (out, sink) = match &args.frames {
         Some(dir) => (None, Sink::Png(dir.clone())),
@@ -141,9 +149,14 @@ pub(super) fn render(args: RenderArgs) -> u8 {
             error(&e);
             return match e {
                 VideoError::Interrupted => exit::INTERRUPTED,
-                VideoError::Options(_) | VideoError::Run { .. } | VideoError::Model { .. } => {
-                    exit::INPUT
-                }
+                VideoError::Options(_)
+                | VideoError::Run { .. }
+                | VideoError::Model { .. }
+                | VideoError::Render(
+                    RenderError::BufferTooSmall { .. }
+                    | RenderError::Size { .. }
+                    | RenderError::NoCamera(_),
+                ) => exit::INPUT,
                 VideoError::Render(_) | VideoError::Encode(_) => exit::FAILURE,
             };
         }
@@ -165,7 +178,7 @@ pub(super) fn render(args: RenderArgs) -> u8 {
         (None, _) => PathBuf::new(),
     };
     let printed = print_out(&format!(
-        "{} frames ({}×{}, {:.3} to {:.3} s) in {:.1} s ({:.1} frames/s): {}\n",
+        "{} frames ({}×{}, {:.3} to {:.3} s) in {:.1} s ({:.1} frames/s, {}): {}\n",
         report.frames,
         report.size.0,
         report.size.1,
@@ -173,6 +186,7 @@ pub(super) fn render(args: RenderArgs) -> u8 {
         report.span_s.1,
         report.wall_s,
         report.frames_per_s,
+        report.gl,
         target.display()
     ));
     after_print(printed, exit::OK)

@@ -29,6 +29,10 @@ pub(super) struct RunArgs {
     #[cfg(feature = "render")]
     #[arg(long)]
     pub(super) video: bool,
+    /// The off-screen OpenGL context of --video: osmesa or egl (surfaceless EGL).
+    #[cfg(feature = "render")]
+    #[arg(long, value_name = "osmesa|egl", default_value = "osmesa")]
+    pub(super) gl: crate::mujoco::render::GlBackend,
 }
 
 /// `--no-report`: removes the `report.html` that each finished run in `folders` wrote with
@@ -118,7 +122,7 @@ pub(super) fn run(args: RunArgs) -> u8 {
             let code = exit::of_status(&report.summary.status).map_or(exit::OK, |c| c.code());
             #[cfg(feature = "render")]
             if args.video && code == exit::OK {
-                let drawn = super::render::after_run(&report.out_dir);
+                let drawn = super::render::after_run(&report.out_dir, args.gl);
                 if drawn != exit::OK {
                     return drawn;
                 }

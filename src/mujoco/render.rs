@@ -1,21 +1,70 @@
-//! MuJoCo's own renderer, headless (feature `render`): an off-screen OpenGL context of Mesa
-//! (OSMesa) owned by this process, the abstract scene (`mjvScene`) and the render context
-//! (`mjrContext`), each made once and freed exactly once in `Drop`.
+//! MuJoCo's own renderer, headless (feature `render`): an off-screen OpenGL context owned by
+//! this process (Mesa's OSMesa by default, or a surfaceless EGL context: [`GlBackend`]), the
+//! abstract scene (`mjvScene`) and the render context (`mjrContext`), each made once and
+//! freed exactly once in `Drop`.
 //!
 //! Debian's `libmujoco.so.2.2.2` carries the `mjv_*` and `mjr_*` functions but links no OpenGL:
 //! the caller makes a context current. A [`Renderer`] makes its own current before every call
 //! that draws, so two renderers on one thread do not mix. A GL context belongs to the thread
 //! that made it: a `Renderer` is neither `Send` nor `Sync` (its raw pointers make it so).
+//!
+//! Before MuJoCo touches the context (its own failures end the process), the renderer checks
+//! what MuJoCo needs and returns a typed error naming the fix: OpenGL 1.5 or newer with
+//! framebuffer objects ([`RenderError::GlTooOld`]), and an off-screen buffer as large as the
+//! frame ([`RenderError::BufferTooSmall`], from `GL_MAX_RENDERBUFFER_SIZE` and
+//! `GL_MAX_VIEWPORT_DIMS`).
 
-use std::ffi::{c_int, c_void, CString};
+use std::ffi::{c_int, c_void, CStr, CString};
 use std::mem::MaybeUninit;
 use std::ptr::NonNull;
+use std::sync::OnceLock;
 
+use super::egl::Egl;
 use super::ffi::osmesa;
 use super::{ffi, Data, MjError, Model};
 
-/// The largest frame side (pixels): Mesa's off-screen limit on this kind of machine is 16384.
-pub const MAX_SIDE: usize = 8192;
+/// The largest frame side asked of OpenGL (pixels); the context's own limit, usually 16384
+/// with Mesa, is checked once it exists ([`RenderError::BufferTooSmall`]).
+pub const MAX_SIDE: usize = 32768;
+
+/// Which off-screen OpenGL context draws the frames. MuJoCo loads its OpenGL functions once
+/// per process, from the first context, so a process uses one backend only
+/// ([`RenderError::OtherBackend`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GlBackend {
+    /// Mesa's off-screen renderer (`libosmesa6`), linked: the default.
+    #[default]
+    OsMesa,
+    /// A surfaceless EGL context (`libegl1` with Mesa's `libegl-mesa0`), opened at run time.
+    Egl,
+}
+
+impl GlBackend {
+    /// The name `--gl` takes: `osmesa` or `egl`.
+    pub fn name(self) -> &'static str {
+        match self {
+            GlBackend::OsMesa => "osmesa",
+            GlBackend::Egl => "egl",
+        }
+    }
+}
+
+impl std::fmt::Display for GlBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for GlBackend {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "osmesa" => Ok(GlBackend::OsMesa),
+            "egl" => Ok(GlBackend::Egl),
+            other => Err(format!("unknown OpenGL backend `{other}`: osmesa or egl")),
+        }
+    }
+}
 
 /// What can stop a frame.
 #[derive(Debug, thiserror::Error)]
@@ -26,8 +75,37 @@ pub enum RenderError {
          Debian's libosmesa6)"
     )]
     NoContext,
-    /// The context could not be made current on a frame buffer of this size.
-    #[error("cannot make the off-screen OpenGL context current at {width}×{height}")]
+    /// No surfaceless EGL context: the library is missing or a step failed.
+    #[error(
+        "no EGL context: {0}; install Debian's libegl1 and libegl-mesa0 (scripts/setup.sh), \
+         or draw with --gl osmesa"
+    )]
+    NoEglContext(String),
+    /// The process already draws with the other backend.
+    #[error(
+        "this process already draws with {first}, MuJoCo loads OpenGL once per process; \
+         use --gl {first} or another process for {asked}"
+    )]
+    OtherBackend {
+        /// The backend of the process's first renderer.
+        first: GlBackend,
+        /// The one asked for now.
+        asked: GlBackend,
+    },
+    /// The context is older than what MuJoCo's renderer needs.
+    #[error(
+        "OpenGL {version} ({renderer}) is too old: MuJoCo needs 1.5 or newer with \
+         GL_ARB_framebuffer_object; use Mesa 10 or newer, or the other --gl backend"
+    )]
+    GlTooOld {
+        /// `GL_VERSION` as the context reports it.
+        version: String,
+        /// `GL_RENDERER`.
+        renderer: String,
+    },
+    /// The context could not be made current (on its window buffer of this size; the frames
+    /// are drawn into MuJoCo's own off-screen buffer).
+    #[error("cannot make the off-screen OpenGL context current (window buffer {width}×{height})")]
     MakeCurrent {
         /// Asked width (pixels).
         width: usize,
@@ -42,16 +120,19 @@ pub enum RenderError {
         /// Asked height (pixels).
         height: usize,
     },
-    /// MuJoCo's off-screen buffer came out smaller than asked.
-    #[error("MuJoCo's off-screen buffer is {got_width}×{got_height}, smaller than the {width}×{height} asked")]
+    /// The off-screen buffer can be (or came out) smaller than asked.
+    #[error(
+        "the off-screen buffer can be at most {got_width}×{got_height} here, smaller than the \
+         {width}×{height} asked: ask for a smaller --width/--height"
+    )]
     BufferTooSmall {
         /// Asked width (pixels).
         width: usize,
         /// Asked height (pixels).
         height: usize,
-        /// What MuJoCo made (pixels).
+        /// The most the context allows, or what MuJoCo made (pixels).
         got_width: usize,
-        /// What MuJoCo made (pixels).
+        /// The most the context allows, or what MuJoCo made (pixels).
         got_height: usize,
     },
     /// The model has no camera of that name.
@@ -70,60 +151,208 @@ pub enum RenderError {
     Mj(#[from] MjError),
 }
 
-/// An owned OSMesa context and the colour buffer it draws its window into.
-struct GlContext {
+/// Side of OSMesa's own colour buffer (pixels): MuJoCo draws into its off-screen frame buffer
+/// object, so the window buffer is only there to make the context current.
+const OSMESA_SIDE: usize = 16;
+
+/// An owned OSMesa context and the small colour buffer it is current on.
+struct OsMesa {
     ctx: NonNull<osmesa::osmesa_context>,
     buffer: Vec<u8>,
-    width: usize,
-    height: usize,
 }
 
-impl GlContext {
-    fn new(width: usize, height: usize) -> Result<Self, RenderError> {
+impl OsMesa {
+    fn new() -> Result<Self, RenderError> {
         // SAFETY: plain constructor; a null sharelist is allowed; returns null on failure.
         let raw = unsafe {
             osmesa::OSMesaCreateContextExt(osmesa::OSMESA_RGBA as _, 24, 8, 8, std::ptr::null_mut())
         };
         let ctx = NonNull::new(raw).ok_or(RenderError::NoContext)?;
-        let gl = GlContext {
+        let gl = OsMesa {
             ctx,
-            buffer: vec![0; width * height * 4],
-            width,
-            height,
+            buffer: vec![0; OSMESA_SIDE * OSMESA_SIDE * 4],
         };
-        gl.make_current()?;
+        if !gl.make_current() {
+            return Err(RenderError::MakeCurrent {
+                width: OSMESA_SIDE,
+                height: OSMESA_SIDE,
+            });
+        }
         Ok(gl)
     }
 
-    fn make_current(&self) -> Result<(), RenderError> {
-        // SAFETY: `ctx` is a live context owned by `self`; `buffer` holds width × height RGBA
+    fn make_current(&self) -> bool {
+        // SAFETY: `ctx` is a live context owned by `self`; `buffer` holds OSMESA_SIDE² RGBA
         // bytes and lives as long as the context (both are freed only in `Drop`). OSMesa writes
         // into it only during GL calls on this thread, while `self` is borrowed.
-        let ok = unsafe {
+        unsafe {
             osmesa::OSMesaMakeCurrent(
                 self.ctx.as_ptr(),
                 self.buffer.as_ptr() as *mut c_void,
                 osmesa::GL_UNSIGNED_BYTE as _,
-                self.width as c_int,
-                self.height as c_int,
-            )
-        };
-        if ok == 0 {
-            return Err(RenderError::MakeCurrent {
-                width: self.width,
-                height: self.height,
-            });
+                OSMESA_SIDE as c_int,
+                OSMESA_SIDE as c_int,
+            ) != 0
         }
-        Ok(())
+    }
+
+    fn proc_address(&self, name: &CStr) -> *mut c_void {
+        // SAFETY: a NUL-terminated name; no other precondition.
+        let f = unsafe { osmesa::OSMesaGetProcAddress(name.as_ptr()) };
+        f.map_or(std::ptr::null_mut(), |f| f as *mut c_void)
     }
 }
 
-impl Drop for GlContext {
+impl Drop for OsMesa {
     fn drop(&mut self) {
         // SAFETY: `ctx` came from OSMesaCreateContextExt and is destroyed only here.
         unsafe { osmesa::OSMesaDestroyContext(self.ctx.as_ptr()) }
     }
 }
+
+/// The renderer's OpenGL context, of either backend.
+enum GlContext {
+    OsMesa(OsMesa),
+    Egl(Egl),
+}
+
+const GL_VENDOR: u32 = 0x1F00;
+const GL_RENDERER: u32 = 0x1F01;
+const GL_VERSION: u32 = 0x1F02;
+const GL_EXTENSIONS: u32 = 0x1F03;
+const GL_MAX_VIEWPORT_DIMS: u32 = 0x0D3A;
+const GL_MAX_RENDERBUFFER_SIZE: u32 = 0x84E8;
+
+/// What the current context offers MuJoCo.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GlInfo {
+    /// The backend.
+    pub backend: GlBackend,
+    /// `GL_VENDOR`.
+    pub vendor: String,
+    /// `GL_RENDERER`.
+    pub renderer: String,
+    /// `GL_VERSION`.
+    pub version: String,
+    /// The largest off-screen buffer: the smaller of `GL_MAX_RENDERBUFFER_SIZE` and
+    /// `GL_MAX_VIEWPORT_DIMS`, per side (pixels).
+    pub max_buffer: (usize, usize),
+    /// OpenGL 1.5 or newer with framebuffer objects (3.0, or `GL_ARB_framebuffer_object`).
+    pub enough_for_mujoco: bool,
+}
+
+/// `major.minor` at the start of a `GL_VERSION` string (after an `OpenGL ES ` prefix).
+fn gl_version(version: &str) -> Option<(u32, u32)> {
+    let v = version
+        .trim_start_matches("OpenGL ES ")
+        .split([' ', '-'])
+        .next()?;
+    let mut parts = v.split('.');
+    Some((parts.next()?.parse().ok()?, parts.next()?.parse().ok()?))
+}
+
+impl GlContext {
+    fn new(backend: GlBackend) -> Result<Self, RenderError> {
+        match backend {
+            GlBackend::OsMesa => OsMesa::new().map(GlContext::OsMesa),
+            GlBackend::Egl => Egl::new()
+                .map(GlContext::Egl)
+                .map_err(RenderError::NoEglContext),
+        }
+    }
+
+    fn make_current(&self) -> Result<(), RenderError> {
+        let ok = match self {
+            GlContext::OsMesa(c) => c.make_current(),
+            GlContext::Egl(c) => c.make_current(),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(RenderError::MakeCurrent {
+                width: OSMESA_SIDE,
+                height: OSMESA_SIDE,
+            })
+        }
+    }
+
+    fn proc_address(&self, name: &CStr) -> *mut c_void {
+        match self {
+            GlContext::OsMesa(c) => c.proc_address(name),
+            GlContext::Egl(c) => c.proc_address(name),
+        }
+    }
+
+    /// Reads what the context offers; it must be current on this thread.
+    fn info(&self) -> Result<GlInfo, RenderError> {
+        let backend = match self {
+            GlContext::OsMesa(_) => GlBackend::OsMesa,
+            GlContext::Egl(_) => GlBackend::Egl,
+        };
+        let get_string = self.proc_address(c"glGetString");
+        let get_integerv = self.proc_address(c"glGetIntegerv");
+        if get_string.is_null() || get_integerv.is_null() {
+            return Err(RenderError::GlTooOld {
+                version: "without glGetString".into(),
+                renderer: backend.to_string(),
+            });
+        }
+        // SAFETY: the addresses are the context's glGetString and glGetIntegerv, whose C
+        // signatures (gl.h) are the ones they are cast to.
+        let (get_string, get_integerv) = unsafe {
+            (
+                std::mem::transmute::<*mut c_void, unsafe extern "C" fn(u32) -> *const u8>(
+                    get_string,
+                ),
+                std::mem::transmute::<*mut c_void, unsafe extern "C" fn(u32, *mut i32)>(
+                    get_integerv,
+                ),
+            )
+        };
+        let text = |name: u32| {
+            // SAFETY: the context is current on this thread (the caller's duty); glGetString
+            // returns null or a static NUL-terminated string, copied at once.
+            let p = unsafe { get_string(name) };
+            if p.is_null() {
+                String::new()
+            } else {
+                // SAFETY: non-null and NUL-terminated (above).
+                unsafe { CStr::from_ptr(p.cast()) }
+                    .to_string_lossy()
+                    .into_owned()
+            }
+        };
+        let mut renderbuffer = 0;
+        let mut viewport = [0; 2];
+        // SAFETY: current context; GL_MAX_RENDERBUFFER_SIZE writes one int, GL_MAX_VIEWPORT_DIMS
+        // two. An unknown enum (no framebuffer objects) leaves the zeros and sets a GL error.
+        unsafe {
+            get_integerv(GL_MAX_RENDERBUFFER_SIZE, &mut renderbuffer);
+            get_integerv(GL_MAX_VIEWPORT_DIMS, viewport.as_mut_ptr());
+        }
+        let version = text(GL_VERSION);
+        let extensions = text(GL_EXTENSIONS);
+        let fbo = extensions
+            .split(' ')
+            .any(|e| e == "GL_ARB_framebuffer_object");
+        let enough = match gl_version(&version) {
+            Some(v) => v >= (3, 0) || (v >= (1, 5) && fbo),
+            None => false,
+        };
+        let side = |v: i32| usize::try_from(v.min(renderbuffer)).unwrap_or(0);
+        Ok(GlInfo {
+            backend,
+            vendor: text(GL_VENDOR),
+            renderer: text(GL_RENDERER),
+            version,
+            max_buffer: (side(viewport[0]), side(viewport[1])),
+            enough_for_mujoco: enough,
+        })
+    }
+}
+
+/// The backend of the process's first renderer.
+static BACKEND: OnceLock<GlBackend> = OnceLock::new();
 
 /// The OpenGL camera of the last frame: where it was and its frustum (MuJoCo's
 /// `mjvGLCamera`, averaged over the two eyes of a mono view).
@@ -194,6 +423,7 @@ pub struct Renderer {
     height: usize,
     rgb: Vec<u8>,
     gl: GlContext,
+    info: GlInfo,
 }
 
 impl std::fmt::Debug for Renderer {
@@ -216,18 +446,53 @@ fn zeroed_box<T>() -> Box<T> {
 
 impl Renderer {
     /// A renderer of `model` drawing `width` × `height` frames, with room for `max_geoms`
-    /// geoms a frame (the arm and, drawn twice, its ghost). The model is copied, so the
-    /// caller's stays untouched; its off-screen buffer is resized to the frame.
+    /// geoms a frame (the arm and, drawn twice, its ghost), on an OSMesa context. The model is
+    /// copied, so the caller's stays untouched; its off-screen buffer is resized to the frame.
     pub fn new(
         model: &Model,
         width: usize,
         height: usize,
         max_geoms: usize,
     ) -> Result<Self, RenderError> {
+        Self::with_backend(model, width, height, max_geoms, GlBackend::OsMesa)
+    }
+
+    /// As [`Renderer::new`], on a context of `backend`. The first renderer of a process fixes
+    /// its backend: another backend later is [`RenderError::OtherBackend`].
+    pub fn with_backend(
+        model: &Model,
+        width: usize,
+        height: usize,
+        max_geoms: usize,
+        backend: GlBackend,
+    ) -> Result<Self, RenderError> {
         if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
             return Err(RenderError::Size { width, height });
         }
-        let gl = GlContext::new(width, height)?;
+        let first = *BACKEND.get_or_init(|| backend);
+        if first != backend {
+            return Err(RenderError::OtherBackend {
+                first,
+                asked: backend,
+            });
+        }
+        let gl = GlContext::new(backend)?;
+        let info = gl.info()?;
+        if !info.enough_for_mujoco {
+            return Err(RenderError::GlTooOld {
+                version: info.version,
+                renderer: info.renderer,
+            });
+        }
+        let (max_w, max_h) = info.max_buffer;
+        if width > max_w || height > max_h {
+            return Err(RenderError::BufferTooSmall {
+                width,
+                height,
+                got_width: max_w,
+                got_height: max_h,
+            });
+        }
         let mut model = model.duplicate()?;
         {
             let vis = &mut model.raw_mut().vis.global;
@@ -241,7 +506,8 @@ impl Renderer {
         let mut pert = zeroed_box::<ffi::mjvPerturb>();
         let max_geoms = c_int::try_from(max_geoms.max(1)).unwrap_or(c_int::MAX);
         // SAFETY: every pointer is to an owned, boxed struct; the model is valid; the GL
-        // context is current on this thread (GlContext::new). mjv_makeScene and
+        // context is current on this thread (GlContext::new); it offers OpenGL 1.5 with
+        // framebuffer objects and buffers of the asked size (checked above). mjv_makeScene and
         // mjr_makeContext allocate what `Drop` frees with mjv_freeScene and mjr_freeContext.
         unsafe {
             ffi::mjv_defaultScene(&mut *scene);
@@ -265,6 +531,7 @@ impl Renderer {
             height,
             rgb: vec![0; width * height * 3],
             gl,
+            info,
         };
         let (got_width, got_height) = (
             super::count(renderer.con.offWidth),
@@ -279,6 +546,11 @@ impl Renderer {
             });
         }
         Ok(renderer)
+    }
+
+    /// What the renderer's OpenGL context offers (backend, version, largest buffer).
+    pub fn gl_info(&self) -> &GlInfo {
+        &self.info
     }
 
     /// The frame size (pixels).
@@ -449,5 +721,24 @@ impl Drop for Renderer {
             }
             ffi::mjv_freeScene(&mut *self.scene);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gl_versions_are_read_from_the_start_of_the_string() {
+        assert_eq!(
+            gl_version("4.5 (Compatibility Profile) Mesa 22.3.6"),
+            Some((4, 5))
+        );
+        assert_eq!(gl_version("1.4 Mesa 22.3.6"), Some((1, 4)));
+        assert_eq!(gl_version("OpenGL ES 3.2 Mesa"), Some((3, 2)));
+        assert_eq!(gl_version("2.1.2-vendor"), Some((2, 1)));
+        assert_eq!(gl_version(""), None);
+        assert_eq!("egl".parse::<GlBackend>(), Ok(GlBackend::Egl));
+        assert!("vulkan".parse::<GlBackend>().is_err());
     }
 }
