@@ -46,6 +46,10 @@ pub(super) struct RenderArgs {
     /// Write PNG frames into DIR instead of a video.
     #[arg(long, value_name = "DIR")]
     frames: Option<PathBuf>,
+    /// Draw every frame and write nothing: the rate of the renderer alone (a benchmark;
+    /// scripts/render.sh --bench).
+    #[arg(long, conflicts_with_all = ["frames", "out"])]
+    no_output: bool,
     /// The video file's folder (default: the run's folder); the file is video.mp4.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -76,6 +80,7 @@ pub(super) fn after_run(run_dir: &Path, gl: GlBackend) -> u8 {
         speed: 1.0,
         no_ghost: false,
         frames: None,
+        no_output: false,
         out: None,
         force: true,
         gl,
@@ -123,6 +128,7 @@ pub(super) fn render(args: RenderArgs) -> u8 {
     };
     let (out, sink) = match &args.frames {
         Some(dir) => (None, Sink::Png(dir.clone())),
+        None if args.no_output => (None, Sink::Discard),
         None => {
             let dir = args.out.unwrap_or(args.run_dir);
             let out = match OutputDir::open(&dir, &[VIDEO], args.force) {
@@ -175,7 +181,7 @@ pub(super) fn render(args: RenderArgs) -> u8 {
             path
         }
         (None, Sink::Png(dir)) => dir.clone(),
-        (None, _) => PathBuf::new(),
+        (None, _) => PathBuf::from("nothing written (--no-output)"),
     };
     let printed = print_out(&format!(
         "{} frames ({}×{}, {:.3} to {:.3} s) in {:.1} s ({:.1} frames/s, {}): {}\n",
