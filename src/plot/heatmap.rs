@@ -73,6 +73,40 @@ fn bar_tick(v: f64) -> String {
     }
 }
 
+/// The colour-bar values that get a label, between `lo` and `hi`: the 1-2-5 values of each
+/// decade, or every 1…9 when fewer than two of those fall in the range; empty when even
+/// those are fewer than two (then every tick is labelled). Log ticks at 2…9 of a decade are
+/// 17 px apart and less near its top, so labelling all of them piles them up.
+fn bar_labels(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
+        return Vec::new();
+    }
+    let pick = |mantissas: &[f64]| -> Vec<f64> {
+        let mut out = Vec::new();
+        let mut decade = 10f64.powi(lo.log10().floor() as i32);
+        while decade <= hi * 1.000_001 {
+            for m in mantissas {
+                let v = m * decade;
+                if v >= lo * 0.999_999 && v <= hi * 1.000_001 {
+                    out.push(v);
+                }
+            }
+            decade *= 10.0;
+        }
+        out
+    };
+    let wide = pick(&[1.0, 2.0, 5.0]);
+    if wide.len() >= 2 {
+        return wide;
+    }
+    let all = pick(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    if all.len() >= 2 {
+        all
+    } else {
+        Vec::new()
+    }
+}
+
 /// Draws `map` as a PNG: one coloured, annotated cell per value (log colour scale, viridis,
 /// from the smallest value to the largest), with a colour bar.
 pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
@@ -178,6 +212,7 @@ pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
             }
         }
         // The colour bar: the log scale from the smallest value (bottom) to the largest.
+        let labels = bar_labels(lo, hi.max(lo * 1.0001));
         let mut bar = ChartBuilder::on(&right)
             .caption(format!("{lo:.3}–{hi:.3}"), ("sans-serif", 14))
             .margin(16)
@@ -191,7 +226,15 @@ pub fn heatmap(png: &Path, map: &HeatMap<'_>) -> Result<(), PlotError> {
             .disable_mesh()
             .disable_x_axis()
             .y_labels(12)
-            .y_label_formatter(&|v| bar_tick(*v))
+            .y_label_formatter(&|v| {
+                let labelled =
+                    labels.is_empty() || labels.iter().any(|l| ((v - l) / l).abs() < 1e-6);
+                if labelled {
+                    bar_tick(*v)
+                } else {
+                    String::new()
+                }
+            })
             .label_style(("sans-serif", 15))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -219,6 +262,16 @@ mod heatmap_tests {
         assert_eq!(bar_tick(1.0), "1");
         assert_eq!(bar_tick(12.5), "12.5");
         assert_eq!(bar_tick(0.05), "0.05");
+    }
+
+    #[test]
+    fn colour_bar_labels_are_few_and_spread() {
+        assert_eq!(bar_labels(1.0, 40.968), [1.0, 2.0, 5.0, 10.0, 20.0]);
+        assert_eq!(bar_labels(6.41, 33.799), [10.0, 20.0]);
+        assert_eq!(bar_labels(2.1, 4.5), [3.0, 4.0]);
+        assert_eq!(bar_labels(0.004, 0.3), [0.005, 0.01, 0.02, 0.05, 0.1, 0.2]);
+        assert!(bar_labels(1.0, 1.0001).is_empty());
+        assert!(bar_labels(0.0, 1.0).is_empty());
     }
 
     #[test]
