@@ -304,13 +304,84 @@ pub fn fit_camera(
     })
 }
 
+/// The scenario events a run's `summary.json` schedules, shown in the overlay.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Events {
+    /// The payload's arrival time (s) and mass (kg).
+    pub payload: Option<(f64, f64)>,
+    /// The disturbance: its shape, its amplitude (N m, one number or one per joint, as the
+    /// configuration gave it), when it starts and, when it ends, how long it lasts (s).
+    pub disturbance: Option<(String, String, f64, Option<f64>)>,
+}
+
+impl Events {
+    /// The events of `summary`'s `config.scenario` (none when it has no such table).
+    pub fn of_summary(summary: &serde_json::Value) -> Events {
+        let num = |p: &str| summary.pointer(p).and_then(serde_json::Value::as_f64);
+        let payload = num("/config/scenario/payload/at_s").map(|at| {
+            (
+                at,
+                num("/config/scenario/payload/mass_kg").unwrap_or(f64::NAN),
+            )
+        });
+        let disturbance = num("/config/scenario/disturbance/start_s").map(|start| {
+            let kind = summary
+                .pointer("/config/scenario/disturbance/kind")
+                .and_then(serde_json::Value::as_str)
+                .unwrap_or("disturbance")
+                .to_string();
+            (
+                kind,
+                summary
+                    .pointer("/config/scenario/disturbance/torque_nm")
+                    .map_or_else(|| "?".to_string(), |v| v.to_string()),
+                start,
+                num("/config/scenario/disturbance/duration_s"),
+            )
+        });
+        Events {
+            payload,
+            disturbance,
+        }
+    }
+
+    /// The events of the run in `run_dir` (none when its `summary.json` cannot be read).
+    pub fn of_run(run_dir: &Path) -> Events {
+        std::fs::read_to_string(run_dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .map(|v| Events::of_summary(&v))
+            .unwrap_or_default()
+    }
+}
+
 /// The overlay text of a frame: (names, values).
-fn overlay(log: &Log, row: usize) -> (String, String) {
+fn overlay(log: &Log, row: usize, events: &Events) -> (String, String) {
+    let t = log.t[row];
     let mut left = String::from("t");
-    let mut right = format!("{:.3} s", log.t[row]);
+    let mut right = format!("{t:.3} s");
     if !log.phase.is_empty() {
         left.push_str("\nphase");
         right.push_str(&format!("\n{}", log.phase[row]));
+    }
+    if let Some((at, mass)) = events.payload {
+        left.push_str("\npayload");
+        right.push_str(&if t >= at {
+            format!("\non ({mass} kg, since {at} s)")
+        } else {
+            format!("\narrives at {at} s")
+        });
+    }
+    if let Some((kind, torque, start, duration)) = &events.disturbance {
+        let end = duration.map_or(f64::INFINITY, |d| start + d);
+        left.push_str("\ndisturbance");
+        right.push_str(&if t >= *start && t < end {
+            format!("\nON ({kind}, {torque} N m)")
+        } else if t < *start {
+            format!("\noff (on at {start} s)")
+        } else {
+            "\noff".to_string()
+        });
     }
     for (j, (q, q_des)) in log.q(row).iter().zip(log.q_des(row)).enumerate() {
         left.push_str(&format!("\n|e{}|", j + 1));
@@ -443,6 +514,7 @@ pub fn render(
         )));
     }
     let times = frame_times(from, to, opts.fps, opts.speed);
+    let events = Events::of_run(&opts.run_dir);
     let rows: Vec<usize> = times.iter().map(|&t| log.row_at(t)).collect();
     let mut renderer = Renderer::with_backend(
         &model,
@@ -485,7 +557,7 @@ pub fn render(
             } else {
                 None
             };
-            let (left, right) = overlay(&log, row);
+            let (left, right) = overlay(&log, row, &events);
             Ok(renderer.render(&mut data, ghost, 0.3, Some((&left, &right)))?)
         });
         let rgb = match drawn {
@@ -545,4 +617,41 @@ pub fn render(
             )
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_overlay_says_when_the_payload_and_the_disturbance_act() {
+        let summary = serde_json::json!({"config": {"scenario": {
+            "payload": {"mass_kg": 4.0, "at_s": 1.5},
+            "disturbance": {"kind": "step", "torque_nm": 20.0, "start_s": 1.0, "duration_s": 1.0},
+        }}});
+        let events = Events::of_summary(&summary);
+        assert_eq!(events.payload, Some((1.5, 4.0)));
+        let log = Log {
+            t: vec![0.5, 1.2, 1.6, 2.5],
+            q: vec![0.0; 4],
+            q_des: vec![0.001; 4],
+            phase: Vec::new(),
+            dof: 1,
+        };
+        let right = |row| overlay(&log, row, &events).1;
+        assert!(right(0).contains("arrives at 1.5 s") && right(0).contains("off (on at 1 s)"));
+        assert!(right(1).contains("arrives at 1.5 s") && right(1).contains("ON (step, 20.0 N m)"));
+        assert!(right(2).contains("on (4 kg, since 1.5 s)") && right(2).contains("ON (step"));
+        assert!(right(3).contains("on (4 kg") && right(3).ends_with("1.00 mrad"));
+        assert!(right(3).contains("\noff\n"));
+        let per_joint = serde_json::json!({"config": {"scenario": {
+            "disturbance": {"kind": "sinusoid", "torque_nm": [20.0, 5.0], "start_s": 0.0},
+        }}});
+        let events = Events::of_summary(&per_joint);
+        assert!(overlay(&log, 3, &events)
+            .1
+            .contains("ON (sinusoid, [20.0,5.0] N m)"));
+        let (left, _) = overlay(&log, 0, &Events::default());
+        assert_eq!(left, "t\n|e1|", "no scenario, no event lines");
+    }
 }
