@@ -15,7 +15,9 @@ use crate::study;
 pub(super) struct CompareArgs {
     #[command(flatten)]
     common: ExperimentArgs,
-    /// Controllers, comma-separated (default: all), e.g. pd,smfel,computed_torque.
+    /// Controllers, comma-separated (default: all), e.g. pd,smfel,computed_torque; a preset
+    /// BASE+PRESET (e.g. smfel+robust) is BASE with configs/PRESET.toml layered over its cells'
+    /// config, shown under that name.
     #[arg(long, value_name = "C1,C2,...")]
     controllers: Option<String>,
     /// Scenario kinds with their default magnitudes, comma-separated (default: all): nominal
@@ -45,6 +47,23 @@ pub(super) struct CompareArgs {
     /// raise it to run a bigger study).
     #[arg(long, value_name = "N", default_value_t = crate::study::MAX_POINTS)]
     max_cells: u64,
+    /// Sweep every criterion (the --scenarios kinds that have a level map, default all) from no
+    /// perturbation to its documented maximum in N levels, both signs where it has one, and
+    /// write robustness.csv, leaderboard.csv, leaderboard.md and robustness_curves.png
+    /// (RealAIGym-style success fractions, score, CVaR, failure rate, rank).
+    #[arg(long, value_name = "N")]
+    levels: Option<usize>,
+    /// With --levels: write every cell's trajectory too (off: log.trajectory = "none").
+    #[arg(long)]
+    keep_cells: bool,
+    /// With --levels: run only shard K of N of the cells (i mod N = K-1); join the shards with
+    /// --merge.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Join the shards of a --levels study (OUT/shard-K-of-N folders) into --out: the tables
+    /// and the figure one run of the whole study writes.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    merge: Vec<PathBuf>,
     /// The longest estimated run time (hours) run without asking: a study estimated longer is
     /// refused before anything runs, naming the estimate (see `smfel::study::budget`); raise
     /// it (e.g. --max-hours 72, or inf) to run it anyway.
@@ -60,6 +79,19 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     if let Err(code) = install_stop_handler() {
         return code;
     }
+    if !args.merge.is_empty() {
+        return match compare::merge_levels(&args.merge, &args.out, args.common.force) {
+            Ok(report) => print_levels(&report),
+            Err(e) => fail(&e),
+        };
+    }
+    if args.levels.is_none() && (args.shard.is_some() || args.keep_cells) {
+        return bad_input("--shard and --keep-cells go with --levels N");
+    }
+    let shard = match args.shard.as_deref().map(study::Shard::parse).transpose() {
+        Ok(s) => s,
+        Err(e) => return bad_input(e),
+    };
     let sets = args.common.sets();
     for (flag, v) in [
         ("--threshold", args.threshold),
@@ -105,22 +137,9 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     if let Some(c) = &args.controllers {
         let mut kinds = Vec::new();
         for name in list(c) {
-            let parsed = toml::Value::String(name.clone())
-                .try_into::<crate::config::ControllerKind>()
-                .ok();
-            match parsed {
-                Some(k) => kinds.push(k),
-                None => {
-                    return bad_input(format!(
-                        "--controllers: unknown controller `{}`; the controllers are {}",
-                        crate::config::clip(&name),
-                        compare::controllers()
-                            .iter()
-                            .map(|k| k.name())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ));
-                }
+            match compare::parse_controller(&name, &model) {
+                Ok(k) => kinds.push(k),
+                Err(e) => return bad_input(e),
             }
         }
         if kinds.is_empty() {
@@ -128,7 +147,23 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         }
         study.controllers = kinds;
     }
-    if let Some(s) = &args.scenarios {
+    let mut points = Vec::new();
+    if let Some(n) = args.levels {
+        let criteria: Vec<String> = match &args.scenarios {
+            Some(s) => list(s),
+            None => compare::criteria().into_iter().map(String::from).collect(),
+        };
+        if criteria.is_empty() {
+            return bad_input("--scenarios: give at least one");
+        }
+        match compare::level_study(&model, &config, &criteria, n) {
+            Ok((scenarios, p)) => {
+                study.scenarios = scenarios;
+                points = p;
+            }
+            Err(e) => return fail(&e),
+        }
+    } else if let Some(s) = &args.scenarios {
         study.scenarios = match compare::scenarios_by_name(&model, &config, &list(s)) {
             Ok(v) if !v.is_empty() => v,
             Ok(_) => {
@@ -167,6 +202,29 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         settle_band_rad: args.settle_band,
     };
     let tick = || bar.inc(1);
+    if args.levels.is_some() {
+        let levels = compare::LevelOptions {
+            points,
+            shard,
+            keep_cells: args.keep_cells,
+        };
+        let started = std::time::Instant::now();
+        let report = compare::compare_levels(&opts, &levels, Some(args.max_hours), &STOP, &tick);
+        bar.finish_and_clear();
+        return match report {
+            Ok(r) => {
+                let code = print_levels(&r);
+                // The wall time, on stderr beside the progress bar (not part of the report).
+                eprintln!(
+                    "{} cells in {:.1} s",
+                    r.cells.len(),
+                    started.elapsed().as_secs_f64()
+                );
+                code
+            }
+            Err(e) => fail(&e),
+        };
+    }
     let report = compare::compare_within(&opts, args.max_hours, &STOP, &tick);
     bar.finish_and_clear();
     let report = match report {
@@ -224,6 +282,62 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         exit::INPUT
     } else if !failed.is_empty() || !report.figure_errors.is_empty() {
         first_failure(&failed);
+        exit::OUTPUT
+    } else {
+        exit::OK
+    };
+    after_print(printed, code)
+}
+
+/// Prints a level study's leaderboard (a shard's line) and maps its outcome to an exit code.
+fn print_levels(report: &compare::LevelReport) -> u8 {
+    let mut text = report.table.clone();
+    let unfinished: Vec<&compare::Cell> = report
+        .cells
+        .iter()
+        .filter(|c| c.status != "completed")
+        .collect();
+    if !unfinished.is_empty() {
+        let diverged = unfinished.iter().filter(|c| c.diverged()).count();
+        text += &format!(
+            "\n{} of {} cells did not complete ({diverged} diverged); every row is in {}\n",
+            unfinished.len(),
+            report.cells.len(),
+            report
+                .tables_dir
+                .join(compare::levels::ROBUSTNESS_CSV)
+                .display()
+        );
+    }
+    text += &format!("\nstudy in {}\n", report.tables_dir.display());
+    let printed = print_out(&text);
+    for e in &report.figure_errors {
+        error(format!("figure not drawn: {e}"));
+    }
+    let failed = report.cells.iter().find(|c| c.status == "failed");
+    let code = if report.interrupted {
+        error(format!(
+            "study interrupted; finished cells are in {}",
+            report
+                .tables_dir
+                .join(compare::levels::ROBUSTNESS_CSV)
+                .display()
+        ));
+        exit::INTERRUPTED
+    } else if let Some(c) = failed {
+        error(format!(
+            "cell {} / {} / seed {}: {}",
+            c.scenario,
+            compare::controller_name(c.controller),
+            c.seed,
+            c.reason.as_deref().unwrap_or("failed")
+        ));
+        if c.input_error {
+            exit::INPUT
+        } else {
+            exit::OUTPUT
+        }
+    } else if !report.figure_errors.is_empty() {
         exit::OUTPUT
     } else {
         exit::OK

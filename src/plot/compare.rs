@@ -29,7 +29,7 @@ pub struct CompareErrors<'a> {
 }
 
 /// A colour per curve (tab10).
-fn compare_color(i: usize) -> RGBColor {
+pub(super) fn compare_color(i: usize) -> RGBColor {
     const TAB10: [(u8, u8, u8); 10] = [
         (31, 119, 180),
         (255, 127, 14),

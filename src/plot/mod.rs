@@ -4,7 +4,9 @@
 //!   and τn with τ, per joint;
 //! * `fig5_phase.png`, the paper's Fig. 5: the phase plane e–ė per joint with the line s_p = 0;
 //! * `network.png`, drawn from `network.csv` when `log.network = true`: weight norms,
-//!   saturation, Σ A_i w2_i² and the two terms of identity (15) per joint.
+//!   saturation, Σ A_i w2_i² and the two terms of identity (15) per joint;
+//! * `robustness_curves.png` of `smfel compare --levels`: RMS e against each criterion's
+//!   magnitude ([`robustness_curves`]).
 //!
 //! Text uses DejaVu Sans (Debian's `fonts-dejavu-core`, installed by `scripts/setup.sh`),
 //! loaded from disk, so no fontconfig is needed on a headless machine. `SMFEL_FONT` names
@@ -16,6 +18,7 @@ mod heatmap;
 mod long_horizon;
 mod network;
 mod paper;
+mod robustness;
 mod style;
 
 pub use self::compare::{compare_errors, CompareCurve, CompareErrors};
@@ -24,4 +27,5 @@ pub use self::heatmap::{heatmap, HeatCell, HeatMap};
 pub use self::long_horizon::{long_horizon, LongRun};
 pub use self::network::{network_figure, network_figure_columns, ColumnCurves};
 pub use self::paper::{fig4, fig5};
+pub use self::robustness::{robustness_curves, RobustnessCurves, RobustnessPanel};
 pub use self::style::{ensure_font, PlotError, DEFAULT_FONT};

@@ -28,6 +28,19 @@ pub const DEFAULT_MAGNITUDE: ActuatorMagnitude = ActuatorMagnitude {
     delay_steps: 2,
 };
 
+/// The levels of the actuators (`smfel compare --levels`): a delay from 0 to 40 ms (rounded to
+/// whole control steps), no lag, no limit.
+pub const LEVELS: super::LevelMap = super::LevelMap {
+    keys: &[super::LevelKey {
+        key: "scenario.actuator.delay_steps",
+        unit: "s",
+        at_zero: 0.0,
+        at_max: 0.040,
+        at_max_below: None,
+    }],
+    seeded: false,
+};
+
 /// `[scenario.actuator]` bound to an arm.
 #[derive(Debug, Clone)]
 pub struct ActuatorModel {

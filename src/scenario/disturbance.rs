@@ -29,6 +29,19 @@ pub const DEFAULT_MAGNITUDE: DisturbanceMagnitude = DisturbanceMagnitude {
     frequency_hz: 1.0,
 };
 
+/// The levels of the disturbance (`smfel compare --levels`): a step on every joint from half
+/// the run on, from 0 to ±40 N m (both signs: + pushes the way gravity does on the paper arm).
+pub const LEVELS: super::LevelMap = super::LevelMap {
+    keys: &[super::LevelKey {
+        key: "scenario.disturbance.torque_nm",
+        unit: "N m",
+        at_zero: 0.0,
+        at_max: 40.0,
+        at_max_below: Some(-40.0),
+    }],
+    seeded: false,
+};
+
 /// The shape of a disturbance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

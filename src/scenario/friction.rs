@@ -19,6 +19,28 @@ pub const DEFAULT_MAGNITUDE: FrictionMagnitude = FrictionMagnitude {
     frictionloss_nm: 5.0,
 };
 
+/// The levels of friction (`smfel compare --levels`): damping 0 to 10 N m s/rad and friction
+/// loss 0 to 10 N m on every joint, together (twice the default study's at the top level).
+pub const LEVELS: super::LevelMap = super::LevelMap {
+    keys: &[
+        super::LevelKey {
+            key: "scenario.friction.damping",
+            unit: "N m s/rad",
+            at_zero: 0.0,
+            at_max: 10.0,
+            at_max_below: None,
+        },
+        super::LevelKey {
+            key: "scenario.friction.frictionloss_nm",
+            unit: "N m",
+            at_zero: 0.0,
+            at_max: 10.0,
+            at_max_below: None,
+        },
+    ],
+    seeded: false,
+};
+
 /// `[scenario.friction]` bound to an arm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Friction {

@@ -67,6 +67,69 @@ pub const PAYLOAD_DEFAULT_MAGNITUDE: PayloadMagnitude = PayloadMagnitude {
 /// every link's mass and inertia (`[scenario.model_error] mass_scale`).
 pub const MODEL_ERROR_DEFAULT_MASS_SCALE: f64 = 0.7;
 
+/// One config key a criterion's level sets (`smfel compare --levels`): its value goes from
+/// `at_zero` (level 0, no perturbation) to `at_max` at the top level, linearly in the level,
+/// or to `at_max_below` with the sign − for a criterion that has a sign.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevelKey {
+    /// The key as the config writes it (`scenario.KIND.KEY`).
+    pub key: &'static str,
+    /// Its unit (what the value is measured in).
+    pub unit: &'static str,
+    /// Its value at level 0.
+    pub at_zero: f64,
+    /// Its value at the top level (sign +, or no sign).
+    pub at_max: f64,
+    /// Its value at the top level with the sign −, when the criterion has a sign.
+    pub at_max_below: Option<f64>,
+}
+
+impl LevelKey {
+    /// The value at the fraction `x` in [0, 1] of the range (level i of N: x = i / (N − 1)),
+    /// on the − side when `below`: (1 − x) · at_zero + x · end, so that both ends are exact.
+    pub fn value(&self, x: f64, below: bool) -> f64 {
+        let end = match (below, self.at_max_below) {
+            (true, Some(b)) => b,
+            _ => self.at_max,
+        };
+        (1.0 - x) * self.at_zero + x * end
+    }
+}
+
+/// How a scenario kind's magnitude grows with the level of `smfel compare --levels`: every
+/// key of `keys` moves together; the first is the criterion's magnitude in the tables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LevelMap {
+    /// The keys it sets, the magnitude's first.
+    pub keys: &'static [LevelKey],
+    /// Whether its table has a `seed` key (a registered scenario's: set to each cell's seed).
+    pub seeded: bool,
+}
+
+impl LevelMap {
+    /// Whether the criterion has a sign (its first key has an `at_max_below`).
+    pub fn signed(&self) -> bool {
+        self.keys.first().is_some_and(|k| k.at_max_below.is_some())
+    }
+    /// Every key's value at the fraction `x` of the range, on the − side when `below`.
+    pub fn values(&self, x: f64, below: bool) -> Vec<f64> {
+        self.keys.iter().map(|k| k.value(x, below)).collect()
+    }
+}
+
+/// The levels of the payload: its mass from 0 to 1 × the distal link's mass, arriving at
+/// half the run (as the default study's).
+pub const PAYLOAD_LEVELS: LevelMap = LevelMap {
+    keys: &[LevelKey {
+        key: "scenario.payload.mass_kg",
+        unit: "x the distal link's mass",
+        at_zero: 0.0,
+        at_max: 1.0,
+        at_max_below: None,
+    }],
+    seeded: false,
+};
+
 /// Hooks into one control step. Every method defaults to doing nothing; none may allocate.
 pub trait Scenario {
     /// After the plant is measured, before the controller sees it: may change the measured

@@ -22,6 +22,28 @@ pub const DEFAULT_MAGNITUDE: NoiseMagnitude = NoiseMagnitude {
     dq_std_rad_s: 0.01,
 };
 
+/// The levels of the sensor noise (`smfel compare --levels`): σ on q̇ from 0 to 0.5 rad/s
+/// (RealAIGym's velocity noise) and σ on q from 0 to 2 mrad, together, no filter.
+pub const LEVELS: super::LevelMap = super::LevelMap {
+    keys: &[
+        super::LevelKey {
+            key: "scenario.sensor_noise.dq_std_rad_s",
+            unit: "rad/s",
+            at_zero: 0.0,
+            at_max: 0.5,
+            at_max_below: None,
+        },
+        super::LevelKey {
+            key: "scenario.sensor_noise.q_std_rad",
+            unit: "rad",
+            at_zero: 0.0,
+            at_max: 0.002,
+            at_max_below: None,
+        },
+    ],
+    seeded: false,
+};
+
 /// `[scenario.sensor_noise]` bound to an arm.
 #[derive(Debug, Clone)]
 pub struct SensorNoise {

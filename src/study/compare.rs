@@ -24,7 +24,7 @@
 //! * A signal stops the study: the cells already finished (and the one in progress, marked
 //!   interrupted) are kept and the tables are written with them; the others are `skipped`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use super::engine::{self, CellStatus, OnStop, Outcome};
@@ -32,17 +32,23 @@ use crate::config::{Config, ConfigError, ControllerKind, ScenarioConfig};
 use crate::experiment::{self, PlantKind, RunError, RunOptions};
 use crate::log::robustness::{RobustJoint, RobustMetrics, RobustParams};
 use crate::mujoco::Model;
-use crate::output::{OutputDir, OutputError};
+use crate::output::{OutputDir, OutputError, StudyLock};
 use crate::plot::{self, PlotError};
 use crate::robot::Robot;
 use crate::scenario::NAMES;
 use crate::sim::WriteError;
 
 mod default_study;
+pub mod leaderboard;
+pub mod levels;
 mod tables;
 
 pub use self::default_study::{
     default_scenarios, default_study, read_study, scenarios_by_name, tau_star_max,
+};
+pub use self::levels::{
+    compare_levels, compare_levels_with, criteria, level_map, level_study, merge_levels,
+    LevelOptions, LevelPoint, LevelReport, DEFAULT_LEVELS,
 };
 use self::tables::{draw_errors, draw_heatmap, write_long, write_summary};
 pub use self::tables::{markdown, summarise, LONG_COLUMNS, SUMMARY_COLUMNS};
@@ -368,6 +374,200 @@ fn compare_limited(
     tick: &(dyn Fn() + Sync),
     run_cell: &RunCell<'_>,
 ) -> Result<CompareReport, CompareError> {
+    let plan = Plan {
+        outputs: &OUTPUTS,
+        tables_dir: opts.out_dir.clone(),
+        owns: &|_| true,
+        last_sets: &[],
+        shard_of: None,
+    };
+    let Ran {
+        cells: results,
+        mut out,
+        lock: _study,
+        ..
+    } = run_study(opts, &plan, max_hours, stop, tick, run_cell)?;
+    let summary = summarise(&opts.study, &results, opts.threshold_rad);
+    let table = markdown(&opts.study, &summary, opts.threshold_rad);
+    write_long(&mut out, &results)?;
+    write_summary(&mut out, &summary)?;
+    engine::write_text(&mut out, TABLE_MD, table.as_bytes())?;
+    let mut figure_errors = Vec::new();
+    let errors = out.draw(ERRORS_PNG, |png| draw_errors(png, &opts.study, &results));
+    let heatmap = out.draw(HEATMAP_PNG, |png| draw_heatmap(png, &opts.study, &summary));
+    for (name, drawn) in [(ERRORS_PNG, errors), (HEATMAP_PNG, heatmap)] {
+        if let Err(reason) = drawn {
+            figure_errors.push(format!("{name}: {reason}"));
+        }
+    }
+    out.finish()?;
+    let interrupted = results
+        .iter()
+        .any(|c| matches!(c.status, CellStatus::Interrupted | CellStatus::Skipped));
+    Ok(CompareReport {
+        cells: results,
+        summary,
+        table,
+        interrupted,
+        out_dir: opts.out_dir.clone(),
+        figure_errors,
+    })
+}
+
+/// How a study's cells run and where its tables go: the plain study, or a level study (or
+/// one shard of it).
+struct Plan<'a> {
+    /// The files of the tables' folder, the table with a `folder` column first.
+    outputs: &'a [&'static str],
+    /// Where the tables go: the study folder, or a shard's folder in it.
+    tables_dir: PathBuf,
+    /// Whether this run owns cell `i` (a shard's cells; every cell otherwise).
+    owns: &'a (dyn Fn(usize) -> bool + Sync),
+    /// `--set`s of every cell after all the others.
+    last_sets: &'a [String],
+    /// The identity the shards of one study share their lock under; none: exclusive.
+    shard_of: Option<&'a str>,
+}
+
+/// A study's cells, run, and its tables' folder, open and locked, for the tables to be written.
+struct Ran {
+    /// The owned cells, in cell order.
+    cells: Vec<Cell>,
+    /// Their numbers.
+    indices: Vec<usize>,
+    /// The tables' folder (staged until it finishes).
+    out: OutputDir,
+    /// Held until the tables are written.
+    lock: StudyLock,
+}
+
+/// A preset's name in a controller's: letters, digits, `_` and `-`.
+fn preset_name_ok(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+/// The preset file `NAME.toml` of a `BASE+NAME` controller for `model`: in `configs/` beside
+/// the model's `models/` folder (this repository's layout), beside the model, or in
+/// `./configs/`; the first that is a file.
+pub fn preset_file(model: &Path, name: &str) -> Option<PathBuf> {
+    if !preset_name_ok(name) {
+        return None;
+    }
+    let file = format!("{name}.toml");
+    let mut candidates = Vec::new();
+    if let Some(dir) = model.parent() {
+        if dir.file_name().is_some_and(|d| d == "models") {
+            let parent = dir.parent().unwrap_or(Path::new(""));
+            candidates.push(parent.join("configs").join(&file));
+        }
+        candidates.push(dir.join(&file));
+    }
+    candidates.push(Path::new("configs").join(&file));
+    candidates.into_iter().find(|p| p.is_file())
+}
+
+fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<String>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(t) => flatten(&key, t, out),
+            v => out.push(format!("{key}={v}")),
+        }
+    }
+}
+
+/// The controller a study's entry runs and the `--set`s of its preset: `BASE+PRESET` (e.g.
+/// `smfel+robust`) is the registered controller BASE with [`preset_file`] PRESET layered
+/// over the cell's config, as `--set`s before the study's and the command line's (so a
+/// `--set` wins over the preset, and the preset over a `--config` file); any other entry is
+/// itself, with none.
+pub fn preset_of(
+    kind: ControllerKind,
+    model: &Path,
+) -> Result<(ControllerKind, Vec<String>), CompareError> {
+    let Some((base, preset)) = kind.name().split_once('+') else {
+        return Ok((kind, Vec::new()));
+    };
+    let bad = |why: String| {
+        CompareError::Study(format!(
+            "controller `{}`: {why}",
+            crate::config::clip(kind.name())
+        ))
+    };
+    let base_kind = ControllerKind::from_name(base).ok_or_else(|| {
+        bad(format!(
+            "`{}` is not a registered controller; the controllers are {}",
+            crate::config::clip(base),
+            controllers()
+                .iter()
+                .map(|k| k.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    })?;
+    let path = preset_file(model, preset).ok_or_else(|| {
+        bad(format!(
+            "no preset file {}.toml in configs/ (beside models/, beside the model, or in the \
+             working directory)",
+            crate::config::clip(preset)
+        ))
+    })?;
+    crate::output::check_regular_file(&path, crate::config::layers::MAX_CONFIG_BYTES)
+        .map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| {
+        bad(format!(
+            "{}: {}",
+            path.display(),
+            crate::config::clip_message(e.message())
+        ))
+    })?;
+    let mut sets = Vec::new();
+    flatten("", &table, &mut sets);
+    Ok((base_kind, sets))
+}
+
+/// A controller of `--controllers` by name: a registered one, or a preset `BASE+PRESET`
+/// ([`preset_of`]), shown under that name in every table.
+pub fn parse_controller(name: &str, model: &Path) -> Result<ControllerKind, CompareError> {
+    if let Some(k) = ControllerKind::from_name(name) {
+        return Ok(k);
+    }
+    if name.contains('+') {
+        // A name the command line gave, kept for the process (a few bytes per entry).
+        let kind = ControllerKind::unregistered(Box::leak(name.to_string().into_boxed_str()));
+        preset_of(kind, model)?;
+        return Ok(kind);
+    }
+    Err(CompareError::Study(format!(
+        "--controllers: unknown controller `{}`; the controllers are {} (or BASE+PRESET, e.g. \
+         smfel+robust)",
+        crate::config::clip(name),
+        controllers()
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )))
+}
+
+/// Checks a study, runs the cells `plan` owns and opens its tables' folder.
+fn run_study(
+    opts: &CompareOptions,
+    plan: &Plan<'_>,
+    max_hours: Option<f64>,
+    stop: &AtomicBool,
+    tick: &(dyn Fn() + Sync),
+    run_cell: &RunCell<'_>,
+) -> Result<Ran, CompareError> {
     let study = &opts.study;
     if study.controllers.is_empty() || study.scenarios.is_empty() || study.seeds.is_empty() {
         return Err(CompareError::Study(
@@ -404,6 +604,12 @@ fn compare_limited(
     }
     let mut sets = study.sets.clone();
     sets.extend(opts.sets.iter().cloned());
+    // Each controller's own controller and preset `--set`s, found once.
+    let presets = study
+        .controllers
+        .iter()
+        .map(|&c| preset_of(c, &opts.model))
+        .collect::<Result<Vec<_>, _>>()?;
     // Cell `i` (scenarios outermost, then controllers, then seeds): its scenario's name, its
     // controller, its seed and its run, resolved and validated. Made from `i` alone, so no
     // list of the cells' configs is kept: each is checked and dropped, and made again when
@@ -435,9 +641,12 @@ fn compare_limited(
         );
         // The cell's controller is set after loading (below), so that a config with
         // `[nn.robust]` for the smfel cells loads for the others too.
-        let mut cell_sets = sets.clone();
+        let (base, preset_sets) = &presets[(i / ns) % nc];
+        let mut cell_sets = preset_sets.clone();
+        cell_sets.extend(sets.iter().cloned());
         cell_sets.push(format!("nn.seed={seed}"));
         cell_sets.push("sim.baseline=false".into());
+        cell_sets.extend(plan.last_sets.iter().cloned());
         let cfg_err = |source| CompareError::Config {
             cell: label.clone(),
             source,
@@ -457,8 +666,8 @@ fn compare_limited(
             )));
         }
         config.scenario = seeded(&named.scenario, seed);
-        config.sim.controller = controller;
-        if controller != ControllerKind::Smfel {
+        config.sim.controller = *base;
+        if *base != ControllerKind::Smfel {
             // The robust variants belong to law (10); the other cells run without them, and
             // record that.
             config.nn.robust = None;
@@ -476,8 +685,9 @@ fn compare_limited(
     };
     // Every cell's config, resolved and validated before anything runs; only the estimate's
     // sum is kept.
+    let owned: Vec<usize> = (0..total).filter(|&i| (plan.owns)(i)).collect();
     let mut steps = 0u64;
-    for i in 0..total {
+    for &i in &owned {
         if stop.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(CompareError::Interrupted);
         }
@@ -504,60 +714,58 @@ fn compare_limited(
     if let Some(max_hours) = max_hours {
         // Estimated from the cells' resolved configs, before anything is written or runs
         // (compare runs no baselines).
-        super::budget::Estimate::from_steps(total, steps, dof, super::budget::study_threads())
-            .check(max_hours, "study", "--max-hours")
-            .map_err(CompareError::Study)?;
+        super::budget::Estimate::from_steps(
+            owned.len(),
+            steps,
+            dof,
+            super::budget::study_threads(),
+        )
+        .check(max_hours, "study", "--max-hours")
+        .map_err(CompareError::Study)?;
     }
     // Held for as long as the tables may be written: a run into a cell's folder, or another
     // study into this folder, is refused meanwhile, naming the holder.
-    let _study = crate::output::lock_study(&opts.out_dir, None)?;
-    let mut out = OutputDir::open(&opts.out_dir, &OUTPUTS, opts.force)?;
-    engine::refuse_existing_results((0..total).map(folder_of), opts.force)?;
+    let lock = crate::output::lock_study(&opts.out_dir, plan.shard_of)?;
+    let out = OutputDir::open(&plan.tables_dir, plan.outputs, opts.force)?;
+    let owned_folders = || owned.iter().map(|&i| folder_of(i));
+    engine::refuse_existing_results(owned_folders(), opts.force)?;
     let cells_dir = opts.out_dir.join("cells");
+    let table = out.path(plan.outputs[0]);
     if opts.force {
         // The previous table's cells that this study will not run.
-        engine::remove_unlisted_runs(
-            &out.path(COMPARE_CSV),
-            &cells_dir,
-            (0..total).map(folder_of),
-        )?;
+        engine::remove_unlisted_runs(&table, &cells_dir, owned_folders())?;
     }
-    // The previous table no longer lists a cell this study is about to rerun.
-    engine::retire_tables(
-        [out.path(COMPARE_CSV)],
-        &cells_dir,
-        (0..total).map(folder_of),
-    )?;
+    // The previous table (and a shard's merged one) no longer lists a cell this study is
+    // about to rerun.
+    let mut tables = vec![table];
+    if plan.tables_dir != opts.out_dir {
+        tables.push(opts.out_dir.join(plan.outputs[0]));
+    }
+    engine::retire_tables(tables, &cells_dir, owned_folders())?;
     // Each cell's run resolves its config again when it starts; what is kept is its figures.
-    let outcomes = engine::run_cells(
-        (0..total).collect(),
-        stop,
-        OnStop::Skip,
-        &|_, _| tick(),
-        |i| {
-            let run = resolve(i).map_err(|e| {
-                let input = matches!(e, CompareError::Config { .. } | CompareError::Study(_));
-                (e.to_string(), input)
-            })?;
-            let c = &run.config;
-            let mut metrics =
-                RobustMetrics::new(metrics_params(&run, opts), dof, c.sim.dt_s, c.steps());
-            match run_cell(&run, stop, &mut metrics) {
-                Ok(summary) => Ok((ran(summary), metrics)),
-                Err(e) => {
-                    let input = matches!(
-                        e,
-                        RunError::Config(_) | RunError::Model(_) | RunError::Incompatible { .. }
-                    );
-                    Err((e.to_string(), input))
-                }
+    let outcomes = engine::run_cells(owned.clone(), stop, OnStop::Skip, &|_, _| tick(), |i| {
+        let run = resolve(i).map_err(|e| {
+            let input = matches!(e, CompareError::Config { .. } | CompareError::Study(_));
+            (e.to_string(), input)
+        })?;
+        let c = &run.config;
+        let mut metrics =
+            RobustMetrics::new(metrics_params(&run, opts), dof, c.sim.dt_s, c.steps());
+        match run_cell(&run, stop, &mut metrics) {
+            Ok(summary) => Ok((ran(summary), metrics)),
+            Err(e) => {
+                let input = matches!(
+                    e,
+                    RunError::Config(_) | RunError::Model(_) | RunError::Incompatible { .. }
+                );
+                Err((e.to_string(), input))
             }
-        },
-    );
+        }
+    });
     let results: Vec<Cell> = outcomes
         .into_iter()
-        .enumerate()
-        .map(|(i, outcome)| {
+        .zip(&owned)
+        .map(|(outcome, &i)| {
             let (named, controller, seed) = label_of(i);
             let mut cell = Cell {
                 controller,
@@ -596,30 +804,11 @@ fn compare_limited(
         })
         .collect();
 
-    let summary = summarise(&opts.study, &results, opts.threshold_rad);
-    let table = markdown(&opts.study, &summary, opts.threshold_rad);
-    write_long(&mut out, &results)?;
-    write_summary(&mut out, &summary)?;
-    engine::write_text(&mut out, TABLE_MD, table.as_bytes())?;
-    let mut figure_errors = Vec::new();
-    let errors = out.draw(ERRORS_PNG, |png| draw_errors(png, &opts.study, &results));
-    let heatmap = out.draw(HEATMAP_PNG, |png| draw_heatmap(png, &opts.study, &summary));
-    for (name, drawn) in [(ERRORS_PNG, errors), (HEATMAP_PNG, heatmap)] {
-        if let Err(reason) = drawn {
-            figure_errors.push(format!("{name}: {reason}"));
-        }
-    }
-    out.finish()?;
-    let interrupted = results
-        .iter()
-        .any(|c| matches!(c.status, CellStatus::Interrupted | CellStatus::Skipped));
-    Ok(CompareReport {
+    Ok(Ran {
         cells: results,
-        summary,
-        table,
-        interrupted,
-        out_dir: opts.out_dir.clone(),
-        figure_errors,
+        indices: owned,
+        out,
+        lock,
     })
 }
 

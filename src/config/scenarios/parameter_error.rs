@@ -117,6 +117,22 @@ impl Scenario for ParameterError {
     }
 }
 
+/// The levels of the parameter error (`smfel compare --levels`): every link's mass and inertia
+/// in the engine × k, k from 1 (level 0) to 1.25 with the sign + and to 0.75 with the sign −
+/// (RealAIGym's ±25 %).
+pub const LEVELS: crate::scenario::LevelMap = crate::scenario::LevelMap {
+    keys: &[
+        crate::scenario::LevelKey {
+            key: "scenario.parameter_error.mass_scale",
+            unit: "x the model file's",
+            at_zero: 1.0,
+            at_max: 1.25,
+            at_max_below: Some(0.75),
+        },
+    ],
+    seeded: false,
+};
+
 /// The registry's entry (not in the default study).
 pub fn entry() -> ScenarioEntry {
     ScenarioEntry::new(

@@ -279,6 +279,21 @@ impl Scenario for Pulses {
     }
 }
 
+/// The levels of the pulses (`smfel compare --levels`): the amplitude from 0 to 50 N m, the
+/// table's defaults otherwise (1 pulse a second on the whole arm, 50 ms wide, the sign drawn).
+pub const LEVELS: crate::scenario::LevelMap = crate::scenario::LevelMap {
+    keys: &[
+        crate::scenario::LevelKey {
+            key: "scenario.pulses.amplitude_nm",
+            unit: "N m",
+            at_zero: 0.0,
+            at_max: 50.0,
+            at_max_below: None,
+        },
+    ],
+    seeded: true,
+};
+
 /// The registry's entry (not in the default study).
 pub fn entry() -> ScenarioEntry {
     ScenarioEntry::new(

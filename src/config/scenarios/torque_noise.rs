@@ -102,6 +102,21 @@ impl Scenario for TorqueNoise {
     }
 }
 
+/// The levels of the torque noise (`smfel compare --levels`): σ on every joint from 0 to
+/// 10 N m (an eighth of the paper arm's largest ideal torque, 80 N m on joint 1).
+pub const LEVELS: crate::scenario::LevelMap = crate::scenario::LevelMap {
+    keys: &[
+        crate::scenario::LevelKey {
+            key: "scenario.torque_noise.sigma_nm",
+            unit: "N m",
+            at_zero: 0.0,
+            at_max: 10.0,
+            at_max_below: None,
+        },
+    ],
+    seeded: true,
+};
+
 /// The registry's entry (not in the default study).
 pub fn entry() -> ScenarioEntry {
     ScenarioEntry::new(

@@ -72,6 +72,21 @@ impl Scenario for TorqueResponse {
     }
 }
 
+/// The levels of the torque response (`smfel compare --levels`): the factor k on every joint
+/// from 1 (level 0) to 2.0 with the sign + and to 0.1 with the sign − (RealAIGym's 0.1–2.0).
+pub const LEVELS: crate::scenario::LevelMap = crate::scenario::LevelMap {
+    keys: &[
+        crate::scenario::LevelKey {
+            key: "scenario.torque_response.factor",
+            unit: "x the command",
+            at_zero: 1.0,
+            at_max: 2.0,
+            at_max_below: Some(0.1),
+        },
+    ],
+    seeded: false,
+};
+
 /// The registry's entry (not in the default study).
 pub fn entry() -> ScenarioEntry {
     ScenarioEntry::new(

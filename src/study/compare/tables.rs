@@ -104,46 +104,55 @@ pub const LONG_COLUMNS: [&str; 20] = [
     "reason",
 ];
 
-/// Writes `compare.csv` into `out`: one row per cell and joint (one empty row for a cell that
-/// did not run).
-pub(super) fn write_long(out: &mut OutputDir, cells: &[Cell]) -> Result<PathBuf, WriteError> {
-    let rows = cells.iter().flat_map(|c| {
+/// A cell's rows of `compare.csv`: one per joint (one empty row for a cell that did not run).
+pub(super) fn long_rows(c: &Cell) -> Vec<[String; 20]> {
+    {
         let joints: Vec<Option<&RobustJoint>> = if c.joints.is_empty() {
             vec![None]
         } else {
             c.joints.iter().map(Some).collect()
         };
-        joints.into_iter().enumerate().map(move |(j, m)| {
-            let f = |g: fn(&RobustJoint) -> Option<f64>| num(m.and_then(g));
-            let sat = c.saturation_share.as_ref().and_then(|s| s.get(j).copied());
-            [
-                controller_name(c.controller).to_string(),
-                c.scenario.clone(),
-                c.seed.to_string(),
-                if m.is_some() {
-                    (j + 1).to_string()
-                } else {
-                    String::new()
-                },
-                c.status.name().to_string(),
-                c.diverged().to_string(),
-                f(|m| m.rms_e_rad),
-                f(|m| m.max_abs_e_rad),
-                f(|m| m.iae_rad_s),
-                f(|m| m.ise_rad2_s),
-                f(|m| m.itae_rad_s2),
-                f(|m| m.max_abs_tau_nm),
-                f(|m| m.effort_nm2_s),
-                f(|m| m.energy_j),
-                f(|m| m.smoothness_nm),
-                f(|m| m.tau_c_share),
-                f(|m| m.settling_time_s),
-                num(sat),
-                c.folder.display().to_string(),
-                c.reason.clone().unwrap_or_default(),
-            ]
-        })
-    });
+        joints
+            .into_iter()
+            .enumerate()
+            .map(move |(j, m)| {
+                let f = |g: fn(&RobustJoint) -> Option<f64>| num(m.and_then(g));
+                let sat = c.saturation_share.as_ref().and_then(|s| s.get(j).copied());
+                [
+                    controller_name(c.controller).to_string(),
+                    c.scenario.clone(),
+                    c.seed.to_string(),
+                    if m.is_some() {
+                        (j + 1).to_string()
+                    } else {
+                        String::new()
+                    },
+                    c.status.name().to_string(),
+                    c.diverged().to_string(),
+                    f(|m| m.rms_e_rad),
+                    f(|m| m.max_abs_e_rad),
+                    f(|m| m.iae_rad_s),
+                    f(|m| m.ise_rad2_s),
+                    f(|m| m.itae_rad_s2),
+                    f(|m| m.max_abs_tau_nm),
+                    f(|m| m.effort_nm2_s),
+                    f(|m| m.energy_j),
+                    f(|m| m.smoothness_nm),
+                    f(|m| m.tau_c_share),
+                    f(|m| m.settling_time_s),
+                    num(sat),
+                    c.folder.display().to_string(),
+                    c.reason.clone().unwrap_or_default(),
+                ]
+            })
+            .collect()
+    }
+}
+
+/// Writes `compare.csv` into `out`: one row per cell and joint (one empty row for a cell that
+/// did not run).
+pub(super) fn write_long(out: &mut OutputDir, cells: &[Cell]) -> Result<PathBuf, WriteError> {
+    let rows = cells.iter().flat_map(long_rows);
     engine::write_csv(out, COMPARE_CSV, LONG_COLUMNS, rows)
 }
 
