@@ -275,3 +275,57 @@ fn a_divergence_from_a_huge_level_is_a_failure_in_the_leaderboard() {
     let md = std::fs::read_to_string(opts.out_dir.join("leaderboard.md")).unwrap();
     assert!(md.contains("| 1/10 |"), "{md}");
 }
+
+#[test]
+fn a_preset_is_a_controller_of_its_own_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let o = common::run(&[
+        "compare",
+        "models/two_link.xml",
+        "--controllers",
+        "smfel,smfel+robust",
+        "--scenarios",
+        "nominal",
+        "--seeds",
+        "1",
+        "--duration",
+        "1.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let (h, rows) = read(&out.join("compare.csv"));
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r[col(&h, "controller")].as_str())
+        .collect();
+    assert_eq!(names, ["smfel", "smfel", "smfel+robust", "smfel+robust"]);
+    // The preset's cell runs smfel with configs/robust.toml layered; the plain one does not.
+    let robust = common::summary(&out.join("cells/nominal__smfel+robust__seed1"));
+    assert_eq!(robust["config"]["sim"]["controller"], "smfel");
+    assert_eq!(robust["config"]["nn"]["hidden"], 200);
+    assert_eq!(
+        robust["config"]["nn"]["robust"]["sigma"],
+        serde_json::json!(10.0)
+    );
+    assert_eq!(robust["config"]["nn"]["robust"]["leak_bias"], true);
+    let plain = common::summary(&out.join("cells/nominal__smfel__seed1"));
+    assert_eq!(plain["config"]["nn"]["hidden"], 5);
+    let table = std::fs::read_to_string(out.join("compare_table.md")).unwrap();
+    assert!(table.contains("| smfel+robust |"), "{table}");
+    // An unknown preset or base is refused, naming it.
+    for (bad, needle) in [
+        ("smfel+nope", "no preset file nope.toml"),
+        ("nope+robust", "`nope` is not a registered controller"),
+    ] {
+        let o = common::run(&[
+            "compare",
+            "--controllers",
+            bad,
+            "--out",
+            dir.path().join("bad").to_str().unwrap(),
+        ]);
+        common::assert_clean_error(&o, 2, &[needle]);
+    }
+}
