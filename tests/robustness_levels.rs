@@ -270,7 +270,15 @@ fn a_divergence_from_a_huge_level_is_a_failure_in_the_leaderboard() {
         assert_eq!(f("score"), 0.9);
         assert_eq!(f("failure_rate"), 0.1);
         assert_eq!(f("diverged"), 1.0);
-        assert_eq!(f("worst_rms_e_rad"), f64::INFINITY);
+        // The worst case is over the cells that completed: the diverged one is not in it.
+        let (rh, robust) = read(&opts.out_dir.join("robustness.csv"));
+        let worst = robust
+            .iter()
+            .filter(|x| x[col(&rh, "controller")] == r[col(&h, "controller")])
+            .filter(|x| x[col(&rh, "status")] == "completed")
+            .map(|x| x[col(&rh, "rms_e_rad")].parse::<f64>().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(f("worst_rms_e_rad"), worst);
     }
     let md = std::fs::read_to_string(opts.out_dir.join("leaderboard.md")).unwrap();
     assert!(md.contains("| 1/10 |"), "{md}");

@@ -9,11 +9,14 @@
 //!   cells (levels, signs and seeds);
 //! * per controller: **score** = the mean over the criteria of the success fractions, the
 //!   **relative score** likewise, **CVaR₀.₅** = the mean of the worst (largest) half of the
-//!   RMS e over all its cells (⌈n/2⌉ of n; a cell that did not complete counts as +∞),
-//!   the **failure rate** = the share of its cells that did not succeed (diverged, failed or
-//!   over the threshold), the **worst case** (the largest RMS e, +∞ when a cell did not
-//!   complete) and the **rank** (1 = best: by score, then relative score, then CVaR, then
-//!   failure rate, from the best down; the study's controller order breaks a tie).
+//!   RMS e over its cells that completed (⌈n/2⌉ of n), the **failure rate** = the share of
+//!   all its cells that did not succeed (diverged, failed or over the threshold), the number
+//!   that **diverged**, the **worst case** (the largest RMS e of the cells that completed) and
+//!   the **rank** (1 = best: by score, then relative score, then failure rate, then CVaR; the
+//!   study's controller order breaks a tie). A cell that did not complete is in the failure
+//!   rate and the diverged count, not in CVaR and the worst case: as +∞ it would make both
+//!   infinite for every controller of the paper arm's study (each diverges under the 16–40 ms
+//!   actuator delays).
 
 /// The relative criterion: a cell within this factor of its controller's own nominal.
 pub const RELATIVE_FACTOR: f64 = 2.0;
@@ -50,11 +53,11 @@ impl LevelCell {
         self.completed && self.rms_e_rad.is_some_and(|e| e <= threshold_rad)
     }
 
-    /// Its RMS e for the CVaR and the worst case: +∞ when it did not complete.
-    pub fn tail_value(&self) -> f64 {
+    /// Its RMS e for the CVaR and the worst case: none when it did not complete.
+    pub fn tail_value(&self) -> Option<f64> {
         match (self.completed, self.rms_e_rad) {
-            (true, Some(e)) if !e.is_nan() => e,
-            _ => f64::INFINITY,
+            (true, Some(e)) if !e.is_nan() => Some(e),
+            _ => None,
         }
     }
 }
@@ -83,8 +86,7 @@ pub struct Standing {
     pub score: f64,
     /// Mean over the criteria of the relative success fractions.
     pub relative_score: f64,
-    /// CVaR₀.₅ of the RMS e over all its cells (rad; +∞ when the worst half holds a cell that
-    /// did not complete).
+    /// CVaR₀.₅ of the RMS e over its cells that completed (rad; NaN when none did).
     pub cvar_rms_e_rad: f64,
     /// Share of its cells that did not succeed.
     pub failure_rate: f64,
@@ -92,7 +94,7 @@ pub struct Standing {
     pub diverged: usize,
     /// Cells.
     pub cells: usize,
-    /// The largest RMS e (rad; +∞ when a cell did not complete).
+    /// The largest RMS e of its cells that completed (rad; NaN when none did).
     pub worst_rms_e_rad: f64,
     /// 1 = best.
     pub rank: usize,
@@ -172,7 +174,7 @@ pub fn leaderboard(cells: &[LevelCell], threshold_rad: f64) -> Vec<Standing> {
                     }
                 })
                 .collect();
-            let tail: Vec<f64> = mine.iter().map(|c| c.tail_value()).collect();
+            let tail: Vec<f64> = mine.iter().filter_map(|c| c.tail_value()).collect();
             let ok = mine.iter().filter(|c| c.succeeds(threshold_rad)).count();
             Standing {
                 controller: controller.to_string(),
@@ -187,7 +189,7 @@ pub fn leaderboard(cells: &[LevelCell], threshold_rad: f64) -> Vec<Standing> {
                 },
                 diverged: mine.iter().filter(|c| c.diverged).count(),
                 cells: mine.len(),
-                worst_rms_e_rad: tail.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                worst_rms_e_rad: tail.iter().copied().reduce(f64::max).unwrap_or(f64::NAN),
                 rank: 0,
             }
         })
@@ -197,8 +199,8 @@ pub fn leaderboard(cells: &[LevelCell], threshold_rad: f64) -> Vec<Standing> {
         b.score
             .total_cmp(&a.score)
             .then(b.relative_score.total_cmp(&a.relative_score))
-            .then(a.cvar_rms_e_rad.total_cmp(&b.cvar_rms_e_rad))
             .then(a.failure_rate.total_cmp(&b.failure_rate))
+            .then(a.cvar_rms_e_rad.total_cmp(&b.cvar_rms_e_rad))
     });
     for (i, s) in standings.iter_mut().enumerate() {
         s.rank = i + 1;
@@ -282,9 +284,14 @@ mod tests {
         assert_eq!(a.diverged, 1);
         // 5 of 10 cells succeed (3 of x, 2 of y): the failure rate is 5 / 10.
         assert_eq!(a.failure_rate, 0.5);
-        // The diverged cell counts as +∞: worst and CVaR are infinite.
-        assert_eq!(a.worst_rms_e_rad, f64::INFINITY);
-        assert_eq!(a.cvar_rms_e_rad, f64::INFINITY);
+        // CVaR and worst over the 9 completed cells (the diverged one's 1 mrad left out): the
+        // worst ⌈9/2⌉ = 5 are 20, 12, 11, 10.5 and 6 mrad.
+        assert_eq!(a.worst_rms_e_rad, 0.02);
+        assert!(
+            (a.cvar_rms_e_rad - 0.0119).abs() < 1e-15,
+            "{}",
+            a.cvar_rms_e_rad
+        );
         // b: x all succeed (1), y: 3 of 4 (0.75): score 0.875; the 30 mrad cell also fails
         // relatively (> 2 × 1 mrad).
         assert_eq!(b.criteria[1].success, 0.75);

@@ -582,10 +582,10 @@ fn write_level_tables(
 }
 
 fn mrad(v: f64) -> String {
-    if v.is_finite() {
-        format!("{:.2}", v * 1e3)
+    if v.is_nan() {
+        "n/a".into()
     } else {
-        "inf".into()
+        format!("{:.2}", v * 1e3)
     }
 }
 
@@ -595,8 +595,8 @@ pub fn markdown(standings: &[Standing], criteria: &[String], threshold_rad: f64)
         "success: completed with max-joint RMS e after the transient <= {} mrad; the columns \
          per criterion are success fractions over levels, signs and seeds; score = their mean; \
          relative = the same with <= {RELATIVE_FACTOR} x the controller's own level-0 RMS e; \
-         CVaR0.5 = mean of the worst half of RMS e over every cell (inf: a cell of it did not \
-         complete); failure = share of cells diverged or over the threshold\n\n",
+         failure = share of cells diverged or over the threshold; CVaR0.5 = mean of the worst \
+         half of RMS e, and worst = the largest, over the cells that completed\n\n",
         threshold_rad * 1e3
     );
     s += "| rank | controller |";
