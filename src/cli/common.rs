@@ -50,6 +50,9 @@ pub(super) struct ExperimentArgs {
     /// arrow) or none.
     #[arg(long, value_name = "FORMAT")]
     pub(super) log_format: Option<String>,
+    /// The figures' format (log.figures): png, svg or pdf (built with --features pdf).
+    #[arg(long, value_name = "FORMAT")]
+    pub(super) figures: Option<String>,
 }
 
 impl ExperimentArgs {
@@ -67,6 +70,9 @@ impl ExperimentArgs {
         }
         if let Some(f) = &self.log_format {
             sets.push(format!("log.trajectory={}", toml_string(f)));
+        }
+        if let Some(f) = &self.figures {
+            sets.push(format!("log.figures={}", toml_string(f)));
         }
         sets
     }

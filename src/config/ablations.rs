@@ -31,6 +31,10 @@ pub struct LogConfig {
     /// The trajectory log's format (default "csv"; `--log-format`).
     #[serde(default, skip_serializing_if = "is_csv")]
     pub trajectory: crate::log::binary::TrajectoryFormat,
+    /// The run's figures' format: "png" (default), "svg" or "pdf" (a build with the cargo
+    /// feature `pdf`); `fig4_tracking.svg` and so on.
+    #[serde(default, skip_serializing_if = "is_png")]
+    pub figures: crate::plot::FigureFormat,
 }
 
 fn every_step() -> u64 {
@@ -38,6 +42,9 @@ fn every_step() -> u64 {
 }
 fn is_every_step(n: &u64) -> bool {
     *n == 1
+}
+fn is_png(f: &crate::plot::FigureFormat) -> bool {
+    *f == crate::plot::FigureFormat::Png
 }
 fn is_csv(f: &crate::log::binary::TrajectoryFormat) -> bool {
     *f == crate::log::binary::TrajectoryFormat::Csv
@@ -50,6 +57,7 @@ impl Default for LogConfig {
             seconds: false,
             every: every_step(),
             trajectory: crate::log::binary::TrajectoryFormat::Csv,
+            figures: crate::plot::FigureFormat::Png,
         }
     }
 }

@@ -63,6 +63,13 @@ impl Config {
                 message,
             });
         }
+        if let Err(message) = self.log.figures.available() {
+            return Err(ConfigError::Key {
+                origin: self.origin.clone(),
+                key: "log.figures".into(),
+                message,
+            });
+        }
         let joints = Joints {
             origin: &self.origin,
             model,

@@ -277,6 +277,13 @@ pub const KEYS: &[Key] = &[
         meaning: "`\"csv\"` (`trajectory.csv`), `\"arrow\"` (`trajectory.arrow`, needs a build with `--features arrow`) or `\"none\"` (`--log-format`)",
     },
     Key {
+        key: "log.figures",
+        unit: "",
+        default: "`\"png\"`",
+        per_joint: false,
+        meaning: "the run's figures as `\"png\"`, `\"svg\"` (`fig4_tracking.svg`, …) or `\"pdf\"` (needs a build with `--features pdf`); `report.html` embeds PNG and SVG, links PDF (`--figures`)",
+    },
+    Key {
         key: "nn.seed",
         unit: "",
         default: "1",

@@ -95,6 +95,27 @@ pub const NETWORK_CSV: &str = "network.csv";
 pub const NETWORK_PNG: &str = "network.png";
 /// The per-second record, when `log.seconds = true` (see [`crate::log::seconds`]).
 pub const SECONDS_CSV: &str = "seconds.csv";
+/// Fig. 4, Fig. 5 and the networks' figure as SVG and as PDF (`log.figures`).
+pub const FIGURES_SVG_PDF: [&str; 6] = [
+    "fig4_tracking.svg",
+    "fig5_phase.svg",
+    "network.svg",
+    "fig4_tracking.pdf",
+    "fig5_phase.pdf",
+    "network.pdf",
+];
+
+/// The file of figure `png` (one of [`FIG4_PNG`], [`FIG5_PNG`], [`NETWORK_PNG`]) in `format`.
+pub fn figure_file(png: &'static str, format: crate::plot::FigureFormat) -> &'static str {
+    let i = [FIG4_PNG, FIG5_PNG, NETWORK_PNG]
+        .iter()
+        .position(|&f| f == png);
+    match (format, i) {
+        (crate::plot::FigureFormat::Svg, Some(i)) => FIGURES_SVG_PDF[i],
+        (crate::plot::FigureFormat::Pdf, Some(i)) => FIGURES_SVG_PDF[3 + i],
+        _ => png,
+    }
+}
 
 /// A run that could not start or could not save its results.
 #[derive(Debug, thiserror::Error)]
@@ -222,8 +243,9 @@ impl Controller for NormProbe<'_> {
 }
 
 /// Every file a run writes: all of them are results that `--force` protects. `network.csv` is
-/// written only when asked for (`log.network`); a previous run's is removed otherwise.
-pub const OUTPUTS: [&str; 10] = [
+/// written only when asked for (`log.network`), the figures in one format (`log.figures`); a
+/// previous run's are removed otherwise.
+pub const OUTPUTS: [&str; 16] = [
     TRAJECTORY_CSV,
     TRAJECTORY_ARROW,
     SUMMARY_JSON,
@@ -234,6 +256,12 @@ pub const OUTPUTS: [&str; 10] = [
     SECONDS_CSV,
     REPORT_HTML,
     VIDEO_MP4,
+    FIGURES_SVG_PDF[0],
+    FIGURES_SVG_PDF[1],
+    FIGURES_SVG_PDF[2],
+    FIGURES_SVG_PDF[3],
+    FIGURES_SVG_PDF[4],
+    FIGURES_SVG_PDF[5],
 ];
 
 pub(super) fn output_error(source: WriteError) -> RunError {
@@ -650,7 +678,7 @@ fn execute(
             stop,
         ));
         if let Some(tmp) = &staged.network_tmp {
-            outputs.push(draw_network_figure(tmp, dof, out, stop));
+            outputs.push(draw_network_figure(tmp, dof, config.log.figures, out, stop));
         }
         if outputs.iter().any(|o| o.state == "skipped") && stop.load(Ordering::Relaxed) {
             status = interrupted(rows, params.dt_s, Phase::Figures);
@@ -664,6 +692,7 @@ fn execute(
             "--no-plots"
         };
         for name in [FIG4_PNG, FIG5_PNG] {
+            let name = figure_file(name, config.log.figures);
             outputs.push(OutputState {
                 file: name.into(),
                 state: "skipped".into(),

@@ -130,7 +130,8 @@ pub(super) fn draw_figures(
         )
     };
     let mut states = Vec::new();
-    for name in [FIG4_PNG, FIG5_PNG] {
+    for png in [FIG4_PNG, FIG5_PNG] {
+        let name = super::figure_file(png, config.log.figures);
         if stop.load(Ordering::Relaxed) {
             states.push(OutputState {
                 file: name.into(),
@@ -141,7 +142,7 @@ pub(super) fn draw_figures(
         }
         let drawn = out.draw(name, |tmp| {
             let data = data.as_ref().map_err(|e| e.to_string())?;
-            let result = if name == FIG4_PNG {
+            let result = if png == FIG4_PNG {
                 plot::fig4(data, tmp, &format!("Tracking (Fig. 4): {tag}"))
             } else {
                 plot::fig5(
@@ -175,18 +176,20 @@ pub(super) fn draw_figures(
 pub(super) fn draw_network_figure(
     network_csv: &Path,
     dof: usize,
+    format: plot::FigureFormat,
     out: &mut OutputDir,
     stop: &AtomicBool,
 ) -> OutputState {
+    let name = super::figure_file(NETWORK_PNG, format);
     let state = |state: &str, reason: Option<String>| OutputState {
-        file: NETWORK_PNG.into(),
+        file: name.into(),
         state: state.into(),
         reason,
     };
     if stop.load(Ordering::Relaxed) {
         return state("skipped", Some("interrupted".into()));
     }
-    let drawn = out.draw(NETWORK_PNG, |tmp| {
+    let drawn = out.draw(name, |tmp| {
         let data = plot::ColumnCurves::from_csv(network_csv, &plot::network_figure_columns(dof))?;
         plot::network_figure(
             &data,

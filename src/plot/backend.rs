@@ -48,6 +48,14 @@ impl FigureFormat {
         }
     }
 
+    /// Whether this build can draw the format; the reason when it cannot.
+    pub fn available(self) -> Result<(), String> {
+        if self == FigureFormat::Pdf && !cfg!(feature = "pdf") {
+            return Err(super::pdf::NEEDS_FEATURE.into());
+        }
+        Ok(())
+    }
+
     /// `name` (a figure's PNG file name, e.g. `fig4_tracking.png`) with this format's
     /// extension.
     pub fn file_name(self, name: &str) -> String {

@@ -110,16 +110,32 @@ pub fn run_page(summary: &Value, file: impl Fn(&str) -> Option<Vec<u8>>) -> Stri
     );
     claims(&mut h, summary);
     metrics(&mut h, summary);
-    for (name, caption) in FIGURES {
-        if let Some(bytes) = file(name) {
+    for (png, caption) in FIGURES {
+        // The figure in the format the run drew it (`log.figures`): PNG and SVG embedded, a
+        // PDF linked (browsers do not show one in an <img>).
+        let stem = png.trim_end_matches(".png");
+        let svg = format!("{stem}.svg");
+        let pdf = format!("{stem}.pdf");
+        let embedded = file(png)
+            .map(|b| (png.to_string(), "image/png", b))
+            .or_else(|| file(&svg).map(|b| (svg, "image/svg+xml", b)));
+        if let Some((name, mime, bytes)) = embedded {
             let _ = writeln!(
                 h,
-                "<h2>{}</h2>\n<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\">\
+                "<h2>{}</h2>\n<figure><img alt=\"{}\" src=\"data:{mime};base64,{}\">\
                  <figcaption><code>{}</code></figcaption></figure>",
                 escape(caption),
                 escape(caption),
                 base64::engine::general_purpose::STANDARD.encode(bytes),
-                escape(name)
+                escape(&name)
+            );
+        } else if file(&pdf).is_some() {
+            let _ = writeln!(
+                h,
+                "<h2>{}</h2>\n<p><a href=\"{}\"><code>{}</code></a> (PDF, beside this page).</p>",
+                escape(caption),
+                escape(&pdf),
+                escape(&pdf)
             );
         }
     }
@@ -234,5 +250,22 @@ mod tests {
         assert_eq!(page.matches("<img").count(), 1);
         assert!(!page.contains("<video"));
         assert!(page.contains("<td>0.0012</td>"));
+    }
+
+    #[test]
+    fn svg_figures_are_embedded_and_pdf_figures_linked() {
+        let summary = serde_json::json!({"model": "arm.xml"});
+        let page = run_page(&summary, |name| match name {
+            "fig4_tracking.svg" => Some(b"<svg/>".to_vec()),
+            "fig5_phase.pdf" => Some(b"%PDF".to_vec()),
+            _ => None,
+        });
+        assert!(
+            page.contains("data:image/svg+xml;base64,PHN2Zy8+"),
+            "{page}"
+        );
+        assert!(page.contains("<code>fig4_tracking.svg</code>"));
+        assert!(page.contains("<a href=\"fig5_phase.pdf\">"));
+        assert_eq!(page.matches("<img").count(), 1);
     }
 }
