@@ -198,6 +198,7 @@ fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
             "mine",
             "nn.alpha=1",
             "nn.alpha=2",
+            "report.html",
             "sweep.csv"
         ]
     );
@@ -217,6 +218,7 @@ fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
             "nn.alpha=1",
             "nn.alpha=2",
             "nn.alpha=3",
+            "report.html",
             "sweep.csv"
         ],
         "a refusal removes nothing"
@@ -438,6 +440,8 @@ fn a_huge_grid_is_refused_at_once_with_the_flag_that_lifts_it() {
         "compare",
         "--seeds",
         "0..9999",
+        "--controllers",
+        "pd,pid,smc,computed_torque,integrator,fel_gradient,smfel",
         "--out",
         out.to_str().unwrap(),
     ]);

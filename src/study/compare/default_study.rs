@@ -129,8 +129,13 @@ pub fn tau_star_max(model: &Model, config: &Config) -> Option<Vec<f64>> {
     ))
 }
 
-/// The default study on `model` under its layered config: every controller, every kind,
-/// seeds 1, 2, 3.
+/// The presets the default study runs beside the registered controllers, as `BASE+PRESET`
+/// entries: the bounded-learning preset and the derived design (`configs/robust.toml`,
+/// `configs/auto.toml`; each only where its file is found, see [`super::preset_file`]).
+pub const DEFAULT_PRESETS: [&str; 2] = ["smfel+robust", "smfel+auto"];
+
+/// The default study on `model` under its layered config: every controller and
+/// [`DEFAULT_PRESETS`], every kind, seeds 1, 2, 3.
 pub fn default_study(model: &Path, config: &Config) -> Result<Study, CompareError> {
     scenarios_by_name(
         model,
@@ -141,7 +146,15 @@ pub fn default_study(model: &Path, config: &Config) -> Result<Study, CompareErro
             .collect::<Vec<_>>(),
     )
     .map(|scenarios| Study {
-        controllers: super::controllers(),
+        controllers: super::controllers()
+            .into_iter()
+            .chain(
+                DEFAULT_PRESETS
+                    .iter()
+                    .map(|name| ControllerKind::unregistered(name))
+                    .filter(|kind| super::preset_of(*kind, model).is_ok()),
+            )
+            .collect(),
         scenarios,
         seeds: vec![1, 2, 3],
         sets: Vec::new(),
