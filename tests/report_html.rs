@@ -343,24 +343,31 @@ fn no_report_writes_no_page_and_the_same_other_files() {
         );
     }
 
-    // A sweep with every point's figures: no page anywhere, the study's table still there.
+    // A sweep with every point's figures: no page anywhere, the study's table still there,
+    // and the pages of the study it replaces (--force) are gone too.
     let sweep = tmp.path().join("sweep");
-    let out = smfel(&[
-        "sweep",
-        "models/two_link.xml",
-        "--param",
-        "nn.alpha",
-        "--values",
-        "25,100",
-        "--duration",
-        "0.5",
-        "--no-baseline",
-        "--plots",
-        "--no-report",
-        "--out",
-        sweep.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", common::stderr(&out));
+    let sweep_with = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "models/two_link.xml",
+            "--param",
+            "nn.alpha",
+            "--values",
+            "25,100",
+            "--duration",
+            "0.5",
+            "--no-baseline",
+            "--plots",
+            "--out",
+            sweep.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = smfel(&args);
+        assert!(out.status.success(), "{}", common::stderr(&out));
+    };
+    sweep_with(&[]);
+    assert!(sweep.join("report.html").is_file());
+    sweep_with(&["--no-report", "--force"]);
     let files = files_under(&sweep);
     assert!(files.contains(Path::new("sweep.csv")));
     assert_eq!(

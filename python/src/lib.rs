@@ -625,7 +625,15 @@ fn compare(
     use smfel::study::compare as cmp;
     let (loaded, _) = smfel::config::Config::load_for_model(&model, config.as_deref(), &sets)
         .map_err(|e| ConfigError::new_err(e.to_string()))?;
-    let cmp_err = |e: cmp::CompareError| study_error("config", e.to_string());
+    let cmp_err = |e: cmp::CompareError| {
+        let kind = match &e {
+            cmp::CompareError::OutputDir(_) | cmp::CompareError::Output(_) => "output",
+            cmp::CompareError::Interrupted => "run",
+            cmp::CompareError::Run(smfel::experiment::RunError::Model(_)) => "model",
+            _ => "config",
+        };
+        study_error(kind, e.to_string())
+    };
     let mut study = cmp::default_study(&model, &loaded).map_err(cmp_err)?;
     if let Some(names) = controllers {
         let mut kinds = Vec::new();
@@ -734,6 +742,9 @@ fn _smfel(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("MUJOCO_VERSION", smfel::mujoco::version())?;
+    m.add(
+        "MUJOCO_VERSION",
+        smfel::mujoco::version_text(smfel::mujoco::version()),
+    )?;
     Ok(())
 }

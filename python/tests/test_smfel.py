@@ -263,3 +263,9 @@ def test_ctrl_c_stops_a_python_controller():
         smfel.run(MODEL, duration=1000.0, baseline=False, controller=PythonPd([1000, 1000], [100, 100]))
     timer.join()
     assert time.monotonic() - start < 5.0
+
+
+def test_the_mujoco_version_reads_as_the_command_line_writes_it():
+    import re
+
+    assert re.fullmatch(r"\d+\.\d+\.\d+", smfel.MUJOCO_VERSION), smfel.MUJOCO_VERSION

@@ -35,7 +35,7 @@ def read(path) -> pd.DataFrame:
 
 def test_check_rows_pass_on_the_paper_arm():
     frame = smfel.check(MODEL, states=20)
-    assert list(frame.columns[:3]) == ["quantity", "unit", "worst_abs"] or "quantity" in frame.columns
+    assert "quantity" in frame.columns and "verdict" in frame.columns
     assert frame.attrs["pass"] is True and frame.attrs["states"] == 20
     assert set(frame["verdict"]) <= {"Pass", "Skipped"} and len(frame) >= 5
     with pytest.raises(smfel.ModelError):
@@ -74,3 +74,7 @@ def test_compare_equals_the_binary_compare_csv(tmp_path):
     assert list(summary.columns) == list(read(tmp_path / "bin" / "compare_summary.csv").columns)
     with pytest.raises(smfel.ConfigError, match="no_such"):
         smfel.compare(MODEL, controllers=["no_such"], duration=0.3)
+    # Results already in the folder are an output error, as for a sweep.
+    with pytest.raises(smfel.OutputError, match="already exists"):
+        smfel.compare(MODEL, controllers=["pd"], scenarios=["nominal"], seeds=[1], duration=0.3,
+                      out=tmp_path / "py")

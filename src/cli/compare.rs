@@ -70,7 +70,8 @@ pub(super) struct CompareArgs {
     /// it (e.g. --max-hours 72, or inf) to run it anyway.
     #[arg(long, value_name = "H", default_value_t = crate::study::budget::DEFAULT_MAX_HOURS)]
     max_hours: f64,
-    /// Write no report.html (neither the study's page nor the cells' pages).
+    /// Write no report.html (neither the study's page nor the cells' pages; a --levels study
+    /// has no page of its own, its tables are leaderboard.md and robustness.csv).
     #[arg(long)]
     no_report: bool,
 }
@@ -217,6 +218,9 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         bar.finish_and_clear();
         return match report {
             Ok(r) => {
+                if args.no_report {
+                    super::run::remove_pages(r.cells.iter().map(|c| c.folder.as_path()));
+                }
                 let code = print_levels(&r);
                 // The wall time, on stderr beside the progress bar (not part of the report).
                 eprintln!(

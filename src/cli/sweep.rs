@@ -216,16 +216,17 @@ pub(super) fn command_line() -> Vec<String> {
         .collect()
 }
 
-/// The study's `report.html` in `dir`, or with `no_report` none at all: the pages of its runs
-/// (in `folders`) are removed too.
+/// The study's `report.html` in `dir`, or with `no_report` none at all: a previous study's
+/// page in `dir` (the study owns the folder once it has run there) and the pages of its runs
+/// (in `folders`) are removed.
 pub(super) fn study_page<'a>(
-    dir: &Path,
+    dir: &'a Path,
     no_report: bool,
     folders: impl Iterator<Item = &'a Path>,
     kind: StudyKind,
 ) -> Result<(), StudyPageError> {
     if no_report {
-        super::run::remove_pages(folders);
+        super::run::remove_pages(std::iter::once(dir).chain(folders));
         return Ok(());
     }
     report::write_study_page(dir, kind, &command_line()).map(|_| ())

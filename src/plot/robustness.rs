@@ -61,6 +61,7 @@ pub fn robustness_curves(png: &Path, fig: &RobustnessCurves<'_>) -> Result<(), P
             chart
                 .configure_mesh()
                 .x_desc(p.x_label.as_str())
+                .x_label_formatter(&|v| tick(*v, xr.end - xr.start))
                 .y_desc(fig.y_label)
                 .y_label_formatter(&|v| format!("{v:.0e}"))
                 .label_style(("sans-serif", 14))
@@ -101,4 +102,33 @@ pub fn robustness_curves(png: &Path, fig: &RobustnessCurves<'_>) -> Result<(), P
         }
         Ok(())
     })
+}
+
+/// A tick label of an axis spanning `span`: enough decimals to tell ticks a tenth of the span
+/// apart (a 0–0.04 s delay axis reads 0.010, not 0.0), never "-0".
+fn tick(v: f64, span: f64) -> String {
+    let digits = if span > 0.0 && span.is_finite() {
+        (1.0 - span.log10().floor()).clamp(0.0, 9.0) as usize
+    } else {
+        1
+    };
+    let text = format!("{v:.digits$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_of_a_narrow_axis_keep_their_digits_and_no_minus_zero() {
+        assert_eq!(tick(0.01, 0.04), "0.010");
+        assert_eq!(tick(-1e-12, 0.04), "0.000");
+        assert_eq!(tick(0.75, 0.5), "0.75");
+        assert_eq!(tick(20.0, 40.0), "20");
+        assert_eq!(tick(1.0, 0.0), "1.0");
+    }
 }
