@@ -16,11 +16,15 @@
 #                      the videos in the tests)
 #   libmujoco-samples  only with --bench: mujoco-testspeed, which scripts/scale.sh times
 #                      beside `smfel bench` (no test needs it)
+#   python3 python3-venv python3-dev  the Python package's venv and its build (below)
 #
-# Crates come from crates.io through cargo. Runs as root, or through sudo when it exists.
+# Crates come from crates.io through cargo; the Python tools (maturin, numpy, pandas, polars,
+# pytest, pinned below) from PyPI through pip, into .venv/. Runs as root, or through sudo when
+# it exists.
 set -euo pipefail
 
-packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev libegl1 libegl-mesa0 ffmpeg chromium jq)
+packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev libegl1 libegl-mesa0 ffmpeg chromium jq
+          python3 python3-venv python3-dev)
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libmujoco-samples)
 fi
