@@ -44,7 +44,7 @@ pub mod levels;
 mod tables;
 
 pub use self::default_study::{
-    default_scenarios, default_study, read_study, scenarios_by_name, tau_star_max,
+    default_scenarios, default_study, read_study, scenarios_by_name, tau_star_max, DEFAULT_PRESETS,
 };
 pub use self::levels::{
     compare_levels, compare_levels_with, criteria, level_map, level_study, merge_levels,
