@@ -48,6 +48,9 @@ pub struct VideoOptions {
     pub ghost: bool,
     /// The off-screen OpenGL context (OSMesa by default).
     pub gl: GlBackend,
+    /// A first overlay line (name, value), e.g. ("controller", "smc") on a compare cell's
+    /// video; `None`: none.
+    pub label: Option<(String, String)>,
 }
 
 impl VideoOptions {
@@ -66,6 +69,7 @@ impl VideoOptions {
             speed: 1.0,
             ghost: true,
             gl: GlBackend::OsMesa,
+            label: None,
         }
     }
 }
@@ -356,10 +360,19 @@ impl Events {
 }
 
 /// The overlay text of a frame: (names, values).
-fn overlay(log: &Log, row: usize, events: &Events) -> (String, String) {
+fn overlay(
+    log: &Log,
+    row: usize,
+    events: &Events,
+    label: Option<&(String, String)>,
+) -> (String, String) {
     let t = log.t[row];
-    let mut left = String::from("t");
-    let mut right = format!("{t:.3} s");
+    let (mut left, mut right) = match label {
+        Some((name, value)) => (format!("{name}\n"), format!("{value}\n")),
+        None => (String::new(), String::new()),
+    };
+    left.push('t');
+    right.push_str(&format!("{t:.3} s"));
     if !log.phase.is_empty() {
         left.push_str("\nphase");
         right.push_str(&format!("\n{}", log.phase[row]));
@@ -557,7 +570,7 @@ pub fn render(
             } else {
                 None
             };
-            let (left, right) = overlay(&log, row, &events);
+            let (left, right) = overlay(&log, row, &events, opts.label.as_ref());
             Ok(renderer.render(&mut data, ghost, 0.3, Some((&left, &right)))?)
         });
         let rgb = match drawn {
@@ -619,9 +632,76 @@ pub fn render(
     })
 }
 
+/// The columns of a grid of `n` tiles: the smallest c with c² ≥ n.
+pub fn grid_columns(n: usize) -> usize {
+    (1..=n.max(1)).find(|c| c * c >= n).unwrap_or(1)
+}
+
+/// Tiles the videos `inputs` (all of one size, e.g. one compare cell per controller) into one
+/// video `out`, row by row in `grid_columns` columns, black where a row is short; a tile that
+/// ends early keeps its last frame. ffmpeg's `xstack`, H.264 yuv420p.
+pub fn grid(inputs: &[PathBuf], out: &Path) -> Result<(), VideoError> {
+    if inputs.is_empty() {
+        return Err(VideoError::Options("grid: no video to tile".into()));
+    }
+    let cols = grid_columns(inputs.len());
+    let mut cmd = Command::new("ffmpeg");
+    cmd.args(["-v", "error", "-y"]);
+    for input in inputs {
+        cmd.arg("-i").arg(input);
+    }
+    if inputs.len() > 1 {
+        let layout: Vec<String> = (0..inputs.len())
+            .map(|i| {
+                let (r, c) = (i / cols, i % cols);
+                let x = if c == 0 {
+                    "0".to_string()
+                } else {
+                    vec!["w0"; c].join("+")
+                };
+                let y = if r == 0 {
+                    "0".to_string()
+                } else {
+                    vec!["h0"; r].join("+")
+                };
+                format!("{x}_{y}")
+            })
+            .collect();
+        cmd.args([
+            "-filter_complex",
+            &format!(
+                "xstack=inputs={}:layout={}:fill=black",
+                inputs.len(),
+                layout.join("|")
+            ),
+        ]);
+    }
+    cmd.args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4"]);
+    cmd.arg(out);
+    let output = cmd.output().map_err(|e| {
+        VideoError::Encode(format!(
+            "grid: cannot start ffmpeg ({e}); install Debian's `ffmpeg` (scripts/setup.sh)"
+        ))
+    })?;
+    if !output.status.success() {
+        return Err(VideoError::Encode(format!(
+            "grid: ffmpeg failed ({}): {}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr).trim()
+        )));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_is_the_smallest_square_that_holds_the_tiles() {
+        let cols: Vec<usize> = (1..=10).map(grid_columns).collect();
+        assert_eq!(cols, [1, 2, 2, 2, 3, 3, 3, 3, 3, 4]);
+    }
 
     #[test]
     fn the_overlay_says_when_the_payload_and_the_disturbance_act() {
@@ -638,7 +718,7 @@ mod tests {
             phase: Vec::new(),
             dof: 1,
         };
-        let right = |row| overlay(&log, row, &events).1;
+        let right = |row| overlay(&log, row, &events, None).1;
         assert!(right(0).contains("arrives at 1.5 s") && right(0).contains("off (on at 1 s)"));
         assert!(right(1).contains("arrives at 1.5 s") && right(1).contains("ON (step, 20.0 N m)"));
         assert!(right(2).contains("on (4 kg, since 1.5 s)") && right(2).contains("ON (step"));
@@ -648,10 +728,16 @@ mod tests {
             "disturbance": {"kind": "sinusoid", "torque_nm": [20.0, 5.0], "start_s": 0.0},
         }}});
         let events = Events::of_summary(&per_joint);
-        assert!(overlay(&log, 3, &events)
+        assert!(overlay(&log, 3, &events, None)
             .1
             .contains("ON (sinusoid, [20.0,5.0] N m)"));
-        let (left, _) = overlay(&log, 0, &Events::default());
+        let (left, _) = overlay(&log, 0, &Events::default(), None);
         assert_eq!(left, "t\n|e1|", "no scenario, no event lines");
+        let label = ("controller".to_string(), "smc".to_string());
+        let (left, right) = overlay(&log, 0, &Events::default(), Some(&label));
+        assert_eq!(
+            (left.as_str(), right.as_str()),
+            ("controller\nt\n|e1|", "smc\n0.500 s\n1.00 mrad")
+        );
     }
 }

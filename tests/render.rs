@@ -434,3 +434,88 @@ fn gl_limits_are_typed_errors_naming_the_fix() {
     common::assert_clean_error(&old, 1, &["OpenGL 1.4", "too old", "1.5"]);
     assert!(!frames.exists(), "nothing drawn");
 }
+
+fn probe(video: &Path) -> String {
+    let out = Command::new("ffprobe")
+        .args(["-v", "error", "-select_streams", "v:0", "-count_frames"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,width,height,nb_read_frames",
+        ])
+        .args(["-of", "csv=p=0"])
+        .arg(video)
+        .output()
+        .expect("ffprobe (Debian's ffmpeg, scripts/setup.sh)");
+    String::from_utf8_lossy(&out.stdout).trim().to_string()
+}
+
+/// Issue 21 item 3: `compare --video` draws each completed cell's video (640×360) and one grid
+/// per scenario and seed with every controller's tile, and the cell's page shows its video.
+#[test]
+fn compare_video_draws_each_cell_and_a_grid_per_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cmp");
+    let got = smfel(&[
+        "compare",
+        "models/two_link.xml",
+        "--controllers",
+        "pd,smc,smfel",
+        "--scenarios",
+        "nominal",
+        "--seeds",
+        "1",
+        "--duration",
+        "0.5",
+        "--video",
+        "--cell-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        got.status.success(),
+        "{}",
+        String::from_utf8_lossy(&got.stderr)
+    );
+    for c in ["pd", "smc", "smfel"] {
+        let cell = out.join(format!("cells/nominal__{c}__seed1"));
+        // 0.5 s at 30 fps: 15 frames.
+        assert_eq!(probe(&cell.join("video.mp4")), "h264,640,360,15", "{c}");
+        let page = std::fs::read_to_string(cell.join("report.html")).unwrap();
+        assert!(page.contains("<video"), "{c}'s page shows no video");
+    }
+    // Three tiles in a 2 × 2 grid, the fourth black.
+    let grid = out.join("videos/nominal__seed1.mp4");
+    assert_eq!(probe(&grid), "h264,1280,720,15");
+    let frame = tmp.path().join("last.png");
+    let status = Command::new("ffmpeg")
+        .args(["-v", "error", "-y", "-sseof", "-0.1", "-i"])
+        .arg(&grid)
+        .args(["-frames:v", "1"])
+        .arg(&frame)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let img = png_rgb(&frame);
+    let lit = |x0: usize, y0: usize| {
+        (y0..y0 + 360)
+            .flat_map(|y| (x0..x0 + 640).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                img[3 * (y * 1280 + x)..3 * (y * 1280 + x) + 3]
+                    .iter()
+                    .any(|&v| v > 40)
+            })
+            .count()
+    };
+    assert!(lit(0, 0) > 500 && lit(640, 0) > 500 && lit(0, 360) > 500);
+    assert_eq!(lit(640, 360), 0, "the fourth tile is black");
+}
+
+fn png_rgb(path: &Path) -> Vec<u8> {
+    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{path:?}");
+    buf.truncate(info.buffer_size());
+    buf
+}

@@ -74,6 +74,21 @@ pub(super) struct CompareArgs {
     /// has no page of its own, its tables are leaderboard.md and robustness.csv).
     #[arg(long)]
     no_report: bool,
+    /// After the study, draw every completed cell's video.mp4 (640×360, the controller named in
+    /// the corner) and, per scenario and seed, one grid video of all its controllers side by
+    /// side: DIR/videos/SCENARIO__seedN.mp4 (not with --levels).
+    #[cfg(feature = "render")]
+    #[arg(long, conflicts_with = "levels")]
+    video: bool,
+    /// The off-screen OpenGL context of --video: osmesa or egl (surfaceless EGL).
+    #[cfg(feature = "render")]
+    #[arg(
+        long,
+        value_name = "osmesa|egl",
+        default_value = "osmesa",
+        requires = "video"
+    )]
+    gl: crate::mujoco::render::GlBackend,
 }
 
 /// The largest study file read: a study is a page of keys, as a config is.
@@ -300,7 +315,83 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     } else {
         exit::OK
     };
+    #[cfg(feature = "render")]
+    let code = if args.video && code == exit::OK {
+        cell_videos(&report, args.gl)
+    } else {
+        code
+    };
     after_print(printed, super::sweep::page_code(page, code))
+}
+
+/// `compare --video`: every completed cell's `video.mp4`, then per scenario and seed a grid of
+/// its controllers' videos in `DIR/videos/`, in the table's order. Stops at the first failure
+/// (said on stderr, exit 1; a signal: 130) and keeps what was drawn.
+#[cfg(feature = "render")]
+fn cell_videos(report: &compare::CompareReport, gl: crate::mujoco::render::GlBackend) -> u8 {
+    use std::collections::BTreeMap;
+    use std::io::Write;
+    const CELL_SIZE: (usize, usize) = (640, 360);
+    let fail = |e: &dyn std::fmt::Display| {
+        error(e);
+        if STOP.load(std::sync::atomic::Ordering::SeqCst) {
+            exit::INTERRUPTED
+        } else {
+            exit::FAILURE
+        }
+    };
+    let mut grids: BTreeMap<(usize, u64), (String, Vec<PathBuf>)> = BTreeMap::new();
+    let order: Vec<&str> = {
+        let mut seen = Vec::new();
+        for c in &report.cells {
+            if !seen.contains(&c.scenario.as_str()) {
+                seen.push(c.scenario.as_str());
+            }
+        }
+        seen
+    };
+    for c in report.cells.iter().filter(|c| c.status == "completed") {
+        let name = compare::controller_name(c.controller).to_string();
+        match super::render::cell_video(&c.folder, ("controller".into(), name), CELL_SIZE, gl) {
+            Ok(path) => {
+                let i = order.iter().position(|s| *s == c.scenario).unwrap_or(0);
+                grids
+                    .entry((i, c.seed))
+                    .or_insert_with(|| (c.scenario.clone(), Vec::new()))
+                    .1
+                    .push(path);
+            }
+            Err(e) => return fail(&format!("{}: {e}", c.folder.display())),
+        }
+    }
+    let dir = report.out_dir.join("videos");
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        return fail(&format!("{}: {e}", dir.display()));
+    }
+    let mut written = 0;
+    for ((_, seed), (scenario, videos)) in &grids {
+        let path = dir.join(format!("{scenario}__seed{seed}.mp4"));
+        let staged = dir.join(format!(
+            ".{scenario}__seed{seed}.partial-{}.mp4",
+            std::process::id()
+        ));
+        let made = crate::video::grid(videos, &staged).and_then(|()| {
+            std::fs::rename(&staged, &path)
+                .map_err(|e| crate::video::VideoError::Encode(format!("{}: {e}", path.display())))
+        });
+        if let Err(e) = made {
+            let _ = std::fs::remove_file(&staged);
+            return fail(&e);
+        }
+        written += 1;
+    }
+    let _ = writeln!(
+        std::io::stderr(),
+        "{} cell videos and {written} grid videos in {}",
+        grids.values().map(|g| g.1.len()).sum::<usize>(),
+        dir.display()
+    );
+    exit::OK
 }
 
 /// Prints a level study's leaderboard (a shard's line) and maps its outcome to an exit code.

@@ -89,6 +89,34 @@ pub(super) fn after_run(run_dir: &Path, gl: GlBackend) -> u8 {
 
 /// Rebuilds the run's `report.html` (when it has one and the video went beside it) so that it
 /// shows the video.
+/// Draws `video.mp4` into the finished run `run_dir` at `width` × `height` with `label` as the
+/// overlay's first line and rebuilds its page, as `smfel render` does; the error as a line.
+pub(super) fn cell_video(
+    run_dir: &Path,
+    label: (String, String),
+    (width, height): (usize, usize),
+    gl: GlBackend,
+) -> Result<PathBuf, VideoError> {
+    let opts = VideoOptions {
+        width,
+        height,
+        gl,
+        label: Some(label),
+        ..VideoOptions::new(run_dir)
+    };
+    let mut out =
+        OutputDir::open(run_dir, &[VIDEO], true).map_err(|e| VideoError::Encode(e.to_string()))?;
+    let (_, staged) = out
+        .create(VIDEO)
+        .map_err(|e| VideoError::Encode(e.to_string()))?;
+    video::render(&opts, &Sink::Mp4(staged), &STOP, |_, _| {})?;
+    let path = out.path(VIDEO);
+    out.finish()
+        .map_err(|e| VideoError::Encode(e.to_string()))?;
+    refresh_page(run_dir, &path).map_err(VideoError::Encode)?;
+    Ok(path)
+}
+
 fn refresh_page(run_dir: &Path, video: &Path) -> Result<(), String> {
     let page_path = run_dir.join(REPORT_HTML);
     if !page_path.is_file() || video.parent() != Some(run_dir) {
@@ -125,6 +153,7 @@ pub(super) fn render(args: RenderArgs) -> u8 {
         speed: args.speed,
         ghost: !args.no_ghost,
         gl: args.gl,
+        label: None,
     };
     let (out, sink) = match &args.frames {
         Some(dir) => (None, Sink::Png(dir.clone())),
