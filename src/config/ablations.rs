@@ -3,6 +3,8 @@
 //! `nn.freeze_after_s`. Their range checks run with the config's ([`check`]). The ablation
 //! controllers' tables (`[pid]`, `[smc]`) are their own ([`crate::config::Table`]).
 
+use std::path::Path;
+
 use serde::{Deserialize, Serialize};
 
 use super::value::{check_each, check_range, Range};
@@ -34,7 +36,60 @@ pub struct LogConfig {
     /// The run's figures' format: "png" (default), "svg" or "pdf" (a build with the cargo
     /// feature `pdf`); `fig4_tracking.svg` and so on.
     #[serde(default, skip_serializing_if = "is_png")]
-    pub figures: crate::plot::FigureFormat,
+    pub figures: FigureFormat,
+}
+
+/// What a build without the `pdf` feature says about a PDF figure.
+pub const PDF_NEEDS_FEATURE: &str = "PDF figures need smfel built with the `pdf` feature \
+     (cargo install --locked --path . --features pdf); \"svg\" needs nothing";
+
+/// A figure's file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FigureFormat {
+    /// PNG, raster (the default).
+    #[default]
+    Png,
+    /// SVG, vector, for papers.
+    Svg,
+    /// PDF, vector, for papers: the SVG converted by svg2pdf (cargo feature `pdf`).
+    Pdf,
+}
+
+impl FigureFormat {
+    /// The file extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            FigureFormat::Png => "png",
+            FigureFormat::Svg => "svg",
+            FigureFormat::Pdf => "pdf",
+        }
+    }
+
+    /// The format a figure file's extension asks for: `svg` and `pdf` (any case) are SVG and
+    /// PDF, everything else PNG.
+    pub fn of_path(path: &Path) -> Self {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("svg") => FigureFormat::Svg,
+            Some(e) if e.eq_ignore_ascii_case("pdf") => FigureFormat::Pdf,
+            _ => FigureFormat::Png,
+        }
+    }
+
+    /// Whether this build can draw the format; the reason when it cannot.
+    pub fn available(self) -> Result<(), String> {
+        if self == FigureFormat::Pdf && !cfg!(feature = "pdf") {
+            return Err(PDF_NEEDS_FEATURE.into());
+        }
+        Ok(())
+    }
+
+    /// `name` (a figure's PNG file name, e.g. `fig4_tracking.png`) with this format's
+    /// extension.
+    pub fn file_name(self, name: &str) -> String {
+        let stem = name.strip_suffix(".png").unwrap_or(name);
+        format!("{stem}.{}", self.extension())
+    }
 }
 
 fn every_step() -> u64 {
@@ -43,8 +98,8 @@ fn every_step() -> u64 {
 fn is_every_step(n: &u64) -> bool {
     *n == 1
 }
-fn is_png(f: &crate::plot::FigureFormat) -> bool {
-    *f == crate::plot::FigureFormat::Png
+fn is_png(f: &FigureFormat) -> bool {
+    *f == FigureFormat::Png
 }
 fn is_csv(f: &crate::log::binary::TrajectoryFormat) -> bool {
     *f == crate::log::binary::TrajectoryFormat::Csv
@@ -57,7 +112,7 @@ impl Default for LogConfig {
             seconds: false,
             every: every_step(),
             trajectory: crate::log::binary::TrajectoryFormat::Csv,
-            figures: crate::plot::FigureFormat::Png,
+            figures: FigureFormat::Png,
         }
     }
 }

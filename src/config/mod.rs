@@ -33,7 +33,7 @@ pub mod scenarios;
 pub mod tables;
 pub use crate::param as value;
 
-pub use self::ablations::{LogConfig, PidConfig, SmcConfig};
+pub use self::ablations::{FigureFormat, LogConfig, PidConfig, SmcConfig, PDF_NEEDS_FEATURE};
 pub use self::advice::{advise, Advice, AdviceError};
 pub use crate::control::computed_torque::ComputedTorqueConfig;
 pub use crate::control::pd::PdConfig;

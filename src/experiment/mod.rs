@@ -106,13 +106,14 @@ pub const FIGURES_SVG_PDF: [&str; 6] = [
 ];
 
 /// The file of figure `png` (one of [`FIG4_PNG`], [`FIG5_PNG`], [`NETWORK_PNG`]) in `format`.
-pub fn figure_file(png: &'static str, format: crate::plot::FigureFormat) -> &'static str {
+pub fn figure_file(png: &'static str, format: crate::config::FigureFormat) -> &'static str {
+    use crate::config::FigureFormat;
     let i = [FIG4_PNG, FIG5_PNG, NETWORK_PNG]
         .iter()
         .position(|&f| f == png);
     match (format, i) {
-        (crate::plot::FigureFormat::Svg, Some(i)) => FIGURES_SVG_PDF[i],
-        (crate::plot::FigureFormat::Pdf, Some(i)) => FIGURES_SVG_PDF[3 + i],
+        (FigureFormat::Svg, Some(i)) => FIGURES_SVG_PDF[i],
+        (FigureFormat::Pdf, Some(i)) => FIGURES_SVG_PDF[3 + i],
         _ => png,
     }
 }

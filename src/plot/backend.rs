@@ -15,54 +15,7 @@ use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
 };
 
-/// A figure's file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FigureFormat {
-    /// PNG, raster (the default).
-    #[default]
-    Png,
-    /// SVG, vector, for papers.
-    Svg,
-    /// PDF, vector, for papers: the SVG converted by svg2pdf (cargo feature `pdf`).
-    Pdf,
-}
-
-impl FigureFormat {
-    /// The file extension, without the dot.
-    pub fn extension(self) -> &'static str {
-        match self {
-            FigureFormat::Png => "png",
-            FigureFormat::Svg => "svg",
-            FigureFormat::Pdf => "pdf",
-        }
-    }
-
-    /// The format a figure file's extension asks for: `svg` and `pdf` (any case) are SVG and
-    /// PDF, everything else PNG.
-    pub fn of_path(path: &Path) -> Self {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some(e) if e.eq_ignore_ascii_case("svg") => FigureFormat::Svg,
-            Some(e) if e.eq_ignore_ascii_case("pdf") => FigureFormat::Pdf,
-            _ => FigureFormat::Png,
-        }
-    }
-
-    /// Whether this build can draw the format; the reason when it cannot.
-    pub fn available(self) -> Result<(), String> {
-        if self == FigureFormat::Pdf && !cfg!(feature = "pdf") {
-            return Err(super::pdf::NEEDS_FEATURE.into());
-        }
-        Ok(())
-    }
-
-    /// `name` (a figure's PNG file name, e.g. `fig4_tracking.png`) with this format's
-    /// extension.
-    pub fn file_name(self, name: &str) -> String {
-        let stem = name.strip_suffix(".png").unwrap_or(name);
-        format!("{stem}.{}", self.extension())
-    }
-}
+pub use crate::config::FigureFormat;
 
 /// The bitmap or the SVG backend of plotters, as one type.
 pub(super) enum AnyBackend<'a> {

@@ -34,12 +34,8 @@ pub(super) fn write(path: &Path, svg: &str, font: &[u8]) -> Result<(), String> {
     std::fs::write(path, pdf).map_err(|e| e.to_string())
 }
 
-/// What a build without the `pdf` feature says about a PDF figure.
-pub(super) const NEEDS_FEATURE: &str = "PDF figures need smfel built with the `pdf` feature \
-     (cargo install --locked --path . --features pdf); \"svg\" needs nothing";
-
 /// Without the `pdf` feature: the error that says how to get it.
 #[cfg(not(feature = "pdf"))]
 pub(super) fn write(_path: &Path, _svg: &str, _font: &[u8]) -> Result<(), String> {
-    Err(NEEDS_FEATURE.into())
+    Err(crate::config::PDF_NEEDS_FEATURE.into())
 }
