@@ -36,7 +36,7 @@ fn svg_figures_replace_the_pngs_and_the_page_embeds_them() {
         assert!(dir.join(f).is_file(), "{f}");
     }
 
-    let out = run(&dir, &["--figures", "svg"]);
+    let out = run(&dir, &["--figure-format", "svg"]);
     assert!(out.status.success(), "{}", common::stderr(&out));
     for f in ["fig4_tracking", "fig5_phase", "network"] {
         let svg = std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap();

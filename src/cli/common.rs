@@ -50,8 +50,9 @@ pub(super) struct ExperimentArgs {
     /// arrow) or none.
     #[arg(long, value_name = "FORMAT")]
     pub(super) log_format: Option<String>,
-    /// The figures' format (log.figures): png, svg or pdf (built with --features pdf).
-    #[arg(long, value_name = "FORMAT")]
+    /// The figures' format (log.figures): png, svg or pdf (built with --features pdf); also
+    /// --figure-format.
+    #[arg(long, value_name = "FORMAT", alias = "figure-format")]
     pub(super) figures: Option<String>,
 }
 
