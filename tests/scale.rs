@@ -348,9 +348,15 @@ fn four_shards_merge_into_the_single_machine_table_byte_for_byte() {
     merge.extend(shards.iter().map(String::as_str));
     merge.extend(["--out", "study"]);
     ok(&in_dir(many.path(), &merge));
-    let a = std::fs::read(one.path().join("study/sweep.csv")).unwrap();
-    let b = std::fs::read(many.path().join("study/sweep.csv")).unwrap();
-    assert_eq!(String::from_utf8_lossy(&a), String::from_utf8_lossy(&b));
+    for table in ["study/sweep.csv", "study/sweep_long.csv"] {
+        let a = std::fs::read(one.path().join(table)).unwrap();
+        let b = std::fs::read(many.path().join(table)).unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&a),
+            String::from_utf8_lossy(&b),
+            "{table}"
+        );
+    }
     // A missing shard, or a shard of another sweep, is refused.
     let out = in_dir(
         many.path(),

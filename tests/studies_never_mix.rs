@@ -199,7 +199,8 @@ fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
             "nn.alpha=1",
             "nn.alpha=2",
             "report.html",
-            "sweep.csv"
+            "sweep.csv",
+            "sweep_long.csv"
         ]
     );
     ok("1,2,3", true);
@@ -219,7 +220,8 @@ fn a_smaller_sweep_with_force_leaves_no_folder_its_table_does_not_list() {
             "nn.alpha=2",
             "nn.alpha=3",
             "report.html",
-            "sweep.csv"
+            "sweep.csv",
+            "sweep_long.csv"
         ],
         "a refusal removes nothing"
     );

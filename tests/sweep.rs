@@ -431,3 +431,66 @@ fn a_grid_that_would_run_a_point_twice_is_refused_before_anything_runs() {
     common::assert_clean_error(&result, 2, &["--param", "--values"]);
     assert!(!out.exists());
 }
+
+/// Issue 22 item 6: `sweep_long.csv` has one row per point and joint with every metric of the
+/// point's `summary.json` (the same numbers as `sweep.csv` and the summary, to the bit) and
+/// the PD-alone baseline's as `pd_*`.
+#[test]
+fn the_long_table_has_every_metric_per_point_and_joint() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let got = common::run(&[
+        "sweep",
+        "--param",
+        "nn.alpha",
+        "--values",
+        "100,300",
+        "--duration",
+        "1.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(got.status.success(), "{}", common::stderr(&got));
+    let mut wide = csv::Reader::from_path(out.join("sweep.csv")).unwrap();
+    let wide_header = wide.headers().unwrap().clone();
+    let wide: Vec<csv::StringRecord> = wide.records().map(Result::unwrap).collect();
+    let mut long = csv::Reader::from_path(out.join("sweep_long.csv")).unwrap();
+    let header = long.headers().unwrap().clone();
+    let long: Vec<csv::StringRecord> = long.records().map(Result::unwrap).collect();
+    assert_eq!(long.len(), 2 * 2, "two points, two joints");
+    for (i, row) in long.iter().enumerate() {
+        let (point, joint) = (i / 2, i % 2 + 1);
+        assert_eq!(cell(&header, row, "joint"), joint.to_string());
+        assert_eq!(
+            cell(&header, row, "value"),
+            cell(&wide_header, &wide[point], "value")
+        );
+        // The same doubles (each file writes a shortest round-trip text of its own).
+        let num = |text: String| text.parse::<f64>().unwrap();
+        assert_eq!(
+            num(cell(&header, row, "rms_e_after_rad")),
+            num(cell(&wide_header, &wide[point], &format!("rms_e{joint}_rad")))
+        );
+        assert_eq!(
+            num(cell(&header, row, "pd_rms_e_after_rad")),
+            num(cell(&wide_header, &wide[point], &format!("pd_rms_e{joint}_rad")))
+        );
+        let folder = cell(&header, row, "folder");
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(std::path::Path::new(&folder).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        let metrics = summary["metrics"][joint - 1].as_object().unwrap();
+        for (key, value) in metrics {
+            let text = cell(&header, row, key);
+            match value.as_f64() {
+                Some(x) => assert_eq!(text.parse::<f64>().unwrap(), x, "{key}"),
+                None => assert!(text.is_empty() || value.is_string(), "{key}: {text}"),
+            }
+        }
+        assert_eq!(
+            cell(&header, row, "joint_name"),
+            summary["joints"][joint - 1].as_str().unwrap()
+        );
+    }
+}

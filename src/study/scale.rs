@@ -481,10 +481,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<SweepReport, S
     if heatmap.is_some() {
         plot::ensure_font()?;
     }
-    let mut dir = OutputDir::open(out, &[SWEEP_CSV, SWEEP_HEATMAP_PNG], force)?;
+    let mut dir = OutputDir::open(
+        out,
+        &[SWEEP_CSV, super::sweep::SWEEP_LONG_CSV, SWEEP_HEATMAP_PNG],
+        force,
+    )?;
     let csv_path = engine::write_text(&mut dir, SWEEP_CSV, text.as_bytes())?;
     let rows =
         read_rows(&text).map_err(|e| SweepError::Usage(format!("{}: {e}", csv_path.display())))?;
+    let grid_keys: Vec<String> = if info.key_columns {
+        rows.first()
+            .map(|r| r.point.iter().map(|(k, _)| k.clone()).collect())
+            .unwrap_or_default()
+    } else {
+        Vec::new()
+    };
+    let dof = rows.iter().map(|r| r.rms_e_rad.len()).max().unwrap_or(0);
+    super::sweep::write_long_table(&mut dir, &grid_keys, &rows, dof)?;
     let heatmap = heatmap.map(|axes_ab| {
         dir.draw(SWEEP_HEATMAP_PNG, |png| {
             draw_heatmap(png, &axes, axes_ab, &rows)

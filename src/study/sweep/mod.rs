@@ -55,7 +55,8 @@ use crate::sim::WriteError;
 pub use super::points::SweepAxis;
 pub(super) use heatmap::{draw_heatmap, heatmap_axes};
 
-use table::{row_of, write_rows};
+pub(in crate::study) use table::write_long as write_long_table;
+use table::{row_of, write_long, write_rows};
 pub use table::{sweep_columns, SweepReport, SweepRow};
 
 mod heatmap;
@@ -63,6 +64,9 @@ mod table;
 
 /// The sweep's table, in the sweep folder.
 pub const SWEEP_CSV: &str = "sweep.csv";
+/// The sweep's long table: one row per point and joint, every metric of the points'
+/// `summary.json`.
+pub const SWEEP_LONG_CSV: &str = "sweep_long.csv";
 
 /// The heat map of a two-key grid, in the sweep folder.
 pub const SWEEP_HEATMAP_PNG: &str = "sweep_heatmap.png";
@@ -377,7 +381,12 @@ fn sweep_limited(
     let _study = crate::output::lock_study(&opts.out_dir, identity.as_deref())?;
     let mut out = OutputDir::open(
         &table_dir,
-        &[SWEEP_CSV, SWEEP_HEATMAP_PNG, scale::SHARD_JSON],
+        &[
+            SWEEP_CSV,
+            SWEEP_LONG_CSV,
+            SWEEP_HEATMAP_PNG,
+            scale::SHARD_JSON,
+        ],
         opts.force,
     )?;
     engine::refuse_existing_results(mine.iter().map(|&i| folder(i)), opts.force)?;
@@ -441,6 +450,9 @@ fn sweep_limited(
         .and_then(|m| crate::robot::Robot::from_model(&m).ok())
         .map(|r| r.dof());
     let csv_path = write_rows(&mut out, &grid_keys, &rows, model_dof)?;
+    let dof =
+        model_dof.unwrap_or_else(|| rows.iter().map(|r| r.rms_e_rad.len()).max().unwrap_or(0));
+    write_long(&mut out, &grid_keys, &rows, dof)?;
     if let Some(shard) = opts.shard {
         let info = ShardInfo {
             shard,

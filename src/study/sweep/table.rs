@@ -4,7 +4,7 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use super::{PointFailure, SWEEP_CSV};
+use super::{PointFailure, SWEEP_CSV, SWEEP_LONG_CSV};
 use crate::output::OutputDir;
 use crate::report::text::pad;
 use crate::sim::WriteError;
@@ -257,4 +257,112 @@ pub(super) fn write_rows(
         sweep_columns(grid_keys, dof),
         rows.iter().map(|row| row.cells(grid, dof)),
     )
+}
+
+/// The cells of one `summary.json` value: numbers at full precision, booleans as
+/// `true`/`false`, strings as written (`"NaN"`), null and the rest empty.
+fn long_cell(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) => match n.as_f64() {
+            Some(x) if n.is_f64() => ryu::Buffer::new().format(x).to_string(),
+            _ => n.to_string(),
+        },
+        serde_json::Value::Bool(b) => b.to_string(),
+        serde_json::Value::String(s) => s.clone(),
+        _ => String::new(),
+    }
+}
+
+/// Writes `sweep_long.csv` into `out`: one row per point and joint, with the point's cells of
+/// `sweep.csv` (`param`, `value`, the grid's keys, `status`), `joint` (1-based) and
+/// `joint_name`, then every key of the point's `summary.json` `metrics[joint]` (the union over
+/// the points, in the order first seen), `pd_` and the key for the PD-alone baseline's, the
+/// Theorem 2.2 check's `condition_11_holds`, and `folder`. Read from each point's folder, so a
+/// merge of shards writes what one machine writes; a point without a summary (failed,
+/// skipped) has `dof` rows of empty metrics.
+pub(in crate::study) fn write_long(
+    out: &mut OutputDir,
+    grid_keys: &[String],
+    rows: &[SweepRow],
+    dof: usize,
+) -> Result<PathBuf, WriteError> {
+    use serde_json::Value;
+    let summaries: Vec<Option<Value>> = rows
+        .iter()
+        .map(|row| {
+            std::fs::read_to_string(Path::new(&row.folder).join("summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok())
+        })
+        .collect();
+    let objects = |s: &Value, key: &str| -> Vec<serde_json::Map<String, Value>> {
+        s.pointer(key)
+            .and_then(Value::as_array)
+            .map(|a| a.iter().filter_map(|m| m.as_object().cloned()).collect())
+            .unwrap_or_default()
+    };
+    let mut metric_keys: Vec<String> = Vec::new();
+    let mut pd_keys: Vec<String> = Vec::new();
+    for s in summaries.iter().flatten() {
+        for (keys, pointer) in [
+            (&mut metric_keys, "/metrics"),
+            (&mut pd_keys, "/baseline/metrics"),
+        ] {
+            for m in objects(s, pointer) {
+                for k in m.keys() {
+                    if !keys.contains(k) {
+                        keys.push(k.clone());
+                    }
+                }
+            }
+        }
+    }
+    let mut header: Vec<String> = vec!["param".into(), "value".into()];
+    header.extend(grid_keys.iter().cloned());
+    header.extend(["status", "joint", "joint_name"].map(String::from));
+    header.extend(metric_keys.iter().cloned());
+    header.extend(pd_keys.iter().map(|k| format!("pd_{k}")));
+    header.extend(["condition_11_holds", "folder"].map(String::from));
+    let mut records = Vec::new();
+    for (row, summary) in rows.iter().zip(&summaries) {
+        let metrics = summary
+            .as_ref()
+            .map(|s| objects(s, "/metrics"))
+            .unwrap_or_default();
+        let pd = summary
+            .as_ref()
+            .map(|s| objects(s, "/baseline/metrics"))
+            .unwrap_or_default();
+        let theorem = summary
+            .as_ref()
+            .map(|s| objects(s, "/theorem"))
+            .unwrap_or_default();
+        let names: Vec<String> = summary
+            .as_ref()
+            .and_then(|s| s.get("joints"))
+            .and_then(Value::as_array)
+            .map(|a| a.iter().map(long_cell).collect())
+            .unwrap_or_default();
+        for j in 0..dof.max(metrics.len()) {
+            let mut cells = vec![row.param.clone(), row.value.clone()];
+            if !grid_keys.is_empty() {
+                cells.extend(row.point.iter().map(|(_, v)| v.clone()));
+            }
+            cells.push(row.status.name().to_string());
+            cells.push((j + 1).to_string());
+            cells.push(names.get(j).cloned().unwrap_or_default());
+            let of = |list: &[serde_json::Map<String, Value>], k: &str| {
+                list.get(j)
+                    .and_then(|m| m.get(k))
+                    .map(long_cell)
+                    .unwrap_or_default()
+            };
+            cells.extend(metric_keys.iter().map(|k| of(&metrics, k)));
+            cells.extend(pd_keys.iter().map(|k| of(&pd, k)));
+            cells.push(of(&theorem, "condition_11_holds"));
+            cells.push(row.folder.clone());
+            records.push(cells);
+        }
+    }
+    engine::write_csv(out, SWEEP_LONG_CSV, header, records)
 }
