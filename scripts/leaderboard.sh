@@ -7,7 +7,8 @@
 # swept from no perturbation to its documented maximum, seeds 1..3, 30 s per cell, success when
 # the max-joint RMS e after the transient is <= 10 mrad. The cells run in out/leaderboard/ (each
 # keeps its summary.json only, no trajectory); docs/figures/leaderboard/DURATIONs/ gets
-# leaderboard.md, leaderboard.csv and robustness_curves.png. Prints the table and the wall time.
+# leaderboard.md, leaderboard.csv, robustness.csv, robustness_curves.png and the wall time
+# (time.txt). Prints the table and the wall time.
 #
 #   scripts/leaderboard.sh [LEVELS] [DURATION_S]   (default 6 levels, 30 s: 1863 cells; the
 #                                                 issue's 11 levels are 3483 cells, about twice
@@ -29,5 +30,7 @@ target/release/smfel compare models/two_link.xml --levels "$levels" --duration "
   --seeds 1..3 --out "$out" --force | tee "out/leaderboard/${duration}s.txt"
 end=$(date +%s.%N)
 mkdir -p "$docs"
-cp "$out/leaderboard.md" "$out/leaderboard.csv" "$out/robustness_curves.png" "$docs/"
-awk -v a="$start" -v b="$end" -v l="$levels" -v d="$duration" 'BEGIN { printf "wall time: %.1f s (%s levels, %s s per cell)\n", b - a, l, d }'
+cp "$out/leaderboard.md" "$out/leaderboard.csv" "$out/robustness.csv" "$out/robustness_curves.png" \
+  "$docs/"
+awk -v a="$start" -v b="$end" -v l="$levels" -v d="$duration" \
+  'BEGIN { printf "wall time: %.1f s (%s levels, %s s per cell)\n", b - a, l, d }' | tee "$docs/time.txt"
