@@ -469,11 +469,19 @@ fn the_long_table_has_every_metric_per_point_and_joint() {
         let num = |text: String| text.parse::<f64>().unwrap();
         assert_eq!(
             num(cell(&header, row, "rms_e_after_rad")),
-            num(cell(&wide_header, &wide[point], &format!("rms_e{joint}_rad")))
+            num(cell(
+                &wide_header,
+                &wide[point],
+                &format!("rms_e{joint}_rad")
+            ))
         );
         assert_eq!(
             num(cell(&header, row, "pd_rms_e_after_rad")),
-            num(cell(&wide_header, &wide[point], &format!("pd_rms_e{joint}_rad")))
+            num(cell(
+                &wide_header,
+                &wide[point],
+                &format!("pd_rms_e{joint}_rad")
+            ))
         );
         let folder = cell(&header, row, "folder");
         let summary: serde_json::Value = serde_json::from_str(

@@ -359,10 +359,10 @@ impl Config {
     }
 }
 
-/// The dotted leaf keys of `table`: every value that is not a table (an array of tables
-/// included), sorted.
-pub fn leaf_keys(table: &toml::Table) -> Vec<String> {
-    fn walk(prefix: &str, table: &toml::Table, out: &mut Vec<String>) {
+/// The dotted leaf keys of `table` with their values: every value that is not a table (an
+/// array of tables included), in the table's order.
+pub fn leaves(table: &toml::Table) -> Vec<(String, &toml::Value)> {
+    fn walk<'t>(prefix: &str, table: &'t toml::Table, out: &mut Vec<(String, &'t toml::Value)>) {
         for (k, v) in table {
             let key = if prefix.is_empty() {
                 k.clone()
@@ -371,12 +371,18 @@ pub fn leaf_keys(table: &toml::Table) -> Vec<String> {
             };
             match v {
                 toml::Value::Table(t) => walk(&key, t, out),
-                _ => out.push(key),
+                _ => out.push((key, v)),
             }
         }
     }
     let mut out = Vec::new();
     walk("", table, &mut out);
+    out
+}
+
+/// The dotted leaf keys of `table` ([`leaves`]), sorted.
+pub fn leaf_keys(table: &toml::Table) -> Vec<String> {
+    let mut out: Vec<String> = leaves(table).into_iter().map(|(k, _)| k).collect();
     out.sort();
     out
 }

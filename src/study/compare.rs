@@ -469,20 +469,6 @@ pub fn preset_file(model: &Path, name: &str) -> Option<PathBuf> {
     candidates.into_iter().find(|p| p.is_file())
 }
 
-fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<String>) {
-    for (k, v) in table {
-        let key = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        match v {
-            toml::Value::Table(t) => flatten(&key, t, out),
-            v => out.push(format!("{key}={v}")),
-        }
-    }
-}
-
 /// The controller a study's entry runs and the `--set`s of its preset: `BASE+PRESET` (e.g.
 /// `smfel+robust`) is the registered controller BASE with [`preset_file`] PRESET layered
 /// over the cell's config, as `--set`s before the study's and the command line's (so a
@@ -530,8 +516,10 @@ pub fn preset_of(
             crate::config::clip_message(e.message())
         ))
     })?;
-    let mut sets = Vec::new();
-    flatten("", &table, &mut sets);
+    let sets = crate::config::layers::leaves(&table)
+        .into_iter()
+        .map(|(key, v)| format!("{key}={v}"))
+        .collect();
     Ok((base_kind, sets))
 }
 
