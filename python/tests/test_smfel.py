@@ -218,6 +218,10 @@ def _sigint_after(seconds: float):
     import signal
     import threading
 
+    # Python raises KeyboardInterrupt on SIGINT only where it installed its handler, and it does
+    # not when it started with SIGINT ignored (a job a non-interactive shell put in the
+    # background): install it, as an interactive interpreter has it.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     return timer
