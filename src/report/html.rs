@@ -146,6 +146,17 @@ pub fn run_page(summary: &Value, file: impl Fn(&str) -> Option<Vec<u8>>) -> Stri
              <p><code>video.mp4</code>, beside this page (<code>smfel render</code>).</p>"
         );
     }
+    if let Some(design) = summary.get("design").filter(|d| !d.is_null()) {
+        // `"auto"`: every derived number per joint and the quantities it came from.
+        let json = serde_json::to_string_pretty(design).unwrap_or_default();
+        let _ = writeln!(
+            h,
+            "<h2>Derived design</h2>\n<p>The numbers <code>\"auto\"</code> derived from the arm \
+             and the reference, per joint, with the quantities they came from (the \
+             <code>design</code> of <code>summary.json</code>).</p><pre id=\"design\">{}</pre>",
+            escape(&json)
+        );
+    }
     if let Some(config) = summary.get("config") {
         let json = serde_json::to_string_pretty(config).unwrap_or_default();
         let _ = writeln!(
@@ -250,6 +261,15 @@ mod tests {
         assert_eq!(page.matches("<img").count(), 1);
         assert!(!page.contains("<video"));
         assert!(page.contains("<td>0.0012</td>"));
+    }
+
+    #[test]
+    fn a_derived_design_is_shown_and_none_without_it() {
+        let with = serde_json::json!({"design": {"joints": [{"kp": 45.0}]}, "config": {}});
+        let page = run_page(&with, |_| None);
+        assert!(page.contains("<h2>Derived design</h2>") && page.contains("&quot;kp&quot;: 45.0"));
+        let without = serde_json::json!({"design": null, "config": {}});
+        assert!(!run_page(&without, |_| None).contains("Derived design"));
     }
 
     #[test]
