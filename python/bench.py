@@ -116,6 +116,11 @@ def bench_batch(n: int, duration: float, repeat: int) -> None:
     for baseline in (False, True):
         runs = [{"model": MODEL, "duration": duration, "baseline": baseline,
                  "overrides": {"nn.alpha": 5.0 + i}} for i in range(n)]
+        # One untimed batch of each first: the first batch of a process pays one-time costs
+        # (pages of the libraries and the allocator's arenas on every thread) that made the
+        # first timing here up to 1.4 x slower than the next.
+        smfel.batch(runs)
+        smfel.batch(runs, threads=1)
         t_par = median_time(lambda: smfel.batch(runs), repeat)
         t_ser = median_time(lambda: smfel.batch(runs, threads=1), repeat)
         print(f"3. batch of {n} runs of {duration:g} s (baseline {'on' if baseline else 'off'}): "
