@@ -452,3 +452,60 @@ fn relative_keys_are_checked_by_name() {
     };
     assert_eq!(m.amplitudes_rad[0], vec![0.5]);
 }
+
+/// `nn.shared_hidden` on MuJoCo: the joints start from joint 1's hidden layer and end with one
+/// (both networks' final W1 equal) that learned (it moved), while each joint keeps its own output
+/// weights; without the key the two hidden layers differ. Refused with a joint's own inputs and
+/// with `[nn.robust]`, naming the key.
+#[test]
+fn a_shared_hidden_layer_stays_one_and_is_refused_where_it_cannot_be() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = [
+        "sim.controller=\"fel_gradient\"",
+        "nn.inputs=[\"arm_q_des\", \"arm_dq_des\", \"arm_ddq_des\"]",
+        "nn.hidden=8",
+        "nn.init_range=1.0",
+        "sim.duration_s=1.0",
+        "sim.baseline=false",
+    ];
+    let weights = |name: &str, shared: bool| {
+        let d = dir.path().join(name);
+        let mut sets = base.to_vec();
+        if shared {
+            sets.push("nn.shared_hidden=true");
+        }
+        let out = common::run_into(&d, &["--no-plots", "--log-format", "none"], &sets);
+        assert!(out.status.success(), "{}", common::stderr(&out));
+        let s = common::summary(&d.join("out"));
+        let w = |key: &str, j: usize, part: &str| s[key][j][part].clone();
+        (
+            [w("initial_weights", 0, "w1"), w("initial_weights", 1, "w1")],
+            [w("final_weights", 0, "w1"), w("final_weights", 1, "w1")],
+            [w("final_weights", 0, "w2"), w("final_weights", 1, "w2")],
+        )
+    };
+    let (start, end, w2) = weights("shared", true);
+    assert_eq!(start[0], start[1], "joint 1's initial W1 for both");
+    assert_eq!(end[0], end[1], "one hidden layer at the end");
+    assert_ne!(end[0], start[0], "the shared layer learned");
+    assert_ne!(w2[0], w2[1], "each joint its own output weights");
+    let (apart_start, apart_end, _) = weights("apart", false);
+    assert_eq!(apart_start[0], start[0], "the same draw for joint 1");
+    assert_ne!(apart_end[0], apart_end[1]);
+
+    let refused = |extra: &[&str]| {
+        let mut sets = base.to_vec();
+        sets.push("nn.shared_hidden=true");
+        sets.extend_from_slice(extra);
+        key_of(load(&sets).unwrap_err())
+    };
+    assert_eq!(
+        refused(&["nn.inputs=[\"arm_q_des\", \"e\"]"]),
+        "nn.shared_hidden"
+    );
+    assert_eq!(
+        refused(&["sim.controller=\"smfel\"", "nn.robust.sigma=10"]),
+        "nn.shared_hidden"
+    );
+    assert!(load(&base).is_ok() && load(&[&base[..], &["nn.shared_hidden=true"]].concat()).is_ok());
+}

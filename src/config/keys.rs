@@ -634,6 +634,13 @@ pub const KEYS: &[Key] = &[
         meaning: "RBF width σ in the scaled inputs' units (> 0, ≤ 1000); only with `nn.network = \"rbf\"`",
     },
     Key {
+        key: "nn.shared_hidden",
+        unit: "",
+        default: "false",
+        per_joint: false,
+        meaning: "one network with N outputs instead of one per joint: the joints share one hidden layer (joint 1's initial W1), moved by the sum of every joint's step, each keeping its own output weights; only with whole-arm inputs and without `[nn.robust]`",
+    },
+    Key {
         key: "nn.robust.auto_output_band_nm",
         unit: "N·m",
         default: "[1, 80]",

@@ -233,6 +233,17 @@ pub struct NnConfig {
     /// adaptive α; [`robust::RobustConfig`]). Absent (the default): the paper's law.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robust: Option<robust::RobustConfig>,
+    /// One network with N outputs instead of one network per joint (default false, the
+    /// paper's decentralised form): the joints' networks share one hidden layer W1 (joint 1's
+    /// initial one), each keeps its own output weights, and the hidden layer moves by the sum
+    /// of every joint's step ([`crate::control::fel::Fel::with_shared_hidden`]). Only with
+    /// whole-arm inputs (every network then sees the same X) and without `[nn.robust]`.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub shared_hidden: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// `[metrics]`: definitions used by the summary.
@@ -334,6 +345,26 @@ impl Config {
         }
         if let Some(w) = self.nn.rbf_width {
             check_range(origin, "nn.rbf_width", w, Range::Positive, Some(1e3))?;
+        }
+        if self.nn.shared_hidden {
+            if let Some(own) = self.nn.inputs.iter().find(|i| !i.is_arm()) {
+                return bad(
+                    "nn.shared_hidden",
+                    format!(
+                        "needs whole-arm inputs only (every joint's network must see the same X), \
+                         but nn.inputs has \"{}\"; use \"arm_q_des\", \"arm_dq_des\", \"arm_ddq_des\"",
+                        own.name()
+                    ),
+                );
+            }
+            if self.nn.robust.is_some() {
+                return bad(
+                    "nn.shared_hidden",
+                    "does not combine with [nn.robust] (its bounds and leakage are per network); \
+                     remove one"
+                        .into(),
+                );
+            }
         }
         if let InputScale::Each(factors) = &self.nn.input_scale {
             if factors.len() != self.nn.inputs.len() {

@@ -69,6 +69,9 @@ pub fn fel(config: &Config, bound: &Bound, mut laws: Vec<AnyLaw>) -> Fel<AnyLaw>
         .collect();
     scale_output_layers(config, &mut laws, &mut nets);
     let mut fel = Fel::new(bound.pd.clone(), laws, nn.inputs.clone(), nets).with_inputs(inputs);
+    if nn.shared_hidden {
+        fel = fel.with_shared_hidden();
+    }
     if config.log.network || config.log.seconds {
         fel = fel.with_diagnostics();
     }

@@ -19,7 +19,7 @@ pub mod law;
 pub mod network;
 pub mod robust;
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use self::law::LearningLaw;
 use self::network::{Input, InputMap, Network, NetworkWeights};
@@ -174,6 +174,9 @@ pub struct Fel<L> {
     schedule: LearnSchedule,
     diagnostics: bool,
     first: bool,
+    /// With [`Fel::with_shared_hidden`]: the shared W1 before this step's learning, and the
+    /// sum being formed (allocated once).
+    shared: Option<(DMatrix<f64>, DMatrix<f64>)>,
 }
 
 impl<L: LearningLaw> Fel<L> {
@@ -232,7 +235,74 @@ impl<L: LearningLaw> Fel<L> {
             schedule: LearnSchedule::always(),
             diagnostics: false,
             first: true,
+            shared: None,
         }
+    }
+
+    /// One network with N outputs instead of N networks (`nn.shared_hidden`): every joint's
+    /// network gets joint 1's hidden layer W1, and from then on each step moves the shared W1
+    /// by the sum of what each joint's law moves it by (for the gradient law, the gradient of
+    /// Σ_j ½ s_c,j²), while each joint keeps its own output weights w2. The networks must see
+    /// the same X (whole-arm inputs), have the same shape, and their laws must move W1
+    /// additively (law (10), the gradient law; not the robust variants, whose bounds and
+    /// leakage are per network: the config refuses them).
+    ///
+    /// # Panics
+    /// If the networks' shapes or input factors differ between joints (a programming error;
+    /// the config checks its inputs).
+    ///
+    /// ```
+    /// use smfel::control::fel::law::Gradient;
+    /// use smfel::control::fel::network::{Activation, Input, Network};
+    /// use smfel::control::fel::Fel;
+    /// use smfel::control::pd::Pd;
+    /// use smfel::control::{ControlInput, ControlOutput, Controller};
+    /// use smfel::nalgebra::{dmatrix, dvector};
+    ///
+    /// let pd = Pd { kp: dvector![100.0, 50.0], kd: dvector![10.0, 5.0] };
+    /// let net = |w1, w2| Network::new(Activation::Tanh, w1, w2);
+    /// let nets = vec![
+    ///     net(dmatrix![0.1, -0.2, 0.3; 0.2, 0.1, -0.1], dvector![0.5, -0.4, 0.1]),
+    ///     net(dmatrix![9.0, 9.0, 9.0; 9.0, 9.0, 9.0], dvector![-0.3, 0.2, 0.0]),
+    /// ];
+    /// let laws = vec![Gradient { eta: 50.0 }, Gradient { eta: 50.0 }];
+    /// let mut fel = Fel::new(pd, laws, vec![Input::ArmQDes], nets).with_shared_hidden();
+    /// assert_eq!(fel.networks()[1].w1(), fel.networks()[0].w1()); // joint 1's W1
+    ///
+    /// let mut input = ControlInput::new(2, 1e-3);
+    /// input.q_des.copy_from_slice(&[0.3, -0.2]);
+    /// input.update_errors();
+    /// let mut out = ControlOutput::for_controller(&fel);
+    /// fel.update(&input, &mut out);
+    /// // Both joints learned into the one hidden layer, and it stayed one.
+    /// assert_eq!(fel.networks()[1].w1(), fel.networks()[0].w1());
+    /// assert_ne!(fel.networks()[0].w1(), &dmatrix![0.1, -0.2, 0.3; 0.2, 0.1, -0.1]);
+    /// ```
+    pub fn with_shared_hidden(mut self) -> Self {
+        let scale = self.inputs.scale();
+        for j in 1..self.nets.len() {
+            assert_eq!(
+                self.nets[j].w1().shape(),
+                self.nets[0].w1().shape(),
+                "shared hidden layer: one shape"
+            );
+            assert_eq!(
+                scale.row(j),
+                scale.row(0),
+                "shared hidden layer: every joint's network sees the same X"
+            );
+        }
+        let w1 = self.nets[0].w1().clone();
+        for net in &mut self.nets[1..] {
+            net.parts_mut().0.copy_from(&w1);
+        }
+        self.shared = Some((w1.clone(), w1));
+        self
+    }
+
+    /// Whether the joints share one hidden layer ([`Fel::with_shared_hidden`]).
+    pub fn shares_hidden(&self) -> bool {
+        self.shared.is_some()
     }
 
     /// The same controller with its inputs expanded and scaled by `inputs` (by default the
@@ -379,6 +449,20 @@ impl<L: LearningLaw> Controller for Fel<L> {
             }
             tau[j] = tau_c[j] - tau_n[j];
         }
+        if let (true, Some((before, sum))) = (learning, self.shared.as_mut()) {
+            // Each joint's law moved its copy of W1 from `before`: the shared W1 moves by the
+            // sum of those steps, and every copy takes it.
+            sum.copy_from(before);
+            for net in &self.nets {
+                for ((s, w), b) in sum.iter_mut().zip(net.w1().iter()).zip(before.iter()) {
+                    *s += w - b;
+                }
+            }
+            for net in &mut self.nets {
+                net.parts_mut().0.copy_from(sum);
+            }
+            before.copy_from(sum);
+        }
         for j in 0..self.nets.len() {
             if !self.first {
                 let rate = (tau[j] - self.prev_tau[j]).abs() / dt_s;
@@ -500,6 +584,59 @@ mod tests {
             assert!((diag(&out, "dtau_n_inputs") - diag(&out, "dtau_n")).abs() < 1e-14);
         }
         assert_eq!(fel.networks()[0].weights(), learned);
+    }
+
+    /// A shared hidden layer moves by the sum of the joints' own steps, each computed here on
+    /// a separate copy of the network from the same X and s_c; each joint's w2 moves by its own
+    /// step only. Without sharing the joints' W1 stay apart.
+    #[test]
+    fn a_shared_hidden_layer_moves_by_the_sum_of_the_joints_steps() {
+        let pd = Pd {
+            kp: dvector![100.0, 50.0],
+            kd: dvector![10.0, 5.0],
+        };
+        let w1 = dmatrix![0.5, -0.25, 0.3, 0.1, 0.2; -0.3, 0.8, -0.2, 0.05, -0.1];
+        let nets = vec![
+            Network::new(Activation::Tanh, w1.clone(), dvector![0.7, -1.1, 0.05]),
+            Network::new(Activation::Tanh, w1 * 2.0, dvector![-0.4, 0.6, 0.2]),
+        ];
+        let law = Gradient { eta: 50.0 };
+        let inputs = vec![Input::ArmQDes, Input::ArmDqDes];
+        let build = |shared: bool| {
+            let f = Fel::new(pd.clone(), vec![law; 2], inputs.clone(), nets.clone());
+            if shared {
+                f.with_shared_hidden()
+            } else {
+                f
+            }
+        };
+        let mut fel = build(true);
+        assert!(fel.shares_hidden() && !build(false).shares_hidden());
+        let start: Vec<Network> = fel.networks().to_vec();
+        assert_eq!(start[1].w1(), start[0].w1(), "joint 1's W1 for both");
+        let mut out = ControlOutput::for_controller(&fel);
+        let mut input = ControlInput::new(2, 1e-3);
+        input.q_des.copy_from_slice(&[0.2, -0.1]);
+        input.dq_des.copy_from_slice(&[-0.4, 0.3]);
+        input.update_errors();
+        fel.update(&input, &mut out);
+        let s_c = out.channel(0).clone_owned();
+        let mut want_w1 = start[0].w1().clone();
+        for (j, net) in start.iter().enumerate() {
+            let mut own = net.clone();
+            own.inputs_mut().copy_from_slice(&[0.2, -0.1, -0.4, 0.3]);
+            own.forward();
+            let mut own_law = law;
+            own_law.learn(&mut own, s_c[j], 1e-3);
+            want_w1 += own.w1() - net.w1();
+            assert_eq!(fel.networks()[j].w2(), own.w2(), "joint {j}'s own w2 step");
+        }
+        for net in fel.networks() {
+            assert!((net.w1() - &want_w1).amax() < 1e-15);
+        }
+        let mut apart = build(false);
+        apart.update(&input, &mut out);
+        assert_ne!(apart.networks()[0].w1(), apart.networks()[1].w1());
     }
 
     #[test]
