@@ -56,7 +56,7 @@ def main() -> None:
     ax1.set(xlabel="t (s)", ylabel="angle (rad)", title="Tracking (Fig. 4), alpha = 25")
     ax1.legend(fontsize=8)
     for joint in table.columns:
-        ax2.loglog(table.index, table[joint], "o-", label=str(joint))
+        ax2.loglog(table.index, table[joint], "o-", label=f"joint {joint}")
     ax2.set(xlabel="alpha", ylabel="RMS e after 1 s (rad)", title="Learning rate sweep")
     ax2.legend(fontsize=8)
     fig.tight_layout()

@@ -226,7 +226,8 @@ def _flat_metrics(i: int, summary: Dict[str, Any]) -> List[Dict[str, Any]]:
     for j, m in enumerate(summary.get("metrics", [])):
         row: Dict[str, Any] = {
             "run": i,
-            "joint": joints[j] if j < len(joints) else j + 1,
+            "joint": j + 1,
+            "joint_name": joints[j] if j < len(joints) else None,
             "status": summary["status"]["state"],
             "error": None,
             "rows": summary["rows"],
@@ -254,9 +255,11 @@ def batch(
 
     Returns:
         a pandas DataFrame in long format, one row per run and joint: ``run`` (its index in
-        ``runs``), ``joint``, ``status``, ``error`` (the message of a run that failed, which then
-        has one row with joint ``None``), ``rows``, then every key of the summary's
-        ``metrics`` (NaN as float). With ``summaries=True``, ``(frame, [summary, ...])``.
+        ``runs``), ``joint`` (the joint's number from 1, root to tip, as in ``compare``'s
+        table), ``joint_name`` (the MJCF's name, ``summary["joints"]``), ``status``, ``error``
+        (the message of a run that failed, which then has one row with ``joint`` and
+        ``joint_name`` missing, ``joint`` then of pandas' nullable ``Int64``), ``rows``, then
+        every key of the summary's ``metrics`` (NaN as float). With ``summaries=True``, ``(frame, [summary, ...])``.
 
     Nothing is written to disk (each run is kept in memory, without its trajectory). Ctrl-C
     stops the runs and raises ``KeyboardInterrupt``.
@@ -279,13 +282,18 @@ def batch(
     for i, (summary_json, error) in enumerate(results):
         if summary_json is None:
             kind, message = error
-            rows.append({"run": i, "joint": None, "status": "failed", "error": f"{kind}: {message}", "rows": 0})
+            rows.append({"run": i, "joint": None, "joint_name": None, "status": "failed",
+                         "error": f"{kind}: {message}", "rows": 0})
             kept.append(None)
             continue
         summary = json.loads(summary_json)
         kept.append(summary)
         rows.extend(_flat_metrics(i, summary))
     frame = pd.DataFrame(rows)
+    if "joint" in frame.columns and frame["joint"].isna().any():
+        # A failed run's row has no joint: numbers and a missing value, pandas' nullable
+        # integers (int64 otherwise, as compare.csv's column reads).
+        frame["joint"] = frame["joint"].astype("Int64")
     return (frame, kept) if summaries else frame
 
 

@@ -3,7 +3,8 @@
 A sweep and a compare study are run by the library into a folder, as ``smfel sweep`` and
 ``smfel compare`` do (each cell is a full run with its files), and their CSV tables are read
 back with pandas (every number parsed to the double it was written from). Without
-``out`` the folder is a temporary one, removed afterwards: the data frame is all that stays.
+``out`` the folder is a temporary one, removed afterwards: the data frame is all that stays,
+and its ``folder`` column (which names each point's or cell's folder) is ``None``.
 """
 
 from __future__ import annotations
@@ -33,6 +34,18 @@ def _read_csv(path: str):
     return pd.read_csv(path, **_EXACT)
 
 
+#: ``smfel.check``'s columns, in the order of the table ``smfel check`` prints (quantity,
+#: worst |Δ| and its unit, worst rel, tolerance, verdict), then ``skipped``.
+CHECK_COLUMNS = ("quantity", "worst_abs", "unit", "worst_rel", "tolerance", "verdict", "skipped")
+
+
+def _forget_folders(frame):
+    """A study run in a temporary folder, now removed: its ``folder`` column names nothing."""
+    if "folder" in frame.columns:
+        frame["folder"] = None
+    return frame
+
+
 def check(model: PathLike = "models/two_link.xml", *, states: int = 500, seed: int = 2022):
     """The analytic chain model against the engine at random states, as ``smfel check``.
 
@@ -42,9 +55,11 @@ def check(model: PathLike = "models/two_link.xml", *, states: int = 500, seed: i
         seed: seed of the random states (``--seed``).
 
     Returns:
-        a pandas DataFrame, one row per compared quantity, the columns of the table
-        ``smfel check`` prints: ``quantity``, ``unit``, ``worst_abs``, ``worst_rel``,
-        ``tolerance``, ``skipped``, ``verdict`` (``"Pass"``, ``"Fail"``, ``"Skipped"``);
+        a pandas DataFrame, one row per compared quantity in the table's order, its columns
+        in the order of the table ``smfel check`` prints: ``quantity``, ``worst_abs`` and its
+        ``unit`` (the table's "worst |Δ|"), ``worst_rel`` (NaN where the table shows "-"),
+        ``tolerance`` (on ``worst_rel`` when there is one, else on ``worst_abs``), ``verdict``
+        (``"Pass"``, ``"Fail"``, ``"Skipped"``), then ``skipped`` (a bool);
         ``frame.attrs`` holds ``pass``, ``notes``, ``states``, ``seed``, ``joints``.
         (``smfel check`` writes no CSV: these are its report's rows.)
 
@@ -54,7 +69,11 @@ def check(model: PathLike = "models/two_link.xml", *, states: int = 500, seed: i
     import pandas as pd
 
     report = json.loads(_smfel.check(os.fspath(model), states, seed))
-    frame = pd.DataFrame(report["rows"])
+    rows = report["rows"]
+    # The table's order (the rows are JSON objects, whose keys come back sorted), any key the
+    # library adds later after it.
+    extra = [k for k in (rows[0] if rows else {}) if k not in CHECK_COLUMNS]
+    frame = pd.DataFrame(rows, columns=list(CHECK_COLUMNS) + extra)
     for key in ("pass", "notes", "states", "seed", "joints"):
         frame.attrs[key] = report[key]
     return frame
@@ -87,8 +106,9 @@ def sweep(
             dict of keys to their values for a grid (``{"nn.alpha": [5, 25], "nn.hidden": [5,
             10]}``).
         model, config, overrides, duration, plant: as for ``smfel.run``.
-        out: the sweep's folder (``sweep.csv`` and one sub-folder per point). Without it a
-            temporary folder, removed once the table is read.
+        out: the sweep's folder (``sweep.csv`` and one sub-folder per point), kept. Without
+            it a temporary folder, removed once the table is read: nothing is kept, and the
+            ``folder`` column is ``None`` in every row.
         force: overwrite results in ``out``.
         plots: draw each point's figures (``smfel sweep --plots``).
 
@@ -112,7 +132,7 @@ def sweep(
         return _read_csv(_smfel.sweep(os.fspath(model), config_file, sets, axes, os.fspath(out), force, plots, plant))
     with tempfile.TemporaryDirectory(prefix="smfel-sweep-") as tmp:
         path = _smfel.sweep(os.fspath(model), config_file, sets, axes, os.path.join(tmp, "sweep"), False, plots, plant)
-        return _read_csv(path)
+        return _forget_folders(_read_csv(path))
 
 
 def compare(
@@ -137,7 +157,8 @@ def compare(
         scenarios: scenario names (``--scenarios``), default the default study's.
         seeds: ``"1..5"``, ``"1,2,3"`` or a list of ints (``--seeds``).
         model, config, overrides, duration, plant: as for ``smfel.run``.
-        out: the study's folder; without it a temporary folder, removed once the tables are read.
+        out: the study's folder, kept. Without it a temporary folder, removed once the tables
+            are read: nothing is kept, and the ``folder`` column is ``None`` in every row.
         threshold_rad, settle_band_rad: ``--threshold``, ``--settle-band``.
 
     Returns:
@@ -168,4 +189,4 @@ def compare(
     if out is not None:
         return go(os.fspath(out), force)
     with tempfile.TemporaryDirectory(prefix="smfel-compare-") as tmp:
-        return go(os.path.join(tmp, "compare"), False)
+        return _forget_folders(go(os.path.join(tmp, "compare"), False))

@@ -201,6 +201,16 @@ def test_a_batch_of_four_equals_four_single_runs():
         assert list(rows["rms_e_after_rad"]) == [m["rms_e_after_rad"] for m in single.summary["metrics"]]
 
 
+def test_a_batch_numbers_its_joints_as_compare_does():
+    # `joint` is the joint's number from 1, as in compare.csv; `joint_name` the MJCF's name.
+    frame = smfel.batch([{"model": MODEL, "duration": 0.3}])
+    cmp = smfel.compare(MODEL, controllers=["smfel"], scenarios=["nominal"], seeds=[1], duration=0.3)
+    assert list(frame["joint"]) == list(cmp["joint"]) == [1, 2]
+    assert frame["joint"].dtype == cmp["joint"].dtype
+    assert list(frame["joint_name"]) == ["shoulder", "elbow"]
+    assert list(frame.columns[:3]) == ["run", "joint", "joint_name"]
+
+
 def test_a_batch_refuses_a_bad_config_before_any_run():
     with pytest.raises(smfel.ConfigError, match=r"run 1: .*`nn.alpah`"):
         smfel.batch([{"duration": 0.3}, {"overrides": {"nn.alpah": 1}}])
@@ -212,6 +222,8 @@ def test_a_run_of_a_batch_that_fails_is_a_row(tmp_path):
     assert list(frame[frame["run"] == 0]["status"]) == ["completed", "completed"]
     bad = frame[frame["run"] == 1]
     assert list(bad["status"]) == ["failed"] and "sim.dt_s" in bad["error"].iloc[0]
+    assert bad["joint"].isna().all() and bad["joint_name"].isna().all()
+    assert list(frame[frame["run"] == 0]["joint"]) == [1, 2]
 
 
 def _sigint_after(seconds: float):

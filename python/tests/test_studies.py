@@ -78,3 +78,32 @@ def test_compare_equals_the_binary_compare_csv(tmp_path):
     with pytest.raises(smfel.OutputError, match="already exists"):
         smfel.compare(MODEL, controllers=["pd"], scenarios=["nominal"], seeds=[1], duration=0.3,
                       out=tmp_path / "py")
+
+
+@needs_binary
+def test_check_columns_follow_the_cli_table():
+    # `smfel check` prints: quantity, worst |Δ| (the number, then its unit), worst rel,
+    # tolerance, verdict. The frame keeps that order, `skipped` (the table's "skipped"
+    # verdict as a bool) last, and its rows are the table's rows in order.
+    frame = smfel.check(MODEL, states=20)
+    assert list(frame.columns) == ["quantity", "worst_abs", "unit", "worst_rel", "tolerance", "verdict", "skipped"]
+    printed = subprocess.run([str(SMFEL), "check", MODEL, "--states", "20"], check=True, capture_output=True,
+                             text=True).stdout.splitlines()
+    header = next(i for i, line in enumerate(printed) if line.startswith("quantity"))
+    cells = [line.split("  ") for line in printed[header + 1:header + 1 + len(frame)]]
+    assert [c[0].strip() for c in cells] == list(frame["quantity"])
+    assert [c[-1].strip().lower() for c in cells] == [v.lower() for v in frame["verdict"]]
+
+
+def test_a_study_without_out_names_no_folder(tmp_path):
+    # Without `out` the study ran in a temporary folder that is gone: `folder` names none.
+    s = smfel.sweep("nn.alpha", [5, 25], MODEL, duration=0.3)
+    assert "folder" in s.columns and s["folder"].isna().all()
+    k = smfel.compare(MODEL, controllers=["pd"], scenarios=["nominal"], seeds=[1], duration=0.3)
+    assert "folder" in k.columns and k["folder"].isna().all() and len(k) == 2
+    # With `out` the folders are kept and `folder` names them.
+    s = smfel.sweep("nn.alpha", [5], MODEL, duration=0.3, out=tmp_path / "sweep")
+    assert all(os.path.isdir(f) for f in s["folder"])
+    k = smfel.compare(MODEL, controllers=["pd"], scenarios=["nominal"], seeds=[1], duration=0.3,
+                      out=tmp_path / "compare")
+    assert all(os.path.isdir(f) for f in k["folder"])
