@@ -19,8 +19,8 @@
 #   python3 python3-venv python3-dev  the Python package's venv and its build (below)
 #
 # Crates come from crates.io through cargo; the Python tools (maturin, numpy, pandas, polars,
-# pytest, pinned below) from PyPI through pip, into .venv/. Runs as root, or through sudo when
-# it exists.
+# pytest, matplotlib, pinned below) from PyPI through pip, into .venv/. Runs as root, or through
+# sudo when it exists.
 set -euo pipefail
 
 packages=(libmujoco-dev libclang-dev fonts-dejavu-core valgrind libosmesa6-dev libegl1 libegl-mesa0 ffmpeg chromium jq
@@ -59,9 +59,11 @@ fi
 # ---- Python (issue 23): the package `smfel` (python/, PyO3 + maturin) in a venv `.venv/` in the
 # repo (gitignored), with the pinned tools its tests use, installed only when missing; then the
 # extension built into it (`maturin develop --release`). SMFEL_PYTHON picks the interpreter
-# (CPython >= 3.9; default python3).
+# (CPython >= 3.9; default python3). matplotlib is used only by examples/python/ (paper.py and
+# paper.ipynb) and python/tests/test_notebook.py, which runs the notebook and checks its
+# figures: pinned here so that the test always runs, rather than skipping where it is missing.
 cd "$(dirname "$0")/.."
-python_pins=(maturin==1.16.0 numpy==2.4.6 pandas==3.1.2 polars==2.2.0 pytest==9.2.0)
+python_pins=(maturin==1.16.0 numpy==2.4.6 pandas==3.1.2 polars==2.2.0 pytest==9.2.0 matplotlib==3.11.2)
 if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv (${SMFEL_PYTHON:-python3})" >&2
   "${SMFEL_PYTHON:-python3}" -m venv .venv
