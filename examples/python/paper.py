@@ -1,13 +1,13 @@
 """The paper's experiment from Python: Fig. 4's numbers (the claims of a run of
 configs/paper.toml), a sweep of the learning rate alpha, and a matplotlib figure of both.
 
-Run from the repository root after scripts/setup.sh (matplotlib: .venv/bin/pip install
-matplotlib):
+Run from the repository root after scripts/setup.sh (which pins matplotlib too):
 
     .venv/bin/python examples/python/paper.py [--out DIR]
 
 Nothing is written but the figure (DIR/paper_python.png, default out/python/): the run and
-the batch are kept in memory.
+the batch are kept in memory. paper.ipynb beside it is the same as a notebook, with the
+effective gain of identity (15) and more figures.
 """
 
 from __future__ import annotations

@@ -63,12 +63,20 @@ def run(
 @overload
 def batch(
     runs: Iterable[Optional[Mapping[str, Any]]], *, threads: Optional[int] = None, summaries: Literal[False] = False
-) -> Any: ...
+) -> Any:
+    """One pandas DataFrame, a row per run and joint: ``run``, ``joint`` (the number from 1, as
+    in ``compare``), ``joint_name``, ``status``, ``error``, ``rows``, then the summary's
+    ``metrics``."""
+    ...
 @overload
 def batch(
     runs: Iterable[Optional[Mapping[str, Any]]], *, threads: Optional[int] = None, summaries: Literal[True]
 ) -> Tuple[Any, List[Optional[Dict[str, Any]]]]: ...
-def check(model: PathLike = ..., *, states: int = 500, seed: int = 2022) -> Any: ...
+def check(model: PathLike = ..., *, states: int = 500, seed: int = 2022) -> Any:
+    """``smfel check`` as a pandas DataFrame, the rows and columns in the order of its table:
+    ``quantity``, ``worst_abs``, ``unit``, ``worst_rel``, ``tolerance``, ``verdict``,
+    ``skipped``; ``attrs``: ``pass``, ``notes``, ``states``, ``seed``, ``joints``."""
+    ...
 def sweep(
     param: Union[str, Mapping[str, Any]],
     values: Optional[Sequence[Any]] = None,
@@ -81,7 +89,10 @@ def sweep(
     force: bool = False,
     plots: bool = False,
     plant: Literal["mujoco", "analytic"] = "mujoco",
-) -> Any: ...
+) -> Any:
+    """``sweep.csv`` as a pandas DataFrame; without ``out`` its ``folder`` column is ``None``
+    (the temporary folder is removed)."""
+    ...
 def compare(
     model: PathLike = ...,
     config: ConfigLike = None,
@@ -96,4 +107,7 @@ def compare(
     plant: Literal["mujoco", "analytic"] = "mujoco",
     threshold_rad: float = 0.01,
     settle_band_rad: float = 0.01,
-) -> Any: ...
+) -> Any:
+    """``compare.csv`` as a pandas DataFrame (``attrs["summary"]``: ``compare_summary.csv``);
+    without ``out`` its ``folder`` column is ``None`` (the temporary folder is removed)."""
+    ...

@@ -146,3 +146,18 @@ def test_the_figures_draw_the_computed_data(executed):
         fig = executed[name]
         fig.canvas.draw()
         assert np.asarray(fig.canvas.buffer_rgba()).std() > 0, name
+
+
+def test_the_script_prints_the_claims_and_the_sweep_and_draws_its_figure(tmp_path):
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, str(EXAMPLES / "paper.py"), "--out", str(tmp_path)],
+        cwd=ROOT, env={**os.environ, "MPLBACKEND": "Agg"}, check=True, capture_output=True, text=True,
+    ).stdout
+    assert "RMS tracking error for t ≥ 1 s                       1 follows closely (< 5 mrad)  21.009 mrad  False" in out
+    # The α sweep's rows of docs/results.md (21.0 / 13.5 mrad at 25, 1.27 / 0.11 at 300).
+    assert "\n25.0  2.101e-02 1.350e-02\n" in out and "\n300.0 1.266e-03 1.095e-04\n" in out
+    png = tmp_path / "paper_python.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
