@@ -1,13 +1,13 @@
 """The paper's experiment from Python: Fig. 4's numbers (the claims of a run of
 configs/paper.toml), a sweep of the learning rate alpha, and a matplotlib figure of both.
 
-Run from the repository root after scripts/setup.sh (matplotlib: .venv/bin/pip install
-matplotlib):
+Run from the repository root after scripts/setup.sh (which pins matplotlib too):
 
     .venv/bin/python examples/python/paper.py [--out DIR]
 
 Nothing is written but the figure (DIR/paper_python.png, default out/python/): the run and
-the batch are kept in memory.
+the batch are kept in memory. paper.ipynb beside it is the same as a notebook, with the
+effective gain of identity (15) and more figures.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def main() -> None:
     ax1.set(xlabel="t (s)", ylabel="angle (rad)", title="Tracking (Fig. 4), alpha = 25")
     ax1.legend(fontsize=8)
     for joint in table.columns:
-        ax2.loglog(table.index, table[joint], "o-", label=str(joint))
+        ax2.loglog(table.index, table[joint], "o-", label=f"joint {joint}")
     ax2.set(xlabel="alpha", ylabel="RMS e after 1 s (rad)", title="Learning rate sweep")
     ax2.legend(fontsize=8)
     fig.tight_layout()
