@@ -22,13 +22,19 @@ run gradient_arm
 run law10_e_de --set sim.controller=smfel --set 'nn.inputs=["e","de"]' --set nn.hidden=5 \
     --set nn.init_range=0.1
 run law10_arm --set sim.controller=smfel
+# One network with two outputs (a shared hidden layer) instead of one per joint: 50 neurons (half
+# the parameters of two networks of 50) and 100 (as many hidden neurons as the two together).
+run gradient_shared --set nn.shared_hidden=true
+run gradient_shared_100 --set nn.shared_hidden=true --set nn.hidden=100
+run law10_shared --set sim.controller=smfel --set nn.shared_hidden=true
 # The same, after 30 s and 120 s of learning instead of 240 s.
 held_out='{kind="sinusoid", offset_rad=[-0.77, -0.8], amplitude_rad=[0.8, -0.8], period_s=1.6, phase_rad=-1.5707963267948966}'
 for learn in 30 120; do
     run "gradient_arm_${learn}s" --set "phases=[{duration_s=$learn}, {duration_s=20, learn=false}, \
 {duration_s=20, learn=false, trajectory=$held_out}]"
 done
-for name in gradient_arm gradient_arm_30s gradient_arm_120s law10_e_de law10_arm; do
+for name in gradient_arm gradient_arm_30s gradient_arm_120s law10_e_de law10_arm gradient_shared \
+    gradient_shared_100 law10_shared; do
     echo "== $name"
     grep -E "model was learned|predicts the inverse" "$out/$name/run.txt" || true
 done

@@ -34,12 +34,13 @@ controller_sets() {
     robust_arm) echo "--set sim.controller=smfel --set nn.robust.sigma=10 \
 --set nn.robust.sigma_w1_radius=12 --set nn.robust.sigma_w2_radius=7 --set nn.robust.leak_bias=true \
 --set nn.robust.projection_b_w1=4 --set nn.robust.projection_b_w2=2" ;;
+    gradient_shared) echo "--set sim.controller=fel_gradient --set nn.shared_hidden=true" ;;
     gradient_arm_rbf) echo "--set sim.controller=fel_gradient --set nn.network=rbf" ;;
     law10_arm_rbf) echo "--set sim.controller=smfel --set nn.network=rbf" ;;
     esac
 }
 arms=${ARMS:-"two_link three_link puma560"}
-controllers=${CONTROLLERS:-"gradient_arm law10_e_de law10_arm robust_arm gradient_arm_rbf law10_arm_rbf"}
+controllers=${CONTROLLERS:-"gradient_arm gradient_shared law10_e_de law10_arm robust_arm gradient_arm_rbf law10_arm_rbf"}
 learns=${LEARNS:-"30 100 300"}
 run() {
     local arm=$1 ctl=$2 learn=$3 dir=$out/$1/$2_$3s log=none
