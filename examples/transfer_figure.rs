@@ -239,8 +239,20 @@ fn main() -> Result<()> {
         &read_table(Path::new(&args[0]))?,
         &out.join("frozen_error.png"),
     )?;
+    let run = Path::new(&args[2]);
+    if !run.join("trajectory.csv").is_file() {
+        // A study of other controllers only (CONTROLLERS=... scripts/transfer.sh) does not run
+        // the figure's run again, and its trajectory is removed after each figure.
+        println!(
+            "wrote {}/frozen_error.png; tau_n_vs_tau_star.{{png,csv}} left as they were ({} has no \
+             trajectory.csv: only a study that runs it writes one)",
+            out.display(),
+            run.display()
+        );
+        return Ok(());
+    }
     let phase = args.get(4).map_or(Ok(5), |p| p.parse())?;
-    tau_figure(Path::new(&args[1]), Path::new(&args[2]), phase, &out)?;
+    tau_figure(Path::new(&args[1]), run, phase, &out)?;
     println!(
         "wrote {}/frozen_error.png, tau_n_vs_tau_star.{{png,csv}}",
         out.display()

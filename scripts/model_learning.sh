@@ -27,6 +27,11 @@ run law10_arm --set sim.controller=smfel
 run gradient_shared --set nn.shared_hidden=true
 run gradient_shared_100 --set nn.shared_hidden=true --set nn.hidden=100
 run law10_shared --set sim.controller=smfel --set nn.shared_hidden=true
+# The two gradient networks from two more initial draws.
+for seed in 2 3; do
+    run "gradient_arm_seed$seed" --set nn.seed=$seed
+    run "gradient_shared_seed$seed" --set nn.shared_hidden=true --set nn.seed=$seed
+done
 # The same, after 30 s and 120 s of learning instead of 240 s.
 held_out='{kind="sinusoid", offset_rad=[-0.77, -0.8], amplitude_rad=[0.8, -0.8], period_s=1.6, phase_rad=-1.5707963267948966}'
 for learn in 30 120; do
@@ -34,7 +39,8 @@ for learn in 30 120; do
 {duration_s=20, learn=false, trajectory=$held_out}]"
 done
 for name in gradient_arm gradient_arm_30s gradient_arm_120s law10_e_de law10_arm gradient_shared \
-    gradient_shared_100 law10_shared; do
+    gradient_shared_100 law10_shared gradient_arm_seed2 gradient_shared_seed2 gradient_arm_seed3 \
+    gradient_shared_seed3; do
     echo "== $name"
     grep -E "model was learned|predicts the inverse" "$out/$name/run.txt" || true
 done

@@ -13,7 +13,8 @@
 # measures: the claim's bound) and to PD, SMSE of −τn against τ*); frozen_error.png and
 # tau_n_vs_tau_star.png (examples/transfer_figure.rs: the held-out frozen RMS e against the
 # learning time per controller, and −τn against τ* over a held-out phase of the 300 s gradient
-# run on the paper arm, whose trajectory.csv is kept for it). 54 runs: 28 min wall on 2 cores
+# run on the paper arm, whose trajectory.csv is kept for it). 63 runs; the 54 without
+# gradient_shared took 28 min wall on 2 cores
 # shared with other builds (2026-12-17); single runs 19 s (two-link) to 63 s (PUMA) for 420 s.
 # SMFEL_BIN overrides the binary (default target/release/smfel); JOBS the parallel runs (2).
 set -euo pipefail

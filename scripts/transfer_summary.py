@@ -30,7 +30,7 @@ print("| arm | controller | end of learning, RMS e (mrad) | frozen, training / P
       "| held-out cells meeting all three |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 for arm in ["two_link", "three_link", "puma560"]:
-    for ctl in ["gradient_arm", "gradient_arm_rbf", "law10_e_de", "law10_arm", "robust_arm",
+    for ctl in ["gradient_arm", "gradient_shared", "gradient_arm_rbf", "law10_e_de", "law10_arm", "robust_arm",
                 "law10_arm_rbf"]:
         sel = [r for r in rows if r["arm"] == arm and r["controller"] == ctl
                and r["learn_s"] == learn and int(r["joint"]) <= 3]
