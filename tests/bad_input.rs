@@ -817,6 +817,15 @@ fn bad_compare_arguments_and_studies_name_what_is_wrong() {
     assert_clean_error(&out, INPUT, &["--controllers", "lqr"]);
     let out = run(&["compare", "--out", o, "--scenarios", "nominal,wind"]);
     assert_clean_error(&out, INPUT, &["unknown scenario kind", "wind"]);
+    assert!(
+        !common::stderr(&out).contains("did you mean"),
+        "no near kind"
+    );
+    // A typo gets the nearest name.
+    let out = run(&["compare", "--out", o, "--controllers", "pd,smfle"]);
+    assert_clean_error(&out, INPUT, &["`smfle`", "did you mean `smfel`?"]);
+    let out = run(&["compare", "--out", o, "--scenarios", "paylaod"]);
+    assert_clean_error(&out, INPUT, &["`paylaod`", "did you mean `payload`?"]);
     let out = run(&["compare", "--out", o, "--seeds", "3..1"]);
     assert_clean_error(&out, INPUT, &["--seeds"]);
     let out = run(&["compare", "--out", o, "--threshold", "0"]);

@@ -705,6 +705,25 @@ pub fn did_you_mean(unknown: &str) -> Option<&'static str> {
         .map(|(_, k)| k)
 }
 
+/// The name among `names` nearest to `unknown` when it is close enough to be a typo (normalised
+/// Damerau–Levenshtein similarity ≥ 0.7, as [`did_you_mean`]), for "did you mean" in the
+/// messages about names that are not config keys (controllers, scenario kinds).
+///
+/// ```
+/// use smfel::config::keys::nearest;
+///
+/// assert_eq!(nearest("smfle", ["pd", "smfel", "smc"]), Some("smfel"));
+/// assert_eq!(nearest("xyz", ["pd", "smfel"]), None);
+/// ```
+pub fn nearest<'a>(unknown: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    names
+        .into_iter()
+        .map(|n| (strsim::normalized_damerau_levenshtein(unknown, n), n))
+        .filter(|(score, n)| *score >= 0.7 && *n != unknown)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, n)| n)
+}
+
 /// Markdown without its markup, for the terminal: no backticks, no escaped bars.
 fn plain(text: &str) -> String {
     text.replace('`', "").replace("\\|", "|")

@@ -535,15 +535,15 @@ pub fn parse_controller(name: &str, model: &Path) -> Result<ControllerKind, Comp
         preset_of(kind, model)?;
         return Ok(kind);
     }
+    let names: Vec<&str> = controllers().iter().map(|k| k.name()).collect();
+    let near = crate::config::keys::nearest(name, names.iter().copied())
+        .map(|n| format!("; did you mean `{n}`?"))
+        .unwrap_or_default();
     Err(CompareError::Study(format!(
         "--controllers: unknown controller `{}`; the controllers are {} (or BASE+PRESET, e.g. \
-         smfel+robust)",
+         smfel+robust){near}",
         crate::config::clip(name),
-        controllers()
-            .iter()
-            .map(|k| k.name())
-            .collect::<Vec<_>>()
-            .join(", ")
+        names.join(", ")
     )))
 }
 

@@ -179,10 +179,14 @@ pub fn scenarios_by_name(
                     scenario,
                 })
                 .ok_or_else(|| {
+                    let kinds = super::kinds();
+                    let near = crate::config::keys::nearest(name, kinds.iter().copied())
+                        .map(|n| format!("; did you mean `{n}`?"))
+                        .unwrap_or_default();
                     CompareError::Study(format!(
-                        "unknown scenario kind `{}`; the kinds are {}",
+                        "unknown scenario kind `{}`; the kinds are {}{near}",
                         crate::config::clip(name),
-                        super::kinds().join(", ")
+                        kinds.join(", ")
                     ))
                 })
         })
