@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::common::{after_print, bad_input, error, fail, print_out};
+use super::common::print_out;
+use super::common::{after_print, bad_input, duration_from_env, env_duration_hint, error, fail};
 use super::exit;
 use crate::output::OutputDir;
 
@@ -13,9 +14,10 @@ use crate::output::OutputDir;
 pub(super) struct BenchArgs {
     /// The MJCF models (default: the paper arm and the three- and six-joint arms).
     models: Vec<PathBuf>,
-    /// Simulated seconds per repetition.
-    #[arg(long, value_name = "S", default_value_t = 10.0)]
-    duration: f64,
+    /// Simulated seconds per repetition [default: 10; SMFEL_DURATION, when set and not empty,
+    /// stands for it].
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    duration: Option<f64>,
     /// Interleaved repetitions per case (the median is reported).
     #[arg(long, default_value_t = 7)]
     reps: usize,
@@ -37,10 +39,17 @@ pub(super) struct BenchArgs {
 const BENCH_JSON: &str = "bench.json";
 
 pub(super) fn bench(args: BenchArgs) -> u8 {
-    if !(args.duration.is_finite() && args.duration > 0.0 && args.duration <= 3600.0) {
-        return bad_input(format!(
-            "bench: --duration must be a number of seconds in (0, 3600], got {}",
-            args.duration
+    let duration = match args
+        .duration
+        .map_or_else(duration_from_env, |d| Ok(Some(d)))
+    {
+        Ok(d) => d.unwrap_or(10.0),
+        Err(code) => return code,
+    };
+    if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
+        return bad_input(env_duration_hint(
+            args.duration,
+            format!("bench: --duration must be a number of seconds in (0, 3600], got {duration}"),
         ));
     }
     if args.reps == 0 || args.log_every == 0 {
@@ -56,7 +65,7 @@ pub(super) fn bench(args: BenchArgs) -> u8 {
     };
     let opts = crate::bench::BenchOptions {
         models,
-        duration_s: args.duration,
+        duration_s: duration,
         reps: args.reps,
         log_every: args.log_every,
         testspeed: !args.no_testspeed,

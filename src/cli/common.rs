@@ -30,7 +30,8 @@ pub(super) struct ExperimentArgs {
     pub(super) model: PathBuf,
     #[command(flatten)]
     pub(super) config: ConfigArgs,
-    /// Simulated seconds (overrides sim.duration_s).
+    /// Simulated seconds (overrides sim.duration_s). Without it, the environment variable
+    /// SMFEL_DURATION, when set and not empty, stands for it (a note on stderr says so).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub(super) duration: Option<f64>,
     /// Overwrite results already in the output folder.
@@ -57,10 +58,15 @@ pub(super) struct ExperimentArgs {
 }
 
 impl ExperimentArgs {
-    /// The `--set` overrides, `--duration` and `--no-baseline` included.
-    pub(super) fn sets(&self) -> Vec<String> {
+    /// The `--set` overrides, `--duration` (or [`DURATION_ENV`] in its place) and
+    /// `--no-baseline` included. `Err` is the exit code of a malformed [`DURATION_ENV`],
+    /// already reported.
+    pub(super) fn sets(&self) -> Result<Vec<String>, u8> {
         let mut sets = self.config.sets.clone();
-        if let Some(d) = self.duration {
+        if let Some(d) = self
+            .duration
+            .map_or_else(duration_from_env, |d| Ok(Some(d)))?
+        {
             sets.push(format!("sim.duration_s={d:?}"));
         }
         if self.no_baseline {
@@ -75,7 +81,63 @@ impl ExperimentArgs {
         if let Some(f) = &self.figures {
             sets.push(format!("log.figures={}", toml_string(f)));
         }
-        sets
+        Ok(sets)
+    }
+
+    /// `msg` with a hint when it is about `sim.duration_s` and [`DURATION_ENV`] gave it.
+    pub(super) fn duration_hint(&self, msg: impl std::fmt::Display) -> String {
+        env_duration_hint(self.duration, msg)
+    }
+}
+
+/// The environment variable that stands for `--duration S` of `run`, `sweep`, `compare` and
+/// `bench` when the flag is not given: short runs of every documented command
+/// (tests/docs_commands.rs). An explicit `--duration` wins; the applied duration is what
+/// `summary.json` records (`config.sim.duration_s`).
+pub(super) const DURATION_ENV: &str = "SMFEL_DURATION";
+
+/// [`DURATION_ENV`] as seconds: `None` when unset or empty; a note on stderr when it applies;
+/// `Err` (exit 2, reported) when it is not a number. Its range is checked where `--duration`'s
+/// is, and [`env_duration_hint`] names the variable in that message.
+pub(super) fn duration_from_env() -> Result<Option<f64>, u8> {
+    let Some(raw) = std::env::var_os(DURATION_ENV) else {
+        return Ok(None);
+    };
+    let text = raw.to_string_lossy();
+    let text = text.trim();
+    if text.is_empty() {
+        return Ok(None);
+    }
+    match text.parse::<f64>() {
+        Ok(d) => {
+            let _ = writeln!(
+                std::io::stderr().lock(),
+                "note: {DURATION_ENV}={text}: --duration {d:?} (simulated seconds; \
+                 an explicit --duration wins)"
+            );
+            Ok(Some(d))
+        }
+        Err(_) => Err(bad_input(format!(
+            "{DURATION_ENV}={text:?}: not a number of seconds (it stands for --duration; \
+             unset it or give e.g. {DURATION_ENV}=1)"
+        ))),
+    }
+}
+
+/// `msg`, with a hint naming [`DURATION_ENV`] when `flag` (the `--duration` given) is `None`,
+/// the variable is set, and `msg` is about the duration (`sim.duration_s`, `--duration`).
+pub(super) fn env_duration_hint(flag: Option<f64>, msg: impl std::fmt::Display) -> String {
+    let msg = msg.to_string();
+    let from_env = flag.is_none()
+        && std::env::var_os(DURATION_ENV).is_some_and(|v| !v.to_string_lossy().trim().is_empty());
+    if from_env && (msg.contains("sim.duration_s") || msg.contains("--duration")) {
+        let value = std::env::var_os(DURATION_ENV).unwrap_or_default();
+        format!(
+            "{msg} (the duration came from {DURATION_ENV}={}: unset it for this command)",
+            value.to_string_lossy().trim()
+        )
+    } else {
+        msg
     }
 }
 

@@ -112,7 +112,10 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    let sets = args.common.sets();
+    let sets = match args.common.sets() {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
     for (flag, v) in [
         ("--threshold", args.threshold),
         ("--settle-band", args.settle_band),
@@ -131,7 +134,7 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
     let config = match Config::load_for_model(&model, args.common.config.config.as_deref(), &sets) {
         Ok((c, _)) => c,
         Err(e) => {
-            return bad_input(e);
+            return bad_input(args.common.duration_hint(e));
         }
     };
     let mut study = match compare::default_study(&model, &config) {

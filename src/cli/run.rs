@@ -65,14 +65,18 @@ impl Observer for Progress {
 }
 
 pub(super) fn run(args: RunArgs) -> u8 {
+    let sets = match args.common.sets() {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
     let loaded = Config::load_for_model(
         &args.common.model,
         args.common.config.config.as_deref(),
-        &args.common.sets(),
+        &sets,
     );
     let (config, preset) = match loaded {
         Ok(c) => c,
-        Err(e) => return super::common::bad_input(e),
+        Err(e) => return super::common::bad_input(args.common.duration_hint(e)),
     };
     super::config::warn_before_run(&args.common.model, &config, args.common.plant);
     if let Err(code) = install_stop_handler() {

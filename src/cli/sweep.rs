@@ -103,7 +103,10 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
     if let Err(code) = install_stop_handler() {
         return code;
     }
-    let sets = args.common.sets();
+    let sets = match args.common.sets() {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
     let random = match (args.random, args.ranges.is_empty()) {
         (None, true) => None,
         (None, false) => {
@@ -200,7 +203,10 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
     bar.finish_and_clear();
     let report = match result {
         Ok(r) => r,
-        Err(e) => return fail(&e),
+        Err(e) => {
+            error(args.common.duration_hint(&e));
+            return e.class().code();
+        }
     };
     sweep_report(report, !args.no_report)
 }
