@@ -5,6 +5,8 @@
 # is ~200 MB and stays in a temp dir). The run is the same as in long_horizon.sh (the
 # diagnostics change nothing in it; tests/ablations.rs checks that).
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release

@@ -9,6 +9,8 @@
 # 600 s (two_link_auto_600s: the long-run target of issue 18).
 # Usage: scripts/any_arm.sh [OUT] (default docs/figures/any_arm). Needs jq.
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release --quiet

@@ -9,6 +9,8 @@
 #
 #   scripts/compare.sh [DURATION_S...]     (default: 4 30 120)
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 cargo build --release
 bin=target/release/smfel

@@ -16,6 +16,8 @@
 #   docs/figures/windup/                law (10) and configs/robust.toml under a torque limit
 # trajectory.csv files stay out of git (.gitignore); rerun this to get them.
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release

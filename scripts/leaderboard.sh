@@ -17,6 +17,8 @@
 # Shardable on several machines that share out/leaderboard (each runs one shard, then one merges):
 #   smfel compare ... --shard K/N     then     smfel compare --merge out/leaderboard/shard-*-of-N --out out/leaderboard
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 levels="${1:-6}"
 duration="${2:-30}"

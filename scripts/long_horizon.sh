@@ -11,6 +11,8 @@
 #   scripts/long_horizon.sh [DURATION_S]   (default 600; ARMS_S=120 for the other arms; about
 #                                          6 minutes on 2 cores)
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 duration="${1:-600}"
 out=docs/figures/long_horizon

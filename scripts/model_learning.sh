@@ -5,6 +5,8 @@
 # (e, de) and on the whole-arm inputs. Writes docs/figures/model_learning/NAME/ (summary.json,
 # the claims table in run.txt) and prints the per-phase table. About a minute on 2 cores.
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release --quiet

@@ -7,6 +7,8 @@
 # (W, tau, e, tau_c, dtau) per joint, and the count of joints meeting all five.
 # Usage: scripts/output_band.sh [OUT] (default docs/figures/any_arm/output_band). Needs jq.
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release --quiet

@@ -31,6 +31,8 @@ if [ "${1:-}" = "--bench" ]; then
     done
     exit 0
 fi
+# The published frames never come from short runs (--bench above honours SMFEL_DURATION).
+unset SMFEL_DURATION
 out=docs/figures/render
 mkdir -p "$out"
 for arm in two_link three_link puma560; do

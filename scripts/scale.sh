@@ -9,6 +9,8 @@
 # SKIP_BENCH=1, SKIP_WALL=1, SKIP_RSS=1 leave those parts (and their files) out.
 # Timings on a busy machine are noisy: the ratios within one run of this script are what count.
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh --bench
 cargo build --release --features arrow >/dev/null

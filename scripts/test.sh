@@ -2,6 +2,8 @@
 # The whole test suite, as CI runs it: set-up, formatting, lints, unit/integration/property
 # tests (MuJoCo headless), a valgrind memcheck of the FFI layer, and a benchmark build.
 set -euo pipefail
+# The tests expect the documented durations: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 
 scripts/setup.sh

@@ -17,6 +17,8 @@
 # shared with other builds (2026-12-17); single runs 19 s (two-link) to 63 s (PUMA) for 420 s.
 # SMFEL_BIN overrides the binary (default target/release/smfel); JOBS the parallel runs (2).
 set -euo pipefail
+# Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release --quiet

@@ -78,7 +78,9 @@ fn blocks(file: &str, text: &str) -> Result<Vec<Block>, String> {
         }
         if let Some(rest) = trimmed.strip_prefix(SKIP_MARK) {
             if let Some((at, _)) = pending_skip {
-                return Err(format!("{file}:{at}: a docs-test skip without its ```sh block"));
+                return Err(format!(
+                    "{file}:{at}: a docs-test skip without its ```sh block"
+                ));
             }
             let reason = rest
                 .trim_end_matches("-->")
@@ -101,10 +103,15 @@ fn blocks(file: &str, text: &str) -> Result<Vec<Block>, String> {
         }
     }
     if let Some((at, _)) = pending_skip {
-        return Err(format!("{file}:{at}: a docs-test skip without its ```sh block"));
+        return Err(format!(
+            "{file}:{at}: a docs-test skip without its ```sh block"
+        ));
     }
     if let Some((_, first, _)) = fence {
-        return Err(format!("{file}:{}: a fence that is never closed", first - 1));
+        return Err(format!(
+            "{file}:{}: a fence that is never closed",
+            first - 1
+        ));
     }
     Ok(out)
 }
@@ -132,7 +139,11 @@ fn copy_tracked(root: &Path, dest: &Path) {
         .current_dir(root)
         .output()
         .expect("git runs");
-    assert!(listed.status.success(), "git ls-files failed in {}", root.display());
+    assert!(
+        listed.status.success(),
+        "git ls-files failed in {}",
+        root.display()
+    );
     for name in listed.stdout.split(|b| *b == 0).filter(|n| !n.is_empty()) {
         let rel = Path::new(std::str::from_utf8(name).expect("UTF-8 file names"));
         let from = root.join(rel);
@@ -366,15 +377,129 @@ fn a_failing_block_names_its_page_line_and_command() {
     );
 
     for (bad, why) in [
-        ("<!-- docs-test: skip -->\n```sh\ntrue\n```\n", "needs a reason"),
-        ("<!-- docs-test: skip — slow -->\n```text\nx\n```\n", "not a ```text"),
-        ("<!-- docs-test: skip — slow -->\nprose\n```sh\ntrue\n```\n", "right before"),
+        (
+            "<!-- docs-test: skip -->\n```sh\ntrue\n```\n",
+            "needs a reason",
+        ),
+        (
+            "<!-- docs-test: skip — slow -->\n```text\nx\n```\n",
+            "not a ```text",
+        ),
+        (
+            "<!-- docs-test: skip — slow -->\nprose\n```sh\ntrue\n```\n",
+            "right before",
+        ),
         ("```sh\ntrue\n", "never closed"),
     ] {
         let e = blocks("docs/z.md", bad).expect_err(bad);
         assert!(e.starts_with("docs/z.md:") && e.contains(why), "{bad}: {e}");
     }
-    let ok = blocks("docs/z.md", "<!-- docs-test: skip — takes an hour -->\n```sh\nsleep 3600\n```\n")
-        .expect("parses");
+    let ok = blocks(
+        "docs/z.md",
+        "<!-- docs-test: skip — takes an hour -->\n```sh\nsleep 3600\n```\n",
+    )
+    .expect("parses");
     assert_eq!(ok[0].skip.as_deref(), Some("takes an hour"));
+}
+
+/// `SMFEL_DURATION` stands for `--duration` where none is given: applied, noted on stderr,
+/// recorded in `summary.json`; the flag wins; phases and bad values are refused naming it.
+#[test]
+fn smfel_duration_stands_for_a_missing_duration_flag() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let smfel = |env: &str, args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_smfel"))
+            .args(args)
+            .current_dir(root)
+            .env("SMFEL_DURATION", env)
+            .output()
+            .expect("smfel runs")
+    };
+    let duration = |dir: &Path| -> f64 {
+        let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+        let v: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        v["config"]["sim"]["duration_s"]
+            .as_f64()
+            .expect("duration_s")
+    };
+    let a = tmp.path().join("a");
+    let out = smfel(
+        "0.25",
+        &[
+            "run",
+            "--no-baseline",
+            "--no-plots",
+            "--out",
+            a.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("note: SMFEL_DURATION=0.25: --duration 0.25"),
+        "{stderr}"
+    );
+    assert_eq!(duration(&a), 0.25);
+    let b = tmp.path().join("b");
+    let out = smfel(
+        "0.25",
+        &[
+            "run",
+            "--no-baseline",
+            "--no-plots",
+            "--duration",
+            "0.5",
+            "--out",
+            b.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{out:?}");
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("SMFEL_DURATION"));
+    assert_eq!(duration(&b), 0.5);
+    // Empty is unset: the preset's 4 s.
+    let c = tmp.path().join("c");
+    let out = smfel(
+        "",
+        &[
+            "run",
+            "--no-baseline",
+            "--no-plots",
+            "--out",
+            c.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{out:?}");
+    assert_eq!(duration(&c), 4.0);
+    for (env, args, says) in [
+        (
+            "abc",
+            vec!["run"],
+            "SMFEL_DURATION=\"abc\": not a number of seconds",
+        ),
+        (
+            "2",
+            vec!["run", "--config", "configs/model_learning_two_link.toml"],
+            "the phases last 280 s",
+        ),
+        (
+            "-1",
+            vec!["sweep", "--param", "nn.alpha", "--values", "25"],
+            "SMFEL_DURATION=-1",
+        ),
+        (
+            "0",
+            vec!["bench"],
+            "the duration came from SMFEL_DURATION=0",
+        ),
+    ] {
+        let mut args = args.clone();
+        let d = tmp.path().join(format!("refused{}", env.len()));
+        args.extend(["--out", d.to_str().unwrap()]);
+        let out = smfel(env, &args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+        assert!(stderr.contains("SMFEL_DURATION"), "{args:?}: {stderr}");
+    }
 }

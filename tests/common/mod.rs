@@ -18,6 +18,8 @@ pub fn smfel() -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_smfel"));
     cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
     cmd.env_remove("RUST_BACKTRACE");
+    // A user's short-run switch would change every run's duration (docs/commands.md).
+    cmd.env_remove("SMFEL_DURATION");
     cmd
 }
 
