@@ -485,7 +485,12 @@ fn smfel_duration_stands_for_a_missing_duration_flag() {
         (
             "-1",
             vec!["sweep", "--param", "nn.alpha", "--values", "25"],
-            "SMFEL_DURATION=-1",
+            "the duration came from SMFEL_DURATION=-1",
+        ),
+        (
+            "-1",
+            vec!["compare"],
+            "the duration came from SMFEL_DURATION=-1",
         ),
         (
             "0",
@@ -494,7 +499,9 @@ fn smfel_duration_stands_for_a_missing_duration_flag() {
         ),
     ] {
         let mut args = args.clone();
-        let d = tmp.path().join(format!("refused{}", env.len()));
+        let d = tmp
+            .path()
+            .join(format!("refused_{}_{}", args[0], env.len()));
         args.extend(["--out", d.to_str().unwrap()]);
         let out = smfel(env, &args);
         let stderr = String::from_utf8_lossy(&out.stderr);
