@@ -4,6 +4,8 @@
 # α = 25) on seeds 1-3 and for the default preset (5 neurons in ±0.1, α = 300).
 # Usage: scripts/effective_gain.sh [OUT] (default out/effective_gain).
 set -euo pipefail
+# Its numbers are docs/results.md's: SMFEL_DURATION (docs/commands.md) would shorten the 4 s runs.
+unset SMFEL_DURATION
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 cargo build --release --quiet

@@ -165,6 +165,11 @@ fn shims(dir: &Path, binary: &Path) {
 # docs test: cargo mapped to the binary the test was built with ({bin})
 case "${{1:-}}" in
   run)
+    case " $* " in
+      *" --example "*|*" --bin "*|*" -p "*|*" --package "*|*" --manifest-path "*)
+        echo "docs test: \`cargo $*\` runs another program than smfel, which the test does not build; mark the block <!-- docs-test: skip — why -->" >&2
+        exit 127 ;;
+    esac
     while [ $# -gt 0 ] && [ "$1" != "--" ]; do shift; done
     [ $# -gt 0 ] && shift
     exec smfel "$@" ;;
@@ -365,7 +370,7 @@ fn a_failing_block_names_its_page_line_and_command() {
     // The mapped commands: `cargo run --release -- ARGS` is the binary, `cargo install` is not.
     let mapped = blocks(
         "docs/y.md",
-        "```sh\ncargo run --release -- --version | grep -q MuJoCo\nsmfel --version\ncargo install --path .\n```\n",
+        "```sh\ncargo run --release -- --version | grep -q MuJoCo\nsmfel --version\ncargo install --path .\n```\n```sh\ncargo run --release --example paper -- x\n```\n",
     )
     .expect("parses");
     let failure = run_blocks(tmp.path(), &shim_dir, "1", &mapped)
@@ -373,6 +378,13 @@ fn a_failing_block_names_its_page_line_and_command() {
         .expect("cargo install is not mapped");
     assert!(
         failure.starts_with("docs/y.md:4: `cargo install --path .` failed"),
+        "{failure}"
+    );
+    let failure = run_blocks(tmp.path(), &shim_dir, "1", &mapped[1..])
+        .failure
+        .expect("an example is not the binary");
+    assert!(
+        failure.starts_with("docs/y.md:7: `cargo run --release --example paper -- x` failed"),
         "{failure}"
     );
 
