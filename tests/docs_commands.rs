@@ -46,10 +46,11 @@ const SKIP_MARK: &str = "<!-- docs-test: skip";
 fn blocks(file: &str, text: &str) -> Result<Vec<Block>, String> {
     let mut out = Vec::new();
     let mut pending_skip: Option<(usize, String)> = None;
-    let mut fence: Option<(String, usize, String)> = None; // (info, first line, body)
+    // (info, first line, body, the fence's indentation, which CommonMark strips from the body)
+    let mut fence: Option<(String, usize, String, usize)> = None;
     for (i, line) in text.lines().enumerate() {
         let n = i + 1;
-        if let Some((info, first, body)) = &mut fence {
+        if let Some((info, first, body, indent)) = &mut fence {
             if line.trim_start().starts_with("```") && line.trim() == "```" {
                 if info == "sh" {
                     out.push(Block {
@@ -66,14 +67,16 @@ fn blocks(file: &str, text: &str) -> Result<Vec<Block>, String> {
                 }
                 fence = None;
             } else {
-                body.push_str(line);
+                let spaces = line.len() - line.trim_start_matches(' ').len();
+                body.push_str(&line[spaces.min(*indent)..]);
                 body.push('\n');
             }
             continue;
         }
         let trimmed = line.trim();
         if let Some(info) = trimmed.strip_prefix("```") {
-            fence = Some((info.trim().to_string(), n + 1, String::new()));
+            let indent = line.len() - line.trim_start_matches(' ').len();
+            fence = Some((info.trim().to_string(), n + 1, String::new(), indent));
             continue;
         }
         if let Some(rest) = trimmed.strip_prefix(SKIP_MARK) {
@@ -107,7 +110,7 @@ fn blocks(file: &str, text: &str) -> Result<Vec<Block>, String> {
             "{file}:{at}: a docs-test skip without its ```sh block"
         ));
     }
-    if let Some((_, first, _)) = fence {
+    if let Some((_, first, _, _)) = fence {
         return Err(format!(
             "{file}:{}: a fence that is never closed",
             first - 1
@@ -406,6 +409,12 @@ fn a_failing_block_names_its_page_line_and_command() {
         let e = blocks("docs/z.md", bad).expect_err(bad);
         assert!(e.starts_with("docs/z.md:") && e.contains(why), "{bad}: {e}");
     }
+    let nested = blocks(
+        "docs/n.md",
+        "1. Step\n\n   ```sh\n   cat > f <<'EOF'\n     x\n   EOF\n   ```\n",
+    )
+    .expect("parses");
+    assert_eq!(nested[0].text, "cat > f <<'EOF'\n  x\nEOF\n");
     let ok = blocks(
         "docs/z.md",
         "<!-- docs-test: skip — takes an hour -->\n```sh\nsleep 3600\n```\n",
