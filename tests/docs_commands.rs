@@ -478,6 +478,23 @@ fn smfel_duration_stands_for_a_missing_duration_flag() {
     assert!(out.status.success(), "{out:?}");
     assert!(!String::from_utf8_lossy(&out.stderr).contains("SMFEL_DURATION"));
     assert_eq!(duration(&b), 0.5);
+    // A --set of the duration is the command line too.
+    let e = tmp.path().join("e");
+    let out = smfel(
+        "0.25",
+        &[
+            "run",
+            "--no-baseline",
+            "--no-plots",
+            "--set",
+            "sim.duration_s=0.5",
+            "--out",
+            e.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{out:?}");
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("SMFEL_DURATION"));
+    assert_eq!(duration(&e), 0.5);
     // Empty is unset: the preset's 4 s.
     let c = tmp.path().join("c");
     let out = smfel(

@@ -30,8 +30,9 @@ pub(super) struct ExperimentArgs {
     pub(super) model: PathBuf,
     #[command(flatten)]
     pub(super) config: ConfigArgs,
-    /// Simulated seconds (overrides sim.duration_s). Without it, the environment variable
-    /// SMFEL_DURATION, when set and not empty, stands for it (a note on stderr says so).
+    /// Simulated seconds (overrides sim.duration_s). Without it (and without a --set
+    /// sim.duration_s), the environment variable SMFEL_DURATION, when set and not empty,
+    /// stands for it (a note on stderr says so).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub(super) duration: Option<f64>,
     /// Overwrite results already in the output folder.
@@ -63,10 +64,14 @@ impl ExperimentArgs {
     /// already reported.
     pub(super) fn sets(&self) -> Result<Vec<String>, u8> {
         let mut sets = self.config.sets.clone();
-        if let Some(d) = self
-            .duration
-            .map_or_else(duration_from_env, |d| Ok(Some(d)))?
-        {
+        // The command line wins over the environment: `--duration`, and a `--set
+        // sim.duration_s=…` too.
+        let duration = match self.duration {
+            Some(d) => Some(d),
+            None if self.sets_duration() => None,
+            None => duration_from_env()?,
+        };
+        if let Some(d) = duration {
             sets.push(format!("sim.duration_s={d:?}"));
         }
         if self.no_baseline {
@@ -84,15 +89,26 @@ impl ExperimentArgs {
         Ok(sets)
     }
 
+    /// Whether a `--set` gives `sim.duration_s`.
+    fn sets_duration(&self) -> bool {
+        self.config.sets.iter().any(|s| {
+            s.split_once('=')
+                .is_some_and(|(k, _)| k.trim() == "sim.duration_s")
+        })
+    }
+
     /// `msg` with a hint when it is about `sim.duration_s` and [`DURATION_ENV`] gave it.
     pub(super) fn duration_hint(&self, msg: impl std::fmt::Display) -> String {
+        if self.sets_duration() {
+            return msg.to_string();
+        }
         env_duration_hint(self.duration, msg)
     }
 }
 
 /// The environment variable that stands for `--duration S` of `run`, `sweep`, `compare` and
 /// `bench` when the flag is not given: short runs of every documented command
-/// (tests/docs_commands.rs). An explicit `--duration` wins; the applied duration is what
+/// (tests/docs_commands.rs). The command line wins (`--duration`, `--set sim.duration_s`); the applied duration is what
 /// `summary.json` records (`config.sim.duration_s`).
 pub(super) const DURATION_ENV: &str = "SMFEL_DURATION";
 
