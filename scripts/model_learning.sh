@@ -46,3 +46,10 @@ for name in gradient_arm gradient_arm_30s gradient_arm_120s law10_e_de law10_arm
     echo "== $name"
     grep -E "model was learned|predicts the inverse" "$out/$name/run.txt" || true
 done
+# The RBF network's centres and width (issue 17: they were one untuned setting): the gradient law
+# on 50, 200 and 800 seeded random centres, widths 0.25-2 (scaled-input units) and two learning
+# rates, the same phases (docs/figures/model_learning/rbf_sweep/sweep.csv; about 10 minutes).
+"$bin" sweep models/two_link.xml --config configs/model_learning_two_link.toml \
+    --set 'nn.network="rbf"' --param nn.rbf_width --values 0.25,0.5,1,2 \
+    --param nn.hidden --values 50,200,800 --param nn.eta --values 0.03,0.3 \
+    --log-format none --force --out "$out/rbf_sweep" > "$out/rbf_sweep.txt" 2>&1

@@ -252,3 +252,52 @@ fn the_output_band_is_a_key_and_a_point_band_scales_every_joint() {
         );
     }
 }
+
+/// Condition (11)'s design check reads each joint's own projection bound B_W2 when
+/// `projection_b_w2 = "auto"` scales it (the user arm's light wrist gets less than the base 2 N m),
+/// not the config's scalar base.
+#[test]
+fn condition_11_reads_each_joints_own_auto_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_smfel"))
+        .args([
+            "run",
+            "models/user_arm.xml",
+            "--config",
+            "configs/auto.toml",
+        ])
+        .args([
+            "--duration",
+            "0.5",
+            "--no-plots",
+            "--no-baseline",
+            "--log-format",
+            "none",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .env_remove("SMFEL_DURATION")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    let joints = s["design"]["joints"].as_array().unwrap();
+    let theorem = s["theorem"].as_array().unwrap();
+    assert_eq!(joints.len(), theorem.len());
+    for (j, t) in joints.iter().zip(theorem) {
+        assert_eq!(t["design"]["b_w2"], j["projection_b_w2"], "{t}");
+    }
+    assert!(
+        joints
+            .iter()
+            .any(|j| j["projection_b_w2"].as_f64() != Some(2.0)),
+        "a joint with its own bound"
+    );
+}

@@ -50,7 +50,7 @@
 //!   output layer, its initial error and its ceiling scale with the torque the joint needs.
 //!   Identity (15) then has the bracket β_j = 1 + s_j² (β − 1) (every w2_i² scales by s_j²),
 //!   and α_j = κ ρ_j / β_j keeps the effective gain α_j β_j = κ ρ_j. Condition (11)'s design
-//!   check (`theorem`) still reads the scalar B_W2 = 2 N m of the config echo.
+//!   check (`theorem[j].design`) reads joint j's own B_W2 = 2 N m × s_j.
 //! * A joint whose reference needs almost no torque change (ρ_j below max |τ*_j| / 10 s, e.g. a
 //!   joint held still against gravity) uses ρ_j = max |τ*_j| / [`SETTLE_S`], and never less than
 //!   [`RATE_FLOOR`], so that α and δ stay positive.

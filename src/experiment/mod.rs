@@ -196,15 +196,23 @@ impl RunReport {
     }
 }
 
-/// Condition (11) with the design bounds of `nn.robust`'s projection, when it is on.
-fn design_check(check: TheoremCheck, config: &Config) -> TheoremCheck {
+/// Condition (11) of joint `joint` with the design bounds of `nn.robust`'s projection, when it
+/// is on: B_W2 is the joint's own when `projection_b_w2 = "auto"` scales it per joint
+/// (`design.joints[j].projection_b_w2`; the config's scalar is then only the base).
+fn design_check(check: TheoremCheck, config: &Config, joint: usize) -> TheoremCheck {
     let Some(robust) = &config.nn.robust else {
         return check;
     };
     match robust.design_bounds() {
-        Some(design) => {
+        Some((b_w1, b_w2)) => {
+            let b_w2 = config
+                .design
+                .as_ref()
+                .filter(|d| d.auto.iter().any(|k| k == "nn.robust.projection_b_w2"))
+                .and_then(|d| d.joints.get(joint))
+                .map_or(b_w2, |j| j.projection_b_w2);
             let alpha = robust.alpha_min.unwrap_or(check.alpha).min(check.alpha);
-            check.with_design(design, config.nn.activation.max_slope(), alpha)
+            check.with_design((b_w1, b_w2), config.nn.activation.max_slope(), alpha)
         }
         None => check,
     }
@@ -634,7 +642,8 @@ fn execute(
             .zip(&joint_metrics)
             .zip(bound.alpha.iter())
             .map(|((b, m), alpha)| TheoremCheck::new(*b, config.nn.hidden, *alpha, m))
-            .map(|c| design_check(c, config))
+            .enumerate()
+            .map(|(j, c)| design_check(c, config, j))
             .collect()
     });
     let baseline = match &status {
