@@ -57,6 +57,11 @@ pub(super) struct CompareArgs {
     /// With --levels: write every cell's trajectory too (off: log.trajectory = "none").
     #[arg(long)]
     keep_cells: bool,
+    /// Write every cell's trajectory with every control step (--log-every 1); by default a
+    /// study logs one row per 10 ms of simulated time unless log.every or log.trajectory is
+    /// given (metrics, claims and figures use every step either way).
+    #[arg(long, conflicts_with = "log_every")]
+    keep_trajectories: bool,
     /// With --levels: run only shard K of N of the cells (i mod N = K-1); join the shards with
     /// --merge.
     #[arg(long, value_name = "K/N")]
@@ -112,7 +117,13 @@ pub(super) fn compare(args: CompareArgs) -> u8 {
         Ok(s) => s,
         Err(e) => return bad_input(e),
     };
-    let sets = args.common.sets();
+    if args.keep_trajectories && args.levels.is_some() && !args.keep_cells {
+        return bad_input("--keep-trajectories with --levels goes with --keep-cells (without it no cell writes a trajectory)");
+    }
+    let mut sets = args.common.sets();
+    if args.keep_trajectories {
+        sets.push("log.every=1".into());
+    }
     for (flag, v) in [
         ("--threshold", args.threshold),
         ("--settle-band", args.settle_band),

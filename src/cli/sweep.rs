@@ -68,6 +68,11 @@ pub(super) struct SweepArgs {
     /// Write no report.html (neither the study's page nor the points' pages).
     #[arg(long)]
     no_report: bool,
+    /// Write every point's trajectory with every control step (--log-every 1); by default a
+    /// study logs one row per 10 ms of simulated time unless log.every or log.trajectory is
+    /// given (metrics, claims and figures use every step either way).
+    #[arg(long, conflicts_with = "log_every")]
+    keep_trajectories: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -103,7 +108,10 @@ pub(super) fn sweep(args: SweepArgs) -> u8 {
     if let Err(code) = install_stop_handler() {
         return code;
     }
-    let sets = args.common.sets();
+    let mut sets = args.common.sets();
+    if args.keep_trajectories {
+        sets.push("log.every=1".into());
+    }
     let random = match (args.random, args.ranges.is_empty()) {
         (None, true) => None,
         (None, false) => {

@@ -7,7 +7,8 @@
 //! * A cell's config is the model's config (defaults, preset, `--config`, the study's `set`
 //!   and `--set`), with `sim.controller`, `nn.seed` = the seed, the scenario's tables (their
 //!   own seeds replaced by the cell's seed) and `sim.baseline = false` (the PD-alone
-//!   comparison run is one of the cells already).
+//!   comparison run is one of the cells already); its trajectory is logged every 10 ms
+//!   unless a layer chose `log.every` or `log.trajectory` ([`engine::decimate_cell_log`]).
 //! * `compare.csv`: one row per controller × scenario × seed × joint, the figures of
 //!   [`crate::log::robustness`] after `metrics.transient_s`, the cell's status, whether it
 //!   diverged, and the actuators' saturation share when that scenario is on. A diverged cell
@@ -660,6 +661,9 @@ fn run_study(
             // record that.
             config.nn.robust = None;
         }
+        // Rows every 10 ms unless a layer chose `log.every` or `log.trajectory`.
+        engine::decimate_cell_log(&mut config, &opts.model, opts.config.as_deref(), &cell_sets)
+            .map_err(cfg_err)?;
         config.validate(&config.origin.clone()).map_err(cfg_err)?;
         Ok(RunOptions {
             model: opts.model.clone(),

@@ -16,6 +16,10 @@
 //!   study folder.
 //! * **Statuses**: [`CellStatus`], serialized as the strings of the tables (`completed`,
 //!   `diverged`, `interrupted`, `output_failed`, `failed`, `skipped`).
+//! * **Trajectories**: [`decimate_cell_log`] logs a cell's trajectory every
+//!   [`CELL_LOG_PERIOD_S`] of simulated time unless a layer of its config chose `log.every`
+//!   or `log.trajectory` (the metrics, claims and figures still see every step).
+//! * **Missing numbers**: [`NO_VALUE`], what a table's numeric cell reads when it has none.
 
 use std::collections::HashSet;
 use std::ffi::OsString;
@@ -28,6 +32,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::config::{Config, ConfigError};
 use crate::experiment::{RunError, RunOptions, Setup};
 use crate::output::{OutputDir, OutputError};
 use crate::plant::ModelError;
@@ -174,6 +179,72 @@ pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .map(|s| s.to_string())
         .or_else(|| payload.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "a panic without a message".into())
+}
+
+/// The simulated time (s) between two rows of a study cell's trajectory log when no layer of
+/// its config chose: 10 ms, 100 rows per second. The metrics, the claims, the figures and the
+/// study's tables see every step whatever the log keeps; what reads the file itself does not
+/// need more: `smfel render` draws at 30 frames/s (33 ms apart, so every frame is within 5 ms
+/// of a row), and the paper's reference (24) and its ±1 mrad errors vary over hundreds of ms.
+/// A default `smfel compare` study writes a tenth of the bytes it wrote with every step.
+pub const CELL_LOG_PERIOD_S: f64 = 0.010;
+
+/// The `log.every` of a study cell whose config chose none: one row per
+/// [`CELL_LOG_PERIOD_S`] with the control period `dt_s` (10 for the default 1 ms), at least 1.
+pub fn cell_log_every(dt_s: f64) -> u64 {
+    let n = (CELL_LOG_PERIOD_S / dt_s).round();
+    if n.is_finite() && n >= 1.0 {
+        n as u64
+    } else {
+        1
+    }
+}
+
+/// Decimates a study cell's trajectory log: `config` (the cell's config, loaded from the
+/// defaults, `model`'s preset, the `file` and the `sets`, as [`Config::load_for_model`] does)
+/// gets `log.every` = [`cell_log_every`] unless one of those layers other than the built-in
+/// defaults gave `log.every` or `log.trajectory` (`--log-every`, `--log-format`,
+/// `--keep-trajectories`, a `--set`, a preset or a config file): the user's choice wins.
+/// `summary.json` records the value applied (`config.log.every`).
+pub fn decimate_cell_log(
+    config: &mut Config,
+    model: &Path,
+    file: Option<&Path>,
+    sets: &[String],
+) -> Result<(), ConfigError> {
+    let origins = Config::layer_origins(model, file, sets)?;
+    let chosen = ["log.every", "log.trajectory"]
+        .iter()
+        .any(|k| origins.get(*k).is_some_and(|layer| layer != "defaults"));
+    if !chosen {
+        config.log.every = cell_log_every(config.sim.dt_s);
+    }
+    Ok(())
+}
+
+/// What a numeric cell of a study table (`sweep.csv`, `sweep_long.csv`, `compare.csv`,
+/// `compare_summary.csv`, `robustness.csv`, `leaderboard.csv`) reads when it has no value (a
+/// metric a controller does not have, a cell that did not run): `NaN`, which pandas and polars
+/// both read as a float (an empty cell makes polars type a column whose first rows are empty
+/// as text). Readers of these tables take `NaN` and an empty cell (written before) alike as
+/// no value.
+pub const NO_VALUE: &str = "NaN";
+
+/// A numeric cell of a study table: the number in full precision (ryu), [`NO_VALUE`] for none.
+pub fn number_cell(v: Option<f64>) -> String {
+    v.map_or_else(
+        || NO_VALUE.to_string(),
+        |v| ryu::Buffer::new().format(v).to_string(),
+    )
+}
+
+/// A numeric cell read back: `None` for an empty cell or `NaN` ([`NO_VALUE`], or a NaN
+/// written as a number), the number otherwise, `Err` for text that is no number.
+pub fn parse_number_cell(cell: &str) -> Result<Option<f64>, std::num::ParseFloatError> {
+    if cell.is_empty() {
+        return Ok(None);
+    }
+    cell.parse::<f64>().map(|v| (!v.is_nan()).then_some(v))
 }
 
 /// Builds everything `run`'s experiment builds before its loop (a model path the summary can

@@ -32,6 +32,9 @@
 //!   the points are made from their index ([`SweepPoints`]), each point's config is resolved,
 //!   checked and dropped before anything runs, and resolved again when its run starts; a
 //!   finished run leaves only its row.
+//! * Each point's trajectory is logged every 10 ms unless a layer (or a swept key) chose
+//!   `log.every` or `log.trajectory` ([`engine::decimate_cell_log`]; `--keep-trajectories`
+//!   keeps every step).
 //! * Random search, shards and their merge: see [`scale`]; the points and their
 //!   folders: [`points`](super::points); the parallel runs: [`engine`].
 
@@ -296,7 +299,11 @@ fn sweep_limited(
         let point = points.point(i);
         let mut sets = opts.sets.clone();
         sets.extend(point.iter().map(|(k, v)| format!("{k}={v}")));
-        let (config, preset) = Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)?;
+        let (mut config, preset) =
+            Config::load_for_model(&opts.model, opts.config.as_deref(), &sets)?;
+        // Rows every 10 ms unless a layer (or the swept key) chose `log.every` or
+        // `log.trajectory`.
+        engine::decimate_cell_log(&mut config, &opts.model, opts.config.as_deref(), &sets)?;
         let run = RunOptions {
             model: opts.model.clone(),
             config,
