@@ -550,7 +550,11 @@ fn read_rows(text: &str) -> Result<Vec<SweepRow>, String> {
         let get = |c: Option<usize>| c.and_then(|c| r.get(c)).unwrap_or("").to_string();
         let nums = |cols: &[usize]| -> Vec<Option<f64>> {
             cols.iter()
-                .map(|&c| r.get(c).and_then(|v| v.parse().ok()))
+                .map(|&c| {
+                    // No value: `NaN`, or empty as older shards wrote it.
+                    r.get(c)
+                        .and_then(|v| engine::parse_number_cell(v).ok().flatten())
+                })
                 .collect()
         };
         let (p, v) = (get(param), get(value));

@@ -484,10 +484,8 @@ fn level_cells(records: &[Vec<String>]) -> Result<Vec<LevelCell>, String> {
         let magnitude = get(3).parse().map_err(|_| bad("magnitude"))?;
         let seed = get(5).parse().map_err(|_| bad("seed"))?;
         let state = CellStatus::parse(get(status)).ok_or_else(|| bad("status"))?;
-        let e: Option<f64> = match get(rms) {
-            "" => None,
-            v => Some(v.parse().map_err(|_| bad("rms_e_rad"))?),
-        };
+        // No value: `NaN`, or empty as written before (a merge of older shards).
+        let e = engine::parse_number_cell(get(rms)).map_err(|_| bad("rms_e_rad"))?;
         let same = cells.last().is_some_and(|c| {
             c.controller == get(0)
                 && c.criterion == get(1)
@@ -743,11 +741,24 @@ pub fn merge_levels(
             .iter()
             .map(String::from)
             .collect();
-        let records: Vec<Vec<String>> = reader
+        let mut records: Vec<Vec<String>> = reader
             .records()
             .map(|r| r.map(|r| r.iter().map(String::from).collect()))
             .collect::<Result<_, _>>()
             .map_err(|e| usage(format!("{}: {e}", csv_path.display())))?;
+        // A shard of an older smfel wrote no value as an empty cell: the merge writes `NaN`,
+        // as the whole study does now.
+        let numeric: Vec<bool> = robustness_columns()
+            .iter()
+            .map(|c| super::NUMBER_COLUMNS.contains(c))
+            .collect();
+        for record in &mut records {
+            for (cell, &numeric) in record.iter_mut().zip(&numeric) {
+                if numeric && cell.is_empty() {
+                    *cell = engine::NO_VALUE.to_string();
+                }
+            }
+        }
         match &header {
             None => header = Some(head),
             Some(h) if *h == head => {}

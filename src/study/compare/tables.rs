@@ -73,12 +73,29 @@ pub fn summarise(study: &Study, cells: &[Cell], threshold_rad: f64) -> Vec<Summa
     rows
 }
 
+/// A numeric cell: the number, or `NaN` ([`engine::NO_VALUE`]) where there is none.
 fn num(v: Option<f64>) -> String {
-    v.map_or(String::new(), |v| {
-        let mut b = ryu::Buffer::new();
-        b.format(v).to_string()
-    })
+    engine::number_cell(v)
 }
+
+/// The numeric columns of `compare.csv` (and of `robustness.csv`) that can have no value: a
+/// cell that did not run has no joint and no metrics, a controller without τc has no τc
+/// share, a run without saturation has none. They read `NaN` then.
+pub const NUMBER_COLUMNS: [&str; 13] = [
+    "joint",
+    "rms_e_rad",
+    "max_abs_e_rad",
+    "iae_rad_s",
+    "ise_rad2_s",
+    "itae_rad_s2",
+    "max_abs_tau_nm",
+    "effort_nm2_s",
+    "energy_j",
+    "smoothness_nm",
+    "tau_c_share",
+    "settling_time_s",
+    "saturation_share",
+];
 
 /// The columns of `compare.csv`.
 pub const LONG_COLUMNS: [&str; 20] = [
@@ -104,7 +121,8 @@ pub const LONG_COLUMNS: [&str; 20] = [
     "reason",
 ];
 
-/// A cell's rows of `compare.csv`: one per joint (one empty row for a cell that did not run).
+/// A cell's rows of `compare.csv`: one per joint (one row without a joint or metrics, `NaN`,
+/// for a cell that did not run).
 pub(super) fn long_rows(c: &Cell) -> Vec<[String; 20]> {
     {
         let joints: Vec<Option<&RobustJoint>> = if c.joints.is_empty() {
@@ -125,7 +143,7 @@ pub(super) fn long_rows(c: &Cell) -> Vec<[String; 20]> {
                     if m.is_some() {
                         (j + 1).to_string()
                     } else {
-                        String::new()
+                        engine::NO_VALUE.to_string()
                     },
                     c.status.name().to_string(),
                     c.diverged().to_string(),

@@ -11,7 +11,8 @@ use crate::sim::WriteError;
 use crate::study::engine::{self, CellStatus};
 use crate::study::points::{param_and_value, Point};
 
-/// One row of `sweep.csv` (empty cells where a metric does not exist). Per-joint metrics
+/// One row of `sweep.csv` (`NaN` where a metric does not exist, an empty cell where the
+/// Theorem 2.2 check does not). Per-joint metrics
 /// have one entry per joint; the CSV numbers them `rms_e1_rad, rms_e2_rad, …`.
 #[derive(Debug, Clone, PartialEq)]
 #[allow(missing_docs)]
@@ -63,16 +64,18 @@ pub fn sweep_columns(grid_keys: &[String], dof: usize) -> Vec<String> {
 
 impl SweepRow {
     /// The row's cells, in the order of [`sweep_columns`] for `dof` joints (a failed point has
-    /// no per-joint values: its cells are empty); `grid` adds one cell per key.
+    /// no per-joint values: its numeric cells read `NaN`, its booleans are empty); `grid` adds
+    /// one cell per key.
     pub fn cells(&self, grid: bool, dof: usize) -> Vec<String> {
-        let num = |v: &Option<f64>| v.map(|v| ryu::Buffer::new().format(v).to_string());
+        let num = |v: &Option<f64>| engine::number_cell(*v);
         let mut cells = vec![self.param.clone(), self.value.clone()];
         if grid {
             cells.extend(self.point.iter().map(|(_, v)| v.clone()));
         }
         cells.extend([self.status.name().to_string(), self.rows.to_string()]);
-        let padded = |mut group: Vec<String>| {
-            group.resize(dof, String::new());
+        // No number: `NaN`; no boolean: empty.
+        let padded = |mut group: Vec<String>, none: &str| {
+            group.resize(dof, none.to_string());
             group
         };
         for group in [
@@ -81,21 +84,18 @@ impl SweepRow {
             &self.tau_c_eliminated_from_s,
             &self.hitting_time_s,
         ] {
-            cells.extend(padded(
-                group.iter().map(|v| num(v).unwrap_or_default()).collect(),
-            ));
+            cells.extend(padded(group.iter().map(num).collect(), engine::NO_VALUE));
         }
         cells.extend(padded(
             self.condition_11_holds
                 .iter()
                 .map(|v| v.map(|b| b.to_string()).unwrap_or_default())
                 .collect(),
+            "",
         ));
         cells.extend(padded(
-            self.pd_rms_e_rad
-                .iter()
-                .map(|v| num(v).unwrap_or_default())
-                .collect(),
+            self.pd_rms_e_rad.iter().map(num).collect(),
+            engine::NO_VALUE,
         ));
         cells.push(self.folder.clone());
         cells.push(self.error.clone());
@@ -259,6 +259,16 @@ pub(super) fn write_rows(
     )
 }
 
+/// Whether a `summary.json` value can be a number's: a number, `null`, or one of the strings
+/// NaN and ±∞ are written as (`"NaN"`, `"inf"`, `"-inf"`).
+fn numeric_value(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Number(_) | serde_json::Value::Null => true,
+        serde_json::Value::String(s) => matches!(s.as_str(), "NaN" | "inf" | "-inf"),
+        _ => false,
+    }
+}
+
 /// The cells of one `summary.json` value: numbers at full precision, booleans as
 /// `true`/`false`, strings as written (`"NaN"`), null and the rest empty.
 fn long_cell(v: &serde_json::Value) -> String {
@@ -279,7 +289,8 @@ fn long_cell(v: &serde_json::Value) -> String {
 /// the points, in the order first seen), `pd_` and the key for the PD-alone baseline's, the
 /// Theorem 2.2 check's `condition_11_holds`, and `folder`. Read from each point's folder, so a
 /// merge of shards writes what one machine writes; a point without a summary (failed,
-/// skipped) has `dof` rows of empty metrics.
+/// skipped) has `dof` rows without metrics. A numeric cell without a value (a `null` of the
+/// summary, a metric a point does not have) reads `NaN`; a boolean or text cell is empty.
 pub(in crate::study) fn write_long(
     out: &mut OutputDir,
     grid_keys: &[String],
@@ -317,6 +328,21 @@ pub(in crate::study) fn write_long(
             }
         }
     }
+    // A key whose every value is a number's (or null) is a numeric column: where it has no
+    // value its cell reads `NaN`, so that pandas and polars type it as a float; a boolean or
+    // text key's missing cells stay empty.
+    let numeric = |key: &str, pointer: &str| {
+        summaries.iter().flatten().all(|s| {
+            objects(s, pointer)
+                .iter()
+                .all(|m| m.get(key).is_none_or(numeric_value))
+        })
+    };
+    let metric_numeric: Vec<bool> = metric_keys.iter().map(|k| numeric(k, "/metrics")).collect();
+    let pd_numeric: Vec<bool> = pd_keys
+        .iter()
+        .map(|k| numeric(k, "/baseline/metrics"))
+        .collect();
     let mut header: Vec<String> = vec!["param".into(), "value".into()];
     header.extend(grid_keys.iter().cloned());
     header.extend(["status", "joint", "joint_name"].map(String::from));
@@ -351,15 +377,22 @@ pub(in crate::study) fn write_long(
             cells.push(row.status.name().to_string());
             cells.push((j + 1).to_string());
             cells.push(names.get(j).cloned().unwrap_or_default());
-            let of = |list: &[serde_json::Map<String, Value>], k: &str| {
-                list.get(j)
-                    .and_then(|m| m.get(k))
-                    .map(long_cell)
-                    .unwrap_or_default()
+            let of = |list: &[serde_json::Map<String, Value>], k: &str, number: bool| match list
+                .get(j)
+                .and_then(|m| m.get(k))
+            {
+                Some(Value::Null) | None if number => engine::NO_VALUE.to_string(),
+                Some(v) => long_cell(v),
+                None => String::new(),
             };
-            cells.extend(metric_keys.iter().map(|k| of(&metrics, k)));
-            cells.extend(pd_keys.iter().map(|k| of(&pd, k)));
-            cells.push(of(&theorem, "condition_11_holds"));
+            cells.extend(
+                metric_keys
+                    .iter()
+                    .zip(&metric_numeric)
+                    .map(|(k, &n)| of(&metrics, k, n)),
+            );
+            cells.extend(pd_keys.iter().zip(&pd_numeric).map(|(k, &n)| of(&pd, k, n)));
+            cells.push(of(&theorem, "condition_11_holds", false));
             cells.push(row.folder.clone());
             records.push(cells);
         }
