@@ -53,7 +53,7 @@ fn small_study(out: &Path, extra: &[&str]) -> std::process::Output {
 fn a_level_sets_its_documented_magnitude_and_the_engine_applies_it() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("lv");
-    let o = small_study(&out, &["--keep-cells"]);
+    let o = small_study(&out, &["--keep-cells", "--keep-trajectories"]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     let (h, rows) = read(&out.join("robustness.csv"));
     let (crit, level, sign, mag, ctrl, joint) = (
@@ -107,7 +107,8 @@ fn a_level_sets_its_documented_magnitude_and_the_engine_applies_it() {
         serde_json::json!(0.1)
     );
     let (th, traj) = common::read_csv(&cell.join("trajectory.csv"));
-    assert!(traj.len() > 1000);
+    // --keep-trajectories: every step of the 2 s (without it, every 10th).
+    assert_eq!(traj.len(), 2000);
     for j in 1..=2 {
         let (c, n, t) = (
             th.iter().position(|x| *x == format!("tau_c{j}")).unwrap(),

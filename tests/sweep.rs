@@ -493,7 +493,10 @@ fn the_long_table_has_every_metric_per_point_and_joint() {
             let text = cell(&header, row, key);
             match value.as_f64() {
                 Some(x) => assert_eq!(text.parse::<f64>().unwrap(), x, "{key}"),
-                None => assert!(text.is_empty() || value.is_string(), "{key}: {text}"),
+                // No value (null) reads NaN, as pandas and polars read it; NaN and ±inf
+                // (strings in summary.json) as written.
+                None if value.is_null() => assert_eq!(text, "NaN", "{key}"),
+                None => assert_eq!(Some(text.as_str()), value.as_str(), "{key}"),
             }
         }
         assert_eq!(
