@@ -201,6 +201,39 @@ fn shards_merged_are_byte_for_byte_the_whole_study() {
             "{f} differs from the whole study's"
         );
     }
+    // A shard written by an older smfel, which left a cell without a value empty where this
+    // one writes NaN: the merge reads it alike and writes NaN, the whole study's bytes.
+    let old = out.join("shard-1-of-3/robustness.csv");
+    let mut reader = csv::Reader::from_path(&old).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let records: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    let mut writer = csv::Writer::from_path(&old).unwrap();
+    writer.write_record(&header).unwrap();
+    let mut emptied = 0;
+    for r in &records {
+        let cells: Vec<&str> = r
+            .iter()
+            .map(|c| {
+                if c == "NaN" {
+                    emptied += 1;
+                    ""
+                } else {
+                    c
+                }
+            })
+            .collect();
+        writer.write_record(cells).unwrap();
+    }
+    writer.flush().unwrap();
+    assert!(emptied > 0, "the shard has cells without a value");
+    let o = common::run(&args);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    for (f, bytes) in files.iter().zip(&whole) {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == *bytes,
+            "{f} differs from the whole study's after merging an old shard"
+        );
+    }
 }
 
 #[test]
