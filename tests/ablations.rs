@@ -61,6 +61,8 @@ fn each_ablation_controller_runs_on_mujoco_in_a_sweep_and_logs_what_it_is() {
         "--values",
         &CONTROLLERS.join(","),
         "--no-baseline",
+        // Every step: the checks below sum ∫e over the logged rows.
+        "--keep-trajectories",
         "--out",
         sweep.to_str().unwrap(),
     ]);
