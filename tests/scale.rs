@@ -347,7 +347,8 @@ fn four_shards_merge_into_the_single_machine_table_byte_for_byte() {
     let mut merge = vec!["sweep", "merge"];
     merge.extend(shards.iter().map(String::as_str));
     merge.extend(["--out", "study"]);
-    ok(&in_dir(many.path(), &merge));
+    let merged = in_dir(many.path(), &merge);
+    ok(&merged);
     for table in ["study/sweep.csv", "study/sweep_long.csv"] {
         let a = std::fs::read(one.path().join(table)).unwrap();
         let b = std::fs::read(many.path().join(table)).unwrap();
@@ -356,6 +357,28 @@ fn four_shards_merge_into_the_single_machine_table_byte_for_byte() {
             String::from_utf8_lossy(&b),
             "{table}"
         );
+    }
+    // A shard written by an older smfel, with empty cells where this one writes NaN (0.6 s is
+    // shorter than the transient: no RMS e after it): merged, read alike (the printed table is
+    // the same), its rows kept as written, the long table rewritten from the points' summaries.
+    let old = many.path().join("study/shard-2-of-4/sweep.csv");
+    let text = std::fs::read_to_string(&old).unwrap();
+    let emptied = text.replace(",NaN", ",");
+    assert_ne!(text, emptied, "the shard has cells without a value");
+    std::fs::write(&old, &emptied).unwrap();
+    let mut again = merge.clone();
+    again.push("--force");
+    let remerged = in_dir(many.path(), &again);
+    ok(&remerged);
+    assert_eq!(
+        String::from_utf8_lossy(&remerged.stdout),
+        String::from_utf8_lossy(&merged.stdout)
+    );
+    let whole_long = std::fs::read(one.path().join("study/sweep_long.csv")).unwrap();
+    assert!(std::fs::read(many.path().join("study/sweep_long.csv")).unwrap() == whole_long);
+    let table = std::fs::read_to_string(many.path().join("study/sweep.csv")).unwrap();
+    for line in emptied.lines().skip(1) {
+        assert!(table.lines().any(|l| l == line), "{line}");
     }
     // A missing shard, or a shard of another sweep, is refused.
     let out = in_dir(
