@@ -53,7 +53,7 @@ fn small_study(out: &Path, extra: &[&str]) -> std::process::Output {
 fn a_level_sets_its_documented_magnitude_and_the_engine_applies_it() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("lv");
-    let o = small_study(&out, &["--keep-cells"]);
+    let o = small_study(&out, &["--keep-cells", "--keep-trajectories"]);
     assert!(o.status.success(), "{}", common::stderr(&o));
     let (h, rows) = read(&out.join("robustness.csv"));
     let (crit, level, sign, mag, ctrl, joint) = (
@@ -107,7 +107,8 @@ fn a_level_sets_its_documented_magnitude_and_the_engine_applies_it() {
         serde_json::json!(0.1)
     );
     let (th, traj) = common::read_csv(&cell.join("trajectory.csv"));
-    assert!(traj.len() > 1000);
+    // --keep-trajectories: every step of the 2 s (without it, every 10th).
+    assert_eq!(traj.len(), 2000);
     for j in 1..=2 {
         let (c, n, t) = (
             th.iter().position(|x| *x == format!("tau_c{j}")).unwrap(),
@@ -198,6 +199,39 @@ fn shards_merged_are_byte_for_byte_the_whole_study() {
         assert!(
             std::fs::read(out.join(f)).unwrap() == *bytes,
             "{f} differs from the whole study's"
+        );
+    }
+    // A shard written by an older smfel, which left a cell without a value empty where this
+    // one writes NaN: the merge reads it alike and writes NaN, the whole study's bytes.
+    let old = out.join("shard-1-of-3/robustness.csv");
+    let mut reader = csv::Reader::from_path(&old).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let records: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    let mut writer = csv::Writer::from_path(&old).unwrap();
+    writer.write_record(&header).unwrap();
+    let mut emptied = 0;
+    for r in &records {
+        let cells: Vec<&str> = r
+            .iter()
+            .map(|c| {
+                if c == "NaN" {
+                    emptied += 1;
+                    ""
+                } else {
+                    c
+                }
+            })
+            .collect();
+        writer.write_record(cells).unwrap();
+    }
+    writer.flush().unwrap();
+    assert!(emptied > 0, "the shard has cells without a value");
+    let o = common::run(&args);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    for (f, bytes) in files.iter().zip(&whole) {
+        assert!(
+            std::fs::read(out.join(f)).unwrap() == *bytes,
+            "{f} differs from the whole study's after merging an old shard"
         );
     }
 }

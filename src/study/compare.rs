@@ -7,7 +7,8 @@
 //! * A cell's config is the model's config (defaults, preset, `--config`, the study's `set`
 //!   and `--set`), with `sim.controller`, `nn.seed` = the seed, the scenario's tables (their
 //!   own seeds replaced by the cell's seed) and `sim.baseline = false` (the PD-alone
-//!   comparison run is one of the cells already).
+//!   comparison run is one of the cells already); its trajectory is logged every 10 ms
+//!   unless a layer chose `log.every` or `log.trajectory` ([`engine::decimate_cell_log`]).
 //! * `compare.csv`: one row per controller × scenario × seed × joint, the figures of
 //!   [`crate::log::robustness`] after `metrics.transient_s`, the cell's status, whether it
 //!   diverged, and the actuators' saturation share when that scenario is on. A diverged cell
@@ -51,7 +52,7 @@ pub use self::levels::{
     LevelOptions, LevelPoint, LevelReport, DEFAULT_LEVELS,
 };
 use self::tables::{draw_errors, draw_heatmap, write_long, write_summary};
-pub use self::tables::{markdown, summarise, LONG_COLUMNS, SUMMARY_COLUMNS};
+pub use self::tables::{markdown, summarise, LONG_COLUMNS, NUMBER_COLUMNS, SUMMARY_COLUMNS};
 
 /// The long table.
 pub const COMPARE_CSV: &str = "compare.csv";
@@ -660,6 +661,9 @@ fn run_study(
             // record that.
             config.nn.robust = None;
         }
+        // Rows every 10 ms unless a layer chose `log.every` or `log.trajectory`.
+        engine::decimate_cell_log(&mut config, &opts.model, opts.config.as_deref(), &cell_sets)
+            .map_err(cfg_err)?;
         config.validate(&config.origin.clone()).map_err(cfg_err)?;
         Ok(RunOptions {
             model: opts.model.clone(),
