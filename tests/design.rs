@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use smfel::config::design::{Design, HIDDEN};
+use smfel::config::design::{input_gain, Design, HIDDEN, PD_SHARE};
+use smfel::control::fel::network::Activation;
 use smfel::config::{Config, PerJoint};
 
 fn root() -> PathBuf {
@@ -127,7 +128,7 @@ fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
 #[test]
 fn ten_times_the_masses_scale_the_output_layer_outside_the_band() {
     // The output layer's scale s_j: 1 for a peak ideal torque between 1 and 80 N m, else the
-    // peak over the nearer end; the σ radius and the projection bound of w2 are 7 and 2 N m
+    // peak over the nearer end, capped by the PD's gains (the next tests); the σ radius and the projection bound of w2 are 7 and 2 N m
     // times s_j, β_j = 1 + s_j² (β − 1) and α_j = κ ρ_j / β_j.
     let dir = tempfile::tempdir().unwrap();
     let mut designs = Vec::new();
@@ -147,10 +148,13 @@ fn ten_times_the_masses_scale_the_output_layer_outside_the_band() {
         }
     };
     let mut outside = 0;
+    let g = input_gain(HIDDEN, 1.0, Activation::Tanh);
     for d in &designs {
         for j in &d.joints {
-            let s = band(j.tau_star_max_nm);
-            outside += usize::from(s != 1.0);
+            let cap = PD_SHARE * j.kp.min(j.kd) / g;
+            assert!((j.output_scale_cap / cap - 1.0).abs() < 1e-12, "{j:?}");
+            let s = band(j.tau_star_max_nm).min(cap);
+            outside += usize::from(band(j.tau_star_max_nm) != 1.0);
             assert!((j.output_scale / s - 1.0).abs() < 1e-12, "{j:?}");
             assert!((j.sigma_w2_radius - 7.0 * s).abs() < 1e-9, "{j:?}");
             assert!((j.projection_b_w2 - 2.0 * s).abs() < 1e-9, "{j:?}");
@@ -166,8 +170,13 @@ fn ten_times_the_masses_scale_the_output_layer_outside_the_band() {
     assert!(outside >= 3, "{outside}");
     let (light, heavy) = (&designs[1].joints[0], &designs[2].joints[0]);
     assert!((heavy.output_scale / (light.tau_star_max_nm * 10.0 / 80.0) - 1.0).abs() < 1e-6);
-    assert_eq!(designs[1].joints[2].output_scale, 1.0);
-    assert!((designs[0].joints[2].output_scale / 0.34857 - 1.0).abs() < 1e-3);
+    assert_eq!(designs[1].joints[1].output_scale, 1.0);
+    // The wrist's kD (0.89 N m s/rad at ×1, 0.089 at ×0.1) caps it below the band's scale.
+    for d in &designs[..2] {
+        let wrist = &d.joints[2];
+        assert!(wrist.output_scale < band(wrist.tau_star_max_nm), "{wrist:?}");
+        assert_eq!(wrist.output_scale, wrist.output_scale_cap);
+    }
 }
 
 #[test]
@@ -230,8 +239,9 @@ fn the_output_band_is_a_key_and_a_point_band_scales_every_joint() {
     let (_, point) = design_of(&model, &sets);
     assert_eq!(base.rule.output_band_nm, Some([1.0, 80.0]));
     assert_eq!(point.rule.output_band_nm, Some([20.0, 20.0]));
+    let g = input_gain(HIDDEN, 1.0, Activation::Tanh);
     for (b, p) in base.joints.iter().zip(&point.joints) {
-        let s = p.tau_star_max_nm / 20.0;
+        let s = (p.tau_star_max_nm / 20.0).min(PD_SHARE * p.kp.min(p.kd) / g);
         assert!((p.output_scale / s - 1.0).abs() < 1e-12, "{p:?}");
         assert!((p.sigma_w2_radius - 7.0 * s).abs() < 1e-9, "{p:?}");
         assert_eq!(
@@ -251,4 +261,35 @@ fn the_output_band_is_a_key_and_a_point_band_scales_every_joint() {
             "{bad}: {err}"
         );
     }
+}
+
+#[test]
+fn the_output_scale_keeps_the_initial_networks_slopes_under_half_the_pd_gains() {
+    // The light four-link arm (models/generated): the PD rule's kD is 2.5, 0.84, 0.19 and
+    // 0.021 N m s/rad, below 2 g = 7.4 on every joint, so every output scale is capped at
+    // PD_SHARE kD / g, and the initial network's RMS slope g s_j from ė is half of kD.
+    let model = root().join("models/generated/light_four_link.xml");
+    let (config, d) = design_of(&model, &[]);
+    let g = input_gain(HIDDEN, 1.0, Activation::Tanh);
+    assert!((d.input_gain / g - 1.0).abs() < 1e-12);
+    assert!((g - 3.70).abs() < 0.01, "{g}");
+    assert_eq!(d.rule.pd_share, Some(PD_SHARE));
+    for j in &d.joints {
+        assert!(j.kd < 2.0 * g, "{j:?}");
+        assert!((g * j.output_scale / (PD_SHARE * j.kd) - 1.0).abs() < 1e-12, "{j:?}");
+        // The whole output layer follows: its σ radius, bound and bracket.
+        assert!((j.sigma_w2_radius - 7.0 * j.output_scale).abs() < 1e-12, "{j:?}");
+        let beta = 1.0 + j.output_scale.powi(2) * (d.network_factor - 1.0);
+        assert!((j.network_factor / beta - 1.0).abs() < 1e-12, "{j:?}");
+    }
+    // Given gains are the ones capped by: kD = 100 on every joint lifts the cap above the band.
+    let (_, stiff) = design_of(&model, &["pd.kp=1000", "pd.kd=100"]);
+    for (j, base) in stiff.joints.iter().zip(&d.joints) {
+        assert!((j.output_scale_cap / (PD_SHARE * 100.0 / g) - 1.0).abs() < 1e-12);
+        assert!(j.output_scale > base.output_scale, "{j:?}");
+    }
+    // The paper arm's joints (kD 105 and 20) are not capped.
+    let (_, paper) = design_of(&root().join("models/two_link.xml"), &[]);
+    assert!(paper.joints.iter().all(|j| j.output_scale >= 1.0), "{paper:?}");
+    drop(config);
 }

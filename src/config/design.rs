@@ -51,6 +51,19 @@
 //!   Identity (15) then has the bracket β_j = 1 + s_j² (β − 1) (every w2_i² scales by s_j²),
 //!   and α_j = κ ρ_j / β_j keeps the effective gain α_j β_j = κ ρ_j. Condition (11)'s design
 //!   check (`theorem`) still reads the scalar B_W2 = 2 N m of the config echo.
+//! * **The output layer under the PD's damping.** The initial network is a random static map
+//!   of its inputs, and τ = τc − τn puts its slopes beside the PD's gains: the effective kD is
+//!   kD − ∂τn/∂ė, and kP − ∂τn/∂e. At the initial weights these slopes have zero mean and an
+//!   RMS of g s_j over the seeds, g = √(n (r²/3)² E[f'(u)²]) (u uniform in ±r;
+//!   [`input_gain`]: 3.70 N m s/rad for 200 tanh neurons in ±1). On a light joint the PD rule's
+//!   kD is small (0.05–2 N m s/rad on the shipped and generated arms' wrists) and a
+//!   network at s_j = 1 can undo it: the joint starts unstable and tracks tens to hundreds of
+//!   mrad off until the law has reshaped the network (light_four_link, 64–134 mrad RMS over 20 s
+//!   and divergent at 120 s). So s_j is capped at [`PD_SHARE`] min(kP_j, kD_j) / g: the
+//!   slopes' RMS is at most half the PD's gains, and the chance that the initial network
+//!   cancels a joint's damping is that of a normal deviate beyond 2σ (2.3 %). The kP and kD
+//!   are the run's (derived or given). The cap binds only where kD_j < 2 g (7.4 N m s/rad); the
+//!   paper arm's joints (kD 105 and 20) keep s_j = 1.
 //! * A joint whose reference needs almost no torque change (ρ_j below max |τ*_j| / 10 s, e.g. a
 //!   joint held still against gravity) uses ρ_j = max |τ*_j| / [`SETTLE_S`], and never less than
 //!   [`RATE_FLOOR`], so that α and δ stay positive.
@@ -118,6 +131,9 @@ pub const TORQUE_LOW_NM: f64 = 1.0;
 pub const TORQUE_HIGH_NM: f64 = 80.0;
 /// The smallest output scale (a joint that needs no torque keeps a learning output layer).
 pub const OUTPUT_SCALE_FLOOR: f64 = 1e-3;
+/// The initial network's RMS slope from e and ė, at most this share of the PD's kP and kD:
+/// s_j ≤ this × min(kP_j, kD_j) / [`input_gain`] (see the module docs).
+pub const PD_SHARE: f64 = 0.5;
 
 /// What `"auto"` derived for a run: `summary.json`'s `design`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -129,6 +145,11 @@ pub struct Design {
     /// β = 1 + n (r²/3) E[f'(u)], u uniform in ±r: the bracket of identity (15) at the initial
     /// weights.
     pub network_factor: f64,
+    /// g = √(n (r²/3)² E[f'(u)²]): the RMS slope ∂τn/∂x of the initial network at output
+    /// scale 1 from one input x (e or ė; N m per unit of the input), which the output scale
+    /// keeps at most [`PD_SHARE`] of the PD's gains.
+    #[serde(default)]
+    pub input_gain: f64,
     /// The rule's constants (ωn, ζ, sag, κ, δ time, horizon, windows), for the record.
     pub rule: Rule,
     /// Per joint, joint 1 first: the derived numbers and what they came from.
@@ -158,6 +179,9 @@ pub struct Rule {
     /// scaled (absent otherwise).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output_band_nm: Option<[f64; 2]>,
+    /// [`PD_SHARE`], when the output layer is scaled (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pd_share: Option<f64>,
 }
 
 /// One joint's derived numbers and the quantities they came from.
@@ -187,9 +211,15 @@ pub struct JointDesign {
     pub delta: f64,
     /// The output layer's scale s_j (1 unless `nn.robust.sigma_w2_radius` or
     /// `projection_b_w2` is `"auto"`): max |τ*_j| / 1 N m below 1 N m, max |τ*_j| / 80 N m
-    /// above 80 N m, 1 between.
+    /// above 80 N m, 1 between; at most [`PD_SHARE`] min(kP_j, kD_j) / g
+    /// ([`JointDesign::output_scale_cap`]).
     #[serde(default)]
     pub output_scale: f64,
+    /// The cap of the output scale by the PD's gains, [`PD_SHARE`] min(kP_j, kD_j) / g: the
+    /// output scale is the band's scale or this, the smaller (0 when the output layer is not
+    /// scaled).
+    #[serde(default)]
+    pub output_scale_cap: f64,
     /// β_j = 1 + s_j² (β − 1): the bracket of identity (15) with this joint's output layer.
     #[serde(default)]
     pub network_factor: f64,
@@ -270,6 +300,28 @@ pub fn network_factor(hidden: usize, init_range: f64, activation: Activation) ->
         activation.eval(0.0).1
     };
     1.0 + hidden as f64 * r * r / 3.0 * mean_slope
+}
+
+/// g = √(n (r²/3)² E[f'(u)²]), u uniform in ±r (midpoint rule, 1000 points; 0 at r = 0): the
+/// RMS, over the initial weights (W1 and w2 uniform in ±r), of the slope ∂τn/∂x at x = 0 of a
+/// network of `hidden` neurons from one of its inputs, Σ_i w2_i f'(b_i) W1_ix. Each term has
+/// zero mean and variance (r²/3)² E[f'(b)²], and the terms are independent.
+pub fn input_gain(hidden: usize, init_range: f64, activation: Activation) -> f64 {
+    let r = init_range;
+    if r <= 0.0 {
+        return 0.0;
+    }
+    const N: usize = 1000;
+    let mean_sq_slope = (0..N)
+        .map(|i| {
+            activation
+                .eval(-r + (i as f64 + 0.5) * 2.0 * r / N as f64)
+                .1
+                .powi(2)
+        })
+        .sum::<f64>()
+        / N as f64;
+    (hidden as f64 * (r * r / 3.0).powi(2) * mean_sq_slope).sqrt()
 }
 
 /// The arm and reference quantities of one joint (see the module docs).
@@ -368,6 +420,14 @@ impl Config {
             self.nn.hidden = HIDDEN;
         }
         let beta = network_factor(self.nn.hidden, self.nn.init_range, self.nn.activation);
+        let gain = input_gain(self.nn.hidden, self.nn.init_range, self.nn.activation);
+        // The gains the run uses: derived, or as given.
+        let given = |p: Option<&PerJoint>, j: usize| match p {
+            Some(PerJoint::All(v)) => Some(*v),
+            Some(PerJoint::Each(v)) => v.get(j).copied(),
+            None => None,
+        };
+        let pd_given = self.pd.clone();
         let scales = scales_output(&auto);
         let band = self
             .nn
@@ -378,12 +438,27 @@ impl Config {
         let per_joint = along(chain, &reference)
             .into_iter()
             .zip(&names)
-            .map(|(a, name)| {
+            .enumerate()
+            .map(|(j, (a, name))| {
                 let kp = (a.m_jj_max * OMEGA_N * OMEGA_N).max(a.g_max / SAG_RAD);
                 let kd = 2.0 * ZETA * (kp * a.m_jj_max).sqrt();
                 let rate = a.rate.max(a.tau_max / SETTLE_S).max(RATE_FLOOR);
+                let run_kp = match is("pd.kp") {
+                    true => Some(kp),
+                    false => given(pd_given.as_ref().map(|p| &p.kp), j),
+                };
+                let run_kd = match is("pd.kd") {
+                    true => Some(kd),
+                    false => given(pd_given.as_ref().map(|p| &p.kd), j),
+                };
+                let cap = match (run_kp, run_kd) {
+                    (Some(p), Some(d)) if gain > 0.0 => PD_SHARE * p.min(d) / gain,
+                    _ => f64::INFINITY,
+                };
                 let s = if scales {
                     output_scale(a.tau_max, band)
+                        .min(cap)
+                        .max(OUTPUT_SCALE_FLOOR)
                 } else {
                     1.0
                 };
@@ -401,6 +476,7 @@ impl Config {
                     alpha: KAPPA * rate / beta_j,
                     delta: rate * DELTA_S,
                     output_scale: s,
+                    output_scale_cap: if scales && cap.is_finite() { cap } else { 0.0 },
                     network_factor: beta_j,
                     sigma_w2_radius: SIGMA_W2_RADIUS * s,
                     projection_b_w2: PROJECTION_B_W2 * s,
@@ -426,6 +502,7 @@ impl Config {
             auto,
             hidden: self.nn.hidden,
             network_factor: beta,
+            input_gain: gain,
             rule: Rule {
                 omega_n_rad_s: OMEGA_N,
                 zeta: ZETA,
@@ -436,6 +513,7 @@ impl Config {
                 settle_s: SETTLE_S,
                 rate_window_s: RATE_WINDOW_S,
                 output_band_nm: scales.then_some(band),
+                pd_share: scales.then_some(PD_SHARE),
             },
             joints: per_joint,
         });
@@ -477,8 +555,12 @@ impl std::fmt::Display for Design {
             if scaled {
                 writeln!(
                     f,
-                    "#     output scale {:.4}, beta {:.4}, sigma_w2_radius {:.4}, projection_b_w2 {:.4}",
-                    j.output_scale, j.network_factor, j.sigma_w2_radius, j.projection_b_w2
+                    "#     output scale {:.4} (PD cap {:.4}), beta {:.4}, sigma_w2_radius {:.4}, projection_b_w2 {:.4}",
+                    j.output_scale,
+                    j.output_scale_cap,
+                    j.network_factor,
+                    j.sigma_w2_radius,
+                    j.projection_b_w2
                 )?;
             }
         }
@@ -497,6 +579,36 @@ mod tests {
         let exact = 1.0 + 200.0 / 3.0 * 1f64.tanh();
         assert!((b - exact).abs() < 1e-4, "{b} vs {exact}");
         assert_eq!(network_factor(5, 0.0, Activation::Logistic), 1.0);
+    }
+
+    #[test]
+    fn the_input_gain_is_the_rms_slope_of_random_initial_networks() {
+        // Closed form for tanh in ±1: E[sech⁴ u] = ∫₀¹ sech⁴ = tanh 1 − tanh³ 1 / 3.
+        let t = 1f64.tanh();
+        let exact = (200.0 / 9.0 * (t - t.powi(3) / 3.0)).sqrt();
+        let g = input_gain(200, 1.0, Activation::Tanh);
+        assert!((g - exact).abs() < 1e-4, "{g} vs {exact}");
+        // Against networks drawn as the controller draws them (W1, w2 uniform in ±1): the RMS
+        // of Σ_i w2_i f'(b_i) W1_ie over 4000 draws within 5 % of g.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let draws = 4000;
+        let mut sq = 0.0;
+        for _ in 0..draws {
+            let mut slope = 0.0;
+            for _ in 0..200 {
+                let (w2, w1e, b): (f64, f64, f64) = (
+                    rng.gen_range(-1.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                );
+                slope += w2 * (1.0 - b.tanh().powi(2)) * w1e;
+            }
+            sq += slope * slope;
+        }
+        let rms = (sq / draws as f64).sqrt();
+        assert!((rms / g - 1.0).abs() < 0.05, "{rms} vs {g}");
+        assert_eq!(input_gain(200, 0.0, Activation::Tanh), 0.0);
     }
 
     #[test]
