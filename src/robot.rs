@@ -11,10 +11,12 @@
 //!
 //! [`Robot::check_analytic`] refuses, in addition, what the engine models but the analytic
 //! model of [`crate::dynamics`] does not: springs, friction loss, joint limits, contacts and
-//! fluid forces. [`Robot::check_smooth`] refuses only what acts at every state (springs,
-//! friction loss, fluid forces); [`Robot::constraints`] lists the limits and the contacts that
-//! act only where they are hit, with MuJoCo's own collision filter (contype/conaffinity, one
-//! weld body, parent and child under `filterparent`, `<contact><exclude>`) applied.
+//! fluid forces. [`Robot::check_smooth`] refuses only the smooth forces the chain model leaves
+//! out (springs, fluid forces); [`Robot::constraints`] lists what the engine's constraint
+//! solver adds: joint friction loss (a dry friction of at most `frictionloss` N m against the
+//! motion), and the limits and the contacts that act only where they are hit, with MuJoCo's
+//! own collision filter (contype/conaffinity, one weld body, parent and child under
+//! `filterparent`, `<contact><exclude>`) applied.
 
 use std::path::PathBuf;
 
@@ -571,30 +573,21 @@ impl Robot {
         }
     }
 
-    /// Refuses what changes the dynamics at every state and the chain model leaves out:
-    /// joint springs, friction loss and fluid forces. Limits and contacts act only where
-    /// they are hit ([`Robot::constraints`]): away from them the chain model is exact.
+    /// Refuses the smooth forces the chain model leaves out, which change the dynamics at
+    /// every state: joint springs and fluid forces. The engine's constraints
+    /// ([`Robot::constraints`]: friction loss, bounded by `frictionloss` N m against the
+    /// motion; limits and contacts, only where they are hit) are left out of the chain model
+    /// and named wherever that matters.
     pub fn check_smooth(&self, model: &Model) -> Result<(), ModelError> {
         let fail = |reason: String| ModelError::Unsupported {
             path: self.path.clone(),
             reason: format!("{reason} (the analytic model cannot mirror it)"),
         };
-        let constraints = !model.disabled(DisableFlag::Constraint);
         for joint in &self.joints {
             if self.passive && joint.stiffness != 0.0 {
                 return Err(fail(format!(
                     "joint '{}' has stiffness {} N m/rad",
                     joint.name, joint.stiffness
-                )));
-            }
-            if constraints
-                && !model.disabled(DisableFlag::Frictionloss)
-                && joint.frictionloss != 0.0
-            {
-                return Err(fail(format!(
-                    "joint '{}' has frictionloss {} N m; frictionloss is modelled by the \
-                     engine's constraint solver only",
-                    joint.name, joint.frictionloss
                 )));
             }
         }
@@ -609,15 +602,24 @@ impl Robot {
     }
 
     /// The engine's constraints that the chain model ignores and that can act on this arm:
-    /// the joint limits MuJoCo enforces, the explicit contact pairs, and every geom pair
+    /// joint friction loss (unless the frictionloss flag is disabled), the joint limits MuJoCo
+    /// enforces, the explicit contact pairs, and every geom pair
     /// MuJoCo's collision filter lets through (compatible contype/conaffinity, on two bodies
     /// not welded together, not a parent–child pair while `filterparent` is on — MuJoCo's
     /// default, the world body excepted —, not excluded by `<contact><exclude>`, one of them
-    /// moving). Empty when the limit, contact or constraint flag is disabled.
+    /// moving). Empty when the constraint flag is disabled (each kind with its own flag).
     pub fn constraints(&self, model: &Model) -> Vec<Constraint> {
         let mut out = Vec::new();
         if model.disabled(DisableFlag::Constraint) {
             return out;
+        }
+        if !model.disabled(DisableFlag::Frictionloss) {
+            for joint in self.joints.iter().filter(|j| j.frictionloss != 0.0) {
+                out.push(Constraint::Frictionloss {
+                    joint: joint.name.clone(),
+                    nm: joint.frictionloss,
+                });
+            }
         }
         if !model.disabled(DisableFlag::Limit) {
             let ranges = model.jnt_range();
@@ -695,6 +697,14 @@ impl Robot {
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum Constraint {
+    /// A joint with friction loss: a dry friction of at most `nm` N m against its motion,
+    /// which the engine's solver applies whenever the joint moves or is pushed.
+    Frictionloss {
+        /// The joint's name.
+        joint: String,
+        /// Its `frictionloss` (N m).
+        nm: f64,
+    },
     /// A joint whose range MuJoCo enforces.
     Limit {
         /// The joint's name.
@@ -717,6 +727,10 @@ impl Constraint {
     /// One line naming the element, and the fix for a contact.
     pub fn reason(&self) -> String {
         match self {
+            Constraint::Frictionloss { joint, nm } => format!(
+                "joint '{joint}' has frictionloss {nm} N m; friction loss is a constraint of \
+                 the engine's solver"
+            ),
             Constraint::Limit { joint, .. } => {
                 format!("joint '{joint}' is limited; limits are constraints of the engine's solver")
             }
@@ -735,6 +749,9 @@ impl Constraint {
     /// A short name: `joint 'j' limits`, `contact pairs`, `geom 'a' / geom 'b'`.
     pub fn short(&self) -> String {
         match self {
+            Constraint::Frictionloss { joint, nm } => {
+                format!("joint '{joint}' frictionloss {nm} N m")
+            }
             Constraint::Limit { joint, .. } => format!("joint '{joint}' limits"),
             Constraint::Pairs(n) => format!("{n} <contact><pair>"),
             Constraint::Contact { geoms, .. } => format!("{} / {}", geoms[0], geoms[1]),

@@ -200,22 +200,16 @@ fn what_the_analytic_model_does_not_mirror_is_refused_for_the_analytic_plant() {
             "--force",
         ]);
         let check = run(&["check", m, "--states", "20"]);
-        if needles.contains(&"frictionloss") {
-            // Friction loss acts at every state: computed torque's belief and the check
-            // cannot leave it out.
-            assert_clean_error(&ct, INPUT, &needles);
-            assert_clean_error(&check, INPUT, &needles);
-        } else {
-            // A limit or a contact acts only where it is hit (issue 22): computed torque
-            // believes in the smooth dynamics, and the check compares them with the engine's
-            // limits and contacts off, naming them.
-            assert_eq!(ct.status.code(), Some(0), "{}", common::stderr(&ct));
-            assert_eq!(check.status.code(), Some(0), "{}", common::stderr(&check));
-            let out = String::from_utf8_lossy(&check.stdout);
-            assert!(out.contains("off in the engine for this check"), "{out}");
-            for needle in &needles[1..] {
-                assert!(out.contains(needle), "{needle}: {out}");
-            }
+        // Friction loss, a limit or a contact is a constraint of the engine's solver (issue
+        // 22): computed torque believes in the smooth dynamics (friction stays unknown to it,
+        // as a scenario's), and the check compares them with the engine's constraints off,
+        // naming them.
+        assert_eq!(ct.status.code(), Some(0), "{}", common::stderr(&ct));
+        assert_eq!(check.status.code(), Some(0), "{}", common::stderr(&check));
+        let out = String::from_utf8_lossy(&check.stdout);
+        assert!(out.contains("off in the engine for this check"), "{out}");
+        for needle in &needles[1..] {
+            assert!(out.contains(needle), "{needle}: {out}");
         }
     }
 }

@@ -520,7 +520,7 @@ fn unsupported_models_are_refused_naming_the_element() {
             )],
             vec![
                 "joint 'j4'",
-                "frictionloss is modelled by the engine's constraint solver only",
+                "frictionloss 0.2 N m; friction loss is a constraint of the engine's solver",
             ],
         ),
         (

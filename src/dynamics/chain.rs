@@ -151,10 +151,12 @@ impl Chain {
     }
 
     /// Reads the robot from `model` and checks that the analytic model mirrors its smooth
-    /// dynamics: [`Robot::from_model`] followed by [`Robot::check_smooth`]. Joint limits and
-    /// contacts ([`Robot::constraints`]) are left out: the chain is exact wherever none acts
-    /// (what τ*, a model-based controller's belief and the design need); the analytic plant
-    /// and `smfel check` refuse or disable them ([`Robot::check_analytic`]).
+    /// dynamics: [`Robot::from_model`] followed by [`Robot::check_smooth`]. The engine's
+    /// constraints ([`Robot::constraints`]: friction loss, joint limits, contacts) are left
+    /// out: the chain is exact wherever none acts, and off by at most `frictionloss` N m per
+    /// joint where friction loss does (what τ*, a model-based controller's belief and the
+    /// design need); the analytic plant and `smfel check` refuse or disable them
+    /// ([`Robot::check_analytic`]).
     pub fn from_model(model: &Model) -> Result<Chain, ModelError> {
         let robot = Robot::from_model(model)?;
         robot.check_smooth(model)?;

@@ -28,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::dynamics::{Chain, Dynamics, Rk4};
 use crate::mujoco::{Data, DisableFlag, MjError, Model};
 use crate::report::text::{lpad, pad};
-use crate::robot::{ModelError, Robot};
+use crate::robot::{Constraint, ModelError, Robot};
 
 /// Settings of a cross-check.
 #[derive(Debug, Clone, Copy)]
@@ -397,16 +397,25 @@ pub fn cross_check(
     if constraints.is_empty() {
         return cross_check_chain(model, chain, params);
     }
-    // Limits and contacts act only where they are hit, through the engine's constraint solver,
-    // which the chain leaves out: the smooth dynamics are compared with both switched off.
+    // Friction loss, limits and contacts are the engine's constraint solver's, which the
+    // chain leaves out (limits and contacts act only where they are hit): the smooth dynamics
+    // are compared with the three switched off.
     let mut smooth = model.duplicate()?;
+    smooth.set_disabled(DisableFlag::Frictionloss, true);
     smooth.set_disabled(DisableFlag::Limit, true);
     smooth.set_disabled(DisableFlag::Contact, true);
     let mut report = cross_check_chain(&Arc::new(smooth), chain, params)?;
     let names: Vec<String> = constraints.iter().map(|c| c.short()).collect();
+    let friction = constraints
+        .iter()
+        .any(|c| matches!(c, Constraint::Frictionloss { .. }));
     report.notes.push(format!(
-        "limits and contacts are the engine's constraint solver's, left out of the chain model: \
-         off in the engine for this check, so the rows compare the dynamics away from them ({})",
+        "{} are the engine's constraint solver's, left out of the chain model: off in the \
+         engine for this check, so the rows compare the dynamics away from them ({})",
+        match friction {
+            true => "friction loss, limits and contacts",
+            false => "limits and contacts",
+        },
         names.join(", ")
     ));
     Ok(report)
