@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use smfel::config::design::{input_gain, Design, HIDDEN, PD_SHARE};
-use smfel::control::fel::network::Activation;
 use smfel::config::{Config, PerJoint};
+use smfel::control::fel::network::Activation;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -174,7 +174,10 @@ fn ten_times_the_masses_scale_the_output_layer_outside_the_band() {
     // The wrist's kD (0.89 N m s/rad at ×1, 0.089 at ×0.1) caps it below the band's scale.
     for d in &designs[..2] {
         let wrist = &d.joints[2];
-        assert!(wrist.output_scale < band(wrist.tau_star_max_nm), "{wrist:?}");
+        assert!(
+            wrist.output_scale < band(wrist.tau_star_max_nm),
+            "{wrist:?}"
+        );
         assert_eq!(wrist.output_scale, wrist.output_scale_cap);
     }
 }
@@ -276,9 +279,15 @@ fn the_output_scale_keeps_the_initial_networks_slopes_under_half_the_pd_gains() 
     assert_eq!(d.rule.pd_share, Some(PD_SHARE));
     for j in &d.joints {
         assert!(j.kd < 2.0 * g, "{j:?}");
-        assert!((g * j.output_scale / (PD_SHARE * j.kd) - 1.0).abs() < 1e-12, "{j:?}");
+        assert!(
+            (g * j.output_scale / (PD_SHARE * j.kd) - 1.0).abs() < 1e-12,
+            "{j:?}"
+        );
         // The whole output layer follows: its σ radius, bound and bracket.
-        assert!((j.sigma_w2_radius - 7.0 * j.output_scale).abs() < 1e-12, "{j:?}");
+        assert!(
+            (j.sigma_w2_radius - 7.0 * j.output_scale).abs() < 1e-12,
+            "{j:?}"
+        );
         let beta = 1.0 + j.output_scale.powi(2) * (d.network_factor - 1.0);
         assert!((j.network_factor / beta - 1.0).abs() < 1e-12, "{j:?}");
     }
@@ -290,6 +299,9 @@ fn the_output_scale_keeps_the_initial_networks_slopes_under_half_the_pd_gains() 
     }
     // The paper arm's joints (kD 105 and 20) are not capped.
     let (_, paper) = design_of(&root().join("models/two_link.xml"), &[]);
-    assert!(paper.joints.iter().all(|j| j.output_scale >= 1.0), "{paper:?}");
+    assert!(
+        paper.joints.iter().all(|j| j.output_scale >= 1.0),
+        "{paper:?}"
+    );
     drop(config);
 }
