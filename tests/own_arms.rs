@@ -240,6 +240,38 @@ fn config_origin_resolves_every_auto_value_on_both_arms() {
             );
         }
         assert!(line("sim.dt_s").contains(&model.replace(".xml", ".toml")));
+        // The output layer's radius and bound as the run uses them: per joint, 7 and 2 N m
+        // times the joint's output scale (summary.json's design), not the base number.
+        let (config, _) =
+            smfel::config::Config::load_for_model(Path::new(model), Some(Path::new(AUTO)), &[])
+                .unwrap();
+        let design = config.design.expect("auto keys give a design");
+        for (key, base, f) in [
+            (
+                "nn.robust.sigma_w2_radius",
+                7.0,
+                (|j: &smfel::config::design::JointDesign| j.sigma_w2_radius) as fn(&_) -> f64,
+            ),
+            ("nn.robust.projection_b_w2", 2.0, |j| j.projection_b_w2),
+        ] {
+            let l = line(key);
+            let values: Vec<f64> = l
+                .split('#')
+                .next()
+                .unwrap()
+                .split_once('=')
+                .unwrap()
+                .1
+                .trim()
+                .trim_matches(|c| c == '[' || c == ']' || c == ' ')
+                .split(',')
+                .map(|v| v.trim().parse().unwrap())
+                .collect();
+            let want: Vec<f64> = design.joints.iter().map(f).collect();
+            assert_eq!(values, want, "{l}");
+            assert!(values.iter().all(|v| *v < base), "{l}");
+            assert!(l.contains("output scale"), "{l}");
+        }
         assert!(!out.contains("\"auto\""), "{out}");
     }
 }

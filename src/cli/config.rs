@@ -181,6 +181,28 @@ fn origins(
                 ));
             }
         }
+        // The output layer's radius and bound are per joint in the design (7 and 2 N m times
+        // the joint's output scale), while the TOML keeps the base number: show what the run
+        // uses.
+        let per_joint: Option<fn(&crate::config::design::JointDesign) -> f64> = match key.as_str() {
+            "nn.robust.sigma_w2_radius" => Some(|j| j.sigma_w2_radius),
+            "nn.robust.projection_b_w2" => Some(|j| j.projection_b_w2),
+            _ => None,
+        };
+        if let (Some(f), Some(design), true) = (per_joint, &config.design, auto.contains(&key)) {
+            if crate::config::design::scales_output(&design.auto) {
+                let list: Vec<String> = design
+                    .joints
+                    .iter()
+                    .map(|j| crate::config::show(f(j)))
+                    .collect();
+                shown = format!("[{}]", list.join(", "));
+                origin = Some(format!(
+                    "auto (derived from the model: {shown_base} N m x each joint's output scale)",
+                    shown_base = at.map(inline).unwrap_or_default()
+                ));
+            }
+        }
         let origin = if let Some(o) = origin {
             o
         } else if auto.contains(&key) {
