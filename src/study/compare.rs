@@ -52,7 +52,7 @@ pub use self::levels::{
     LevelOptions, LevelPoint, LevelReport, DEFAULT_LEVELS,
 };
 use self::tables::{draw_errors, draw_heatmap, write_long, write_summary};
-pub use self::tables::{markdown, summarise, LONG_COLUMNS, NUMBER_COLUMNS, SUMMARY_COLUMNS};
+pub use self::tables::{is_number_column, markdown, summarise, LONG_COLUMNS, SUMMARY_COLUMNS};
 
 /// The long table.
 pub const COMPARE_CSV: &str = "compare.csv";

@@ -750,7 +750,7 @@ pub fn merge_levels(
         // as the whole study does now.
         let numeric: Vec<bool> = robustness_columns()
             .iter()
-            .map(|c| super::NUMBER_COLUMNS.contains(c))
+            .map(|c| super::is_number_column(c))
             .collect();
         for record in &mut records {
             for (cell, &numeric) in record.iter_mut().zip(&numeric) {

@@ -80,22 +80,11 @@ fn num(v: Option<f64>) -> String {
 
 /// The numeric columns of `compare.csv` (and of `robustness.csv`) that can have no value: a
 /// cell that did not run has no joint and no metrics, a controller without τc has no τc
-/// share, a run without saturation has none. They read `NaN` then.
-pub const NUMBER_COLUMNS: [&str; 13] = [
-    "joint",
-    "rms_e_rad",
-    "max_abs_e_rad",
-    "iae_rad_s",
-    "ise_rad2_s",
-    "itae_rad_s2",
-    "max_abs_tau_nm",
-    "effort_nm2_s",
-    "energy_j",
-    "smoothness_nm",
-    "tau_c_share",
-    "settling_time_s",
-    "saturation_share",
-];
+/// share, a run without saturation has none. They read `NaN` then: `joint` and the metrics of
+/// [`LONG_COLUMNS`], from `rms_e_rad` to `saturation_share`.
+pub fn is_number_column(name: &str) -> bool {
+    name == "joint" || LONG_COLUMNS[6..18].contains(&name)
+}
 
 /// The columns of `compare.csv`.
 pub const LONG_COLUMNS: [&str; 20] = [
@@ -343,4 +332,32 @@ pub(super) fn draw_heatmap(
             cells: &cells,
         },
     )
+}
+
+#[cfg(test)]
+mod number_column_tests {
+    use super::*;
+
+    #[test]
+    fn the_number_columns_are_the_joint_and_the_metrics() {
+        let numbers: Vec<&str> = LONG_COLUMNS
+            .iter()
+            .copied()
+            .filter(|c| is_number_column(c))
+            .collect();
+        assert_eq!(numbers.len(), 13);
+        assert_eq!(numbers[..2], ["joint", "rms_e_rad"]);
+        assert_eq!(numbers.last(), Some(&"saturation_share"));
+        for text in [
+            "controller",
+            "scenario",
+            "seed",
+            "status",
+            "diverged",
+            "folder",
+            "reason",
+        ] {
+            assert!(!is_number_column(text), "{text}");
+        }
+    }
 }
