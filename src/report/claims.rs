@@ -408,6 +408,16 @@ fn sig3(v: f64) -> String {
     format!("{v:.digits$}")
 }
 
+/// `v` rounded to four significant digits, written as briefly as it reads back (300 stays
+/// "300", 25 "25", a derived 1.2952177960303877 becomes "1.295").
+fn sig4_short(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    let scale = 10f64.powi(3 - v.abs().log10().floor() as i32);
+    format!("{}", (v * scale).round() / scale)
+}
+
 fn fmt_opt(v: Option<f64>, scale: f64, unit: &str, digits: usize) -> String {
     match v {
         Some(v) => format!("{:.*} {unit}", digits, v * scale),
@@ -501,7 +511,7 @@ fn verdicts(
                 claim: "condition (11): α > n B_A B_W1 B_Ẋ B_W2 + B_τ̇".into(),
                 joint,
                 paper: "sufficient for finite-time s_c = 0".into(),
-                this_run: format!("α = {} vs {:.4e}", t.alpha, t.condition_11_rhs),
+                this_run: format!("α = {} vs {:.4e}", sig4_short(t.alpha), t.condition_11_rhs),
                 pass: Some(t.condition_11_holds),
             });
         }

@@ -35,7 +35,8 @@ pub struct Summary {
     pub preset: Option<PathBuf>,
     /// How the run ended.
     pub status: Status,
-    /// Rows in trajectory.csv.
+    /// Control steps simulated (the rows of trajectory.csv with `log.every = 1`; with
+    /// `log.every = N` the file holds every N-th of them).
     pub rows: u64,
     /// Simulated time covered by the rows (s).
     pub simulated_s: f64,

@@ -333,3 +333,13 @@ fn the_verdict_of_a_clean_run_names_no_failure() {
     let v = Verdict(&all).to_string();
     assert_eq!(v, format!("{n} of {n} claims pass", n = all.len()));
 }
+
+#[test]
+fn alpha_is_shown_to_four_significant_digits_and_no_more() {
+    assert_eq!(sig4_short(300.0), "300");
+    assert_eq!(sig4_short(25.0), "25");
+    assert_eq!(sig4_short(1.2952177960303877), "1.295");
+    assert_eq!(sig4_short(6046.632132894857), "6047");
+    assert_eq!(sig4_short(0.0012345678), "0.001235");
+    assert_eq!(sig4_short(0.0), "0");
+}
