@@ -94,7 +94,7 @@ fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
     std::fs::rename(&heavy, &heavy_path).unwrap();
     let (c10, d10) = design_of(&heavy_path, &REFERENCE);
     // No armature or damping on this arm: M, G and τ* are linear in the masses, so kP
-    // (M ωn² or G / 0.13), kD = 2ζ√(kP M), α β_j = κρ and δ = ρ · 1/3000 s all scale by 10;
+    // (M ωn² or G / 0.13), kD = 2ζ√(kP M), α β_j = κρ and δ = ½ κ ρ dt all scale by 10;
     // the network (n, β at scale 1) does not depend on the arm.
     assert_eq!(d10.hidden, d1.hidden);
     assert_eq!(d10.network_factor, d1.network_factor);
@@ -123,6 +123,25 @@ fn ten_times_the_masses_scale_the_gains_alpha_and_delta_by_ten() {
         c10.nn.delta,
         PerJoint::Each(d10.joints.iter().map(|j| j.delta).collect())
     );
+}
+
+#[test]
+fn delta_is_half_a_full_step_of_the_law_and_follows_the_control_period() {
+    // δ_j = ½ α_j β_j dt = ½ κ ρ_j dt: twice the control period, twice the boundary layer, and
+    // α, which is a rate, unchanged. The RMS rate beside the peak is recorded, never above it.
+    let model = root().join("models/three_link.xml");
+    let (_, d1) = design_of(&model, &[]);
+    let (_, d2) = design_of(&model, &["sim.dt_s=0.002"]);
+    assert_eq!(d1.rule.delta_steps, Some(0.5));
+    assert!((d2.rule.delta_s / d1.rule.delta_s - 2.0).abs() < 1e-12);
+    for (a, b) in d1.joints.iter().zip(&d2.joints) {
+        let full_step = a.alpha * a.network_factor * 1e-3;
+        assert!((a.delta / (0.5 * full_step) - 1.0).abs() < 1e-12, "{a:?}");
+        assert!((b.delta / a.delta - 2.0).abs() < 1e-12, "{a:?} {b:?}");
+        assert_eq!(a.alpha, b.alpha);
+        assert!(a.tau_star_rate_rms_nm_s > 0.0);
+        assert!(a.tau_star_rate_rms_nm_s <= a.tau_star_rate_nm_s, "{a:?}");
+    }
 }
 
 #[test]

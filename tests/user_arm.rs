@@ -260,3 +260,57 @@ fn a_saturating_reference_and_a_limit_hit_warn_in_the_summary_and_on_the_termina
     assert!(wrist.is_some(), "{warnings}");
     assert!(!warnings.to_string().contains("motor '"), "{warnings}");
 }
+
+/// std(Δτ)/std(Δτ*) of every joint, read from the long-run (Δτ) claim of a run's summary.
+fn chatter(summary: &serde_json::Value, joints: u64) -> Vec<(f64, bool)> {
+    (1..=joints)
+        .map(|j| {
+            let c = common::claim(summary, smfel::report::ClaimId::LongChatter, j);
+            let ratio = c["this_run"].as_str().unwrap().trim_end_matches(" ×");
+            (ratio.parse().unwrap(), c["pass"].as_bool().unwrap())
+        })
+        .collect()
+}
+
+/// Issue 18: the user arm's elbow chattered at 13.8 × std(Δτ*) with δ = ρ_j / 3000 s, a
+/// fifteenth of one full step of the law, so that s/(|s| + δ) was the sign. `"auto"` now sets δ
+/// to half a full step (δ_j = ½ κ ρ_j dt): the elbow is under the chatter limit over 60 s, and
+/// the old δ, all else as derived, still breaks it (the ablation: the boundary layer does it).
+#[test]
+fn the_boundary_layer_of_half_a_law_step_keeps_the_elbow_under_the_chatter_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let (auto, thin) = (dir.path().join("auto"), dir.path().join("thin"));
+    let result = run_arm(&auto, "60", &["log.seconds=true", "log.trajectory=none"]);
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+    let summary = common::summary(&auto);
+    let design = &summary["design"];
+    let joints = design["joints"].as_array().unwrap();
+    let (kappa, dt) = (
+        design["rule"]["kappa"].as_f64().unwrap(),
+        summary["config"]["sim"]["dt_s"].as_f64().unwrap(),
+    );
+    let mut old = Vec::new();
+    for j in joints {
+        let rate = j["rate_used_nm_s"].as_f64().unwrap();
+        let delta = j["delta"].as_f64().unwrap();
+        assert!(
+            (delta / (0.5 * kappa * rate * dt) - 1.0).abs() < 1e-12,
+            "{j}"
+        );
+        old.push(format!("{}", rate / 3000.0));
+    }
+    let with_auto = chatter(&summary, 4);
+    assert!(with_auto.iter().all(|&(_, pass)| pass), "{with_auto:?}");
+    let old = format!("nn.delta=[{}]", old.join(", "));
+    let result = run_arm(
+        &thin,
+        "60",
+        &["log.seconds=true", "log.trajectory=none", &old],
+    );
+    assert_eq!(result.status.code(), Some(0), "{}", common::stderr(&result));
+    let with_thin = chatter(&common::summary(&thin), 4);
+    assert!(!with_thin[2].1 && with_thin[2].0 > 10.0, "{with_thin:?}");
+    for (a, t) in with_auto.iter().zip(&with_thin) {
+        assert!(a.0 < 0.6 * t.0, "{with_auto:?} against {with_thin:?}");
+    }
+}

@@ -112,8 +112,8 @@ pub const SAG_RAD: f64 = 0.13;
 pub const HIDDEN: usize = 200;
 /// The effective gain α β of identity (15) over the torque rate the reference needs.
 pub const KAPPA: f64 = 5.0;
-/// δ_j = ρ_j × this (s).
-pub const DELTA_S: f64 = 1.0 / 3000.0;
+/// δ_j = this × the law's full step α_j β_j dt = this × κ ρ_j dt (see the module docs).
+pub const DELTA_STEPS: f64 = 0.5;
 /// The slowest learning the rule allows: ρ_j ≥ max |τ*_j| / this (s).
 pub const SETTLE_S: f64 = 10.0;
 /// The smallest torque rate used (N m/s).
@@ -167,8 +167,12 @@ pub struct Rule {
     pub sag_rad: f64,
     /// κ: effective gain over torque rate.
     pub kappa: f64,
-    /// δ_j / ρ_j (s).
+    /// δ_j / ρ_j (s): [`DELTA_STEPS`] × κ × `sim.dt_s`.
     pub delta_s: f64,
+    /// δ_j over the law's full step α_j β_j dt ([`DELTA_STEPS`]; absent in summaries written
+    /// before 2026-12-18, whose δ_j was ρ_j / 3000 s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_steps: Option<f64>,
     /// The sampled length of the reference (s).
     pub horizon_s: f64,
     /// The slowest learning allowed, ρ_j ≥ max |τ*_j| / this (s).
@@ -199,6 +203,9 @@ pub struct JointDesign {
     pub tau_star_rms_nm: f64,
     /// max |dτ*_j/dt| over 10 ms windows after 1 s (N m/s).
     pub tau_star_rate_nm_s: f64,
+    /// RMS dτ*_j/dt over the same windows (N m/s).
+    #[serde(default)]
+    pub tau_star_rate_rms_nm_s: f64,
     /// ρ_j, the rate the rule uses (N m/s): the rate, at least max |τ*_j| / 10 s.
     pub rate_used_nm_s: f64,
     /// Derived kP (N m/rad).
@@ -332,6 +339,8 @@ struct Along {
     tau_max: f64,
     tau_sq: f64,
     rate: f64,
+    rate_sq: f64,
+    rate_n: usize,
 }
 
 /// Samples the reference on the chain model.
@@ -369,12 +378,16 @@ fn along(chain: Chain, reference: &dyn Reference) -> Vec<Along> {
             }
             if k >= from && k >= lag {
                 let before = history[(k - lag) % (lag + 1)][j];
-                a.rate = a.rate.max((tj - before).abs() / RATE_WINDOW_S);
+                let r = (tj - before) / RATE_WINDOW_S;
+                a.rate = a.rate.max(r.abs());
+                a.rate_sq += r * r;
+                a.rate_n += 1;
             }
         }
     }
     for a in &mut out {
         a.tau_sq /= (steps + 1) as f64;
+        a.rate_sq /= a.rate_n.max(1) as f64;
     }
     out
 }
@@ -419,6 +432,7 @@ impl Config {
         if is("nn.hidden") {
             self.nn.hidden = HIDDEN;
         }
+        let dt = self.sim.dt_s;
         let beta = network_factor(self.nn.hidden, self.nn.init_range, self.nn.activation);
         let gain = input_gain(self.nn.hidden, self.nn.init_range, self.nn.activation);
         // The gains the run uses: derived, or as given.
@@ -442,6 +456,7 @@ impl Config {
             .map(|(j, (a, name))| {
                 let kp = (a.m_jj_max * OMEGA_N * OMEGA_N).max(a.g_max / SAG_RAD);
                 let kd = 2.0 * ZETA * (kp * a.m_jj_max).sqrt();
+                let rate_rms = a.rate_sq.sqrt();
                 let rate = a.rate.max(a.tau_max / SETTLE_S).max(RATE_FLOOR);
                 let run_kp = match is("pd.kp") {
                     true => Some(kp),
@@ -470,11 +485,12 @@ impl Config {
                     tau_star_max_nm: a.tau_max,
                     tau_star_rms_nm: a.tau_sq.sqrt(),
                     tau_star_rate_nm_s: a.rate,
+                    tau_star_rate_rms_nm_s: rate_rms,
                     rate_used_nm_s: rate,
                     kp,
                     kd,
                     alpha: KAPPA * rate / beta_j,
-                    delta: rate * DELTA_S,
+                    delta: DELTA_STEPS * KAPPA * rate * dt,
                     output_scale: s,
                     output_scale_cap: if scales && cap.is_finite() { cap } else { 0.0 },
                     network_factor: beta_j,
@@ -508,7 +524,8 @@ impl Config {
                 zeta: ZETA,
                 sag_rad: SAG_RAD,
                 kappa: KAPPA,
-                delta_s: DELTA_S,
+                delta_s: DELTA_STEPS * KAPPA * dt,
+                delta_steps: Some(DELTA_STEPS),
                 horizon_s: HORIZON_S,
                 settle_s: SETTLE_S,
                 rate_window_s: RATE_WINDOW_S,
