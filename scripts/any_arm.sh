@@ -7,7 +7,9 @@
 # read from the claims of its summary.json, and keeps each run's summary.json (with the derived
 # numbers under "design") and seconds.csv in OUT/NAME/. The paper arm's auto design also runs
 # 600 s (two_link_auto_600s: the long-run target of issue 18).
-# The user arm (models/user_arm.xml, a shipped arm) runs too.
+# The user arm (models/user_arm.xml, a shipped arm) runs too, and so do the two arms of
+# tests/models/ (pedestal_arm, wrist6: a new user's own MJCF, issue 22), which no rule constant
+# was chosen on (held_out_*).
 # Usage: scripts/any_arm.sh [OUT] (default docs/figures/any_arm). Needs jq.
 set -euo pipefail
 # Published numbers never come from short runs: SMFEL_DURATION (docs/commands.md) is for quick checks.
@@ -32,6 +34,8 @@ done
 # The user arm's preset (configs/user_arm.toml) gives no gains: it is meant for configs/auto.toml.
 run user_arm_auto models/user_arm.xml --config configs/auto.toml &
 DURATION=600 run two_link_auto_600s models/two_link.xml --config configs/auto.toml &
+run held_out_pedestal_arm_auto tests/models/pedestal_arm.xml --config configs/auto.toml
+run held_out_wrist6_auto tests/models/wrist6.xml --config configs/auto.toml
 for arm in light_four_link heavy_two_link spatial_wrist; do
     run "${arm}_auto" "models/generated/$arm.xml" --config configs/auto.toml
 done
