@@ -40,6 +40,23 @@ for arm in light_four_link heavy_two_link spatial_wrist; do
     run "${arm}_auto" "models/generated/$arm.xml" --config configs/auto.toml
 done
 wait
+# The ablation of the boundary layer: each 120 s auto run again with the δ of the rule before
+# 2026-12-18, δ_j = ρ_j / 3000 s (ρ_j from the run's own design), all else as derived.
+thin() { # NAME MODEL
+    local d
+    d=$(jq -r '[.design.joints[].rate_used_nm_s / 3000 | tostring] | join(",")' "$out/$1/summary.json")
+    run "${1}_thin_delta" "$2" --config configs/auto.toml --set "nn.delta=[$d]"
+}
+for arm in two_link three_link puma560 user_arm; do
+    thin "${arm}_auto" "models/$arm.xml" &
+done
+wait
+for arm in light_four_link heavy_two_link spatial_wrist; do
+    thin "${arm}_auto" "models/generated/$arm.xml" &
+done
+thin held_out_pedestal_arm_auto tests/models/pedestal_arm.xml &
+thin held_out_wrist6_auto tests/models/wrist6.xml &
+wait
 table="$out/table.md"
 {
     echo "| run | properties met (W, τ, e, τc, Δτ) per joint | all five on every joint |"
@@ -54,3 +71,17 @@ table="$out/table.md"
     done
 } > "$table"
 cat "$table"
+# std(Δτ)/std(Δτ*), RMS e over the last 10 s and the largest τc share per joint, from the claims.
+chatter="$out/chatter.md"
+{
+    echo "| run | std(Δτ)/std(Δτ*) per joint | RMS e, last 10 s (mrad) | max τc share (%) |"
+    echo "| --- | --- | --- | --- |"
+    for s in "$out"/*/summary.json; do
+        name=$(basename "$(dirname "$s")")
+        jq -r --arg name "$name" '
+            def of(p): [.claims[] | select(.claim | startswith(p)) | .this_run
+                | gsub("max |×| mrad| %"; "") | gsub(" "; "")] | join(" / ");
+            "| \($name) | \(of("long run (Δτ)")) | \(of("long run (e)")) | \(of("long run (τc)")) |"' "$s"
+    done
+} > "$chatter"
+cat "$chatter"

@@ -10,7 +10,7 @@
 //!   short and a long run get the same design), τ* every [`SAMPLE_S`] = 1 ms, M(q_des) and
 //!   G(q_des) every [`MASS_SAMPLE_S`] = 10 ms. Per joint: M_jj,max = max M_jj, G_max = max |G_j|,
 //!   max |τ*_j|, RMS τ*_j, and the torque rate ρ_j = max |τ*_j(t) − τ*_j(t − 10 ms)| / 10 ms
-//!   over t ≥ 1 s (the presets' "rate over 10 ms windows after 1 s").
+//!   over t ≥ 1 s (the presets' "rate over 10 ms windows after 1 s"), with its RMS beside it.
 //! * **PD gains (2)**, the presets' rule: natural frequency ωn = [`OMEGA_N`] = 10 rad/s and
 //!   damping ratio ζ = [`ZETA`] = 0.5 on M_jj,max, kP = M_jj,max ωn², raised to
 //!   G_max / [`SAG_RAD`] (0.13 rad) when gravity alone would pull the joint further off under PD,
@@ -32,8 +32,18 @@
 //!   κ = 10 (α = the presets' α / 10) read 10–16 on the heavy joints over 120 s, κ = 5
 //!   reads 2.6–7.2 on the three-link arm and the PUMA. With the wide network,
 //!   α_j ≈ 0.097 ρ_j, the presets' α (2 ρ_j) / 20.
-//! * **δ of (23)**: δ_j = ρ_j × [`DELTA_S`] (1/3000 s), the presets' δ = α_preset / 6000 s: the
-//!   boundary layer is the change of ideal torque in a third of a millisecond.
+//! * **δ of (23)**: δ_j = [`DELTA_STEPS`] (½) × the law's full step α_j β_j dt = ½ κ ρ_j dt
+//!   (dt = `sim.dt_s`). Law (23) moves the weights by α s/(|s| + δ): for |s_c| ≫ δ a step of
+//!   full size α β dt whatever |s_c|, for |s_c| ≪ δ a step proportional to s_c. Near the
+//!   sliding surface the sign law overshoots by up to one full step and switches sign, so τc
+//!   rings at about a step's size; a δ much smaller than a step never takes the proportional
+//!   branch there. The rule before 2026-12-18, δ_j = ρ_j / 3000 s (the presets' α / 6000 s),
+//!   was a fifteenth of a full step at dt = 1 ms and a thirtieth at 2 ms, and chattered: the
+//!   user arm's elbow read std(Δτ) = 13.8 × std(Δτ*) over 120 s, and two of the three
+//!   joints of tests/models' arms missed (τc, Δτ). Half a step halved std(Δτ) on every joint
+//!   of the study's arms (scripts/any_arm.sh; one full step, the other value tried, cost RMS e
+//!   and the τc share more: 1.64 mrad and 9.4 % on the worst joints against 1.38 and 8.7).
+//!   `tau_star_rate_rms_nm_s` records the RMS rate beside the peak ρ_j: std(Δτ*) ≈ that × dt.
 //! * **The output layer, per joint** (when `nn.robust.sigma_w2_radius` or
 //!   `nn.robust.projection_b_w2` is `"auto"`). The σ radius 7 N m ([`SIGMA_W2_RADIUS`]), the
 //!   projection bound 2 N m ([`PROJECTION_B_W2`]) and the initial w2 in ±r are sized for the
