@@ -80,7 +80,8 @@ chatter="$out/chatter.md"
         name=$(basename "$(dirname "$s")")
         jq -r --arg name "$name" '
             def of(p): [.claims[] | select(.claim | startswith(p)) | .this_run
-                | gsub("max |×| mrad| %"; "") | gsub(" "; "")] | join(" / ");
+                | gsub("max |×| mrad| %"; "") | gsub(" "; "")
+                | if test("^[0-9.]+$") then . else "–" end] | join(" / ");
             "| \($name) | \(of("long run (Δτ)")) | \(of("long run (e)")) | \(of("long run (τc)")) |"' "$s"
     done
 } > "$chatter"

@@ -39,10 +39,11 @@
 //!   rings at about a step's size; a δ much smaller than a step never takes the proportional
 //!   branch there. The rule before 2026-12-18, δ_j = ρ_j / 3000 s (the presets' α / 6000 s),
 //!   was a fifteenth of a full step at dt = 1 ms and a thirtieth at 2 ms, and chattered: the
-//!   user arm's elbow read std(Δτ) = 13.8 × std(Δτ*) over 120 s, and two of the three
-//!   joints of tests/models' arms missed (τc, Δτ). Half a step halved std(Δτ) on every joint
-//!   of the study's arms (scripts/any_arm.sh; one full step, the other value tried, cost RMS e
-//!   and the τc share more: 1.64 mrad and 9.4 % on the worst joints against 1.38 and 8.7).
+//!   user arm's elbow read std(Δτ) = 13.8 × std(Δτ*) over 120 s, and three joints of the two
+//!   arms of tests/models missed (τc 11.7 % and 10.6 %, Δτ 10.3 ×). Half a step cuts std(Δτ)
+//!   to 0.16–0.67 × on every joint of scripts/any_arm.sh's arms (its `*_thin_delta` runs are
+//!   the ablation) and raises RMS e on most, at most to 1.38 mrad; one full step, the other
+//!   value tried (not stored), tracked worse on the heaviest joints.
 //!   `tau_star_rate_rms_nm_s` records the RMS rate beside the peak ρ_j: std(Δτ*) ≈ that × dt.
 //! * **The output layer, per joint** (when `nn.robust.sigma_w2_radius` or
 //!   `nn.robust.projection_b_w2` is `"auto"`). The σ radius 7 N m ([`SIGMA_W2_RADIUS`]), the
