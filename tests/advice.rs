@@ -344,3 +344,64 @@ fn a_run_warns_on_stderr_before_its_loop_and_keeps_its_stdout() {
     assert_eq!(out.status.code(), Some(0));
     assert_eq!(common::stderr(&out), "");
 }
+
+/// With `[[phases]]`, each phase's own reference is checked over its own window and named;
+/// a phase that repeats an earlier phase's reference is not checked again.
+#[test]
+fn each_phase_reference_is_checked_and_named() {
+    let dir = tempfile::tempdir().unwrap();
+    // The elbow's range holds the main reference ([-1.6, 0] rad) and not phase 1's,
+    // -0.8 ∓ 1.0 sin(...): [-1.8, 0.2] rad, 0.1 rad beyond at both ends.
+    let limited = r#"<joint name="elbow" type="hinge" axis="0 -1 0" pos="0 0 0" limited="true" range="-1.7 0.1"/>"#;
+    let model = variant(dir.path(), "limited.xml", ELBOW, limited);
+    let phases = "phases=[{duration_s=4}, {duration_s=2, learn=false, \
+                  trajectory={amplitude_rad=[0.8, -1.0]}}, {duration_s=2, learn=false}]";
+    let out = common::run(&["config", model.to_str().unwrap(), "--set", phases]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let (config, _) = Config::load_for_model(&model, None, &[phases.to_string()]).unwrap();
+    let mj = Model::from_xml(&model).unwrap();
+    let advice = advise(&mj, &config).unwrap();
+    match &advice[..] {
+        [Advice::InPhase {
+            phase: 1,
+            start_s,
+            end_s,
+            item,
+        }] => {
+            assert_eq!((*start_s, *end_s), (4.0, 6.0));
+            match item.as_ref() {
+                Advice::JointRange {
+                    joint,
+                    q_des_rad,
+                    beyond_rad,
+                    first_t_s,
+                    horizon_s,
+                    ..
+                } => {
+                    assert_eq!(joint, "elbow");
+                    assert!((q_des_rad.0 + 1.8).abs() < 1e-6 && (q_des_rad.1 - 0.2).abs() < 1e-6);
+                    assert!((beyond_rad - 0.1).abs() < 1e-6, "{beyond_rad}");
+                    // Sampled at the run's absolute times, from the phase's start.
+                    assert!((4.0..6.0).contains(first_t_s), "{first_t_s}");
+                    assert_eq!(*horizon_s, 2.0);
+                }
+                other => panic!("{other:?}"),
+            }
+            assert_eq!(advice[0].kind(), "joint_range");
+            assert_eq!(advice[0].joint(), Some("elbow"));
+        }
+        other => panic!("{other:?}"),
+    }
+    let lines = warnings(&out);
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    assert!(
+        lines[0].starts_with(
+            "warning: phases[1] (4–6 s): joint 'elbow': the reference q_des spans [-1.8, 0.2] rad"
+        ),
+        "{}",
+        lines[0]
+    );
+    // Without the phases the same model and preset give no warning.
+    let (out, advice, _) = config_of(&model);
+    assert!(advice.is_empty() && warnings(&out).is_empty(), "{advice:?}");
+}

@@ -105,7 +105,7 @@ pub(super) fn warn_before_run(
     config: &Config,
     plant: crate::plant::PlantKind,
 ) {
-    use crate::config::{Advice, ControllerKind};
+    use crate::config::ControllerKind;
     let Ok(model) = crate::mujoco::Model::from_xml(model) else {
         return;
     };
@@ -116,9 +116,9 @@ pub(super) fn warn_before_run(
         || config.sim.controller == ControllerKind::ComputedTorque;
     items
         .iter()
-        .filter(|a| match a {
-            Advice::ControlPeriod { .. } => false,
-            Advice::JointRange { .. } | Advice::Contact { .. } => !analytic,
+        .filter(|a| match a.kind() {
+            "control_period" => false,
+            "joint_range" | "contact" => !analytic,
             _ => true,
         })
         .for_each(warning);

@@ -25,9 +25,11 @@
 //!
 //! **The horizon** is the run's: the reference over the first min(`sim.duration_s`,
 //! [`HORIZON_S`] = 30 s) (the design's horizon, [`super::design`], caps it, so that a long run's
-//! advice stays cheap), τ* and q_des every [`SAMPLE_S`] = 1 ms. With `[[phases]]`, the checks
-//! read the run's main `[trajectory]`, not each phase's own reference. Without a reference only
-//! the control period is checked.
+//! advice stays cheap), τ* and q_des every [`SAMPLE_S`] = 1 ms. With `[[phases]]`, each phase's
+//! own reference is checked over the phase's first min(length, 30 s), at the run's absolute
+//! times, and each item comes wrapped in [`Advice::InPhase`] (`phases[1] (240–270 s): …`); a
+//! phase whose reference table is that of an earlier phase is not checked again. Without a
+//! reference only the control period is checked.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -127,6 +129,17 @@ pub enum Advice {
         /// The smallest signed distance MuJoCo reported (m; negative: penetration).
         min_dist_m: f64,
     },
+    /// An item found along the reference of one phase of `[[phases]]`.
+    InPhase {
+        /// The phase, as `phases[i]` counts (from 0).
+        phase: usize,
+        /// The phase's start (s).
+        start_s: f64,
+        /// The phase's end (s).
+        end_s: f64,
+        /// What was found (never itself `InPhase`).
+        item: Box<Advice>,
+    },
 }
 
 impl Advice {
@@ -137,6 +150,7 @@ impl Advice {
             Advice::MotorRange { .. } => "motor_range",
             Advice::JointRange { .. } => "joint_range",
             Advice::Contact { .. } => "contact",
+            Advice::InPhase { item, .. } => item.kind(),
         }
     }
 
@@ -144,6 +158,7 @@ impl Advice {
     pub fn joint(&self) -> Option<&str> {
         match self {
             Advice::MotorRange { joint, .. } | Advice::JointRange { joint, .. } => Some(joint),
+            Advice::InPhase { item, .. } => item.joint(),
             _ => None,
         }
     }
@@ -193,6 +208,7 @@ impl Advice {
                  their bodies (<contact><exclude>), disable contacts (<flag contact=\"disable\"/>) \
                  or keep the reference away"
             ),
+            Advice::InPhase { item, .. } => item.fix(),
         }
     }
 }
@@ -292,6 +308,17 @@ impl fmt::Display for Advice {
                 short(*min_dist_m),
                 self.fix()
             ),
+            Advice::InPhase {
+                phase,
+                start_s,
+                end_s,
+                item,
+            } => write!(
+                f,
+                "phases[{phase}] ({}–{} s): {item}",
+                short(*start_s),
+                short(*end_s)
+            ),
         }
     }
 }
@@ -332,6 +359,26 @@ fn quoted(name: &str, id: usize) -> String {
 pub fn advise(model: &Model, config: &Config) -> Result<Vec<Advice>, AdviceError> {
     let mut out = Vec::new();
     out.extend(control_period(config.sim.dt_s, model.timestep_s()));
+    if !config.phases.is_empty() {
+        let robot = Robot::from_model(model)?;
+        let names = robot.joint_names();
+        let phases = config.bind_phases(model.path(), &names)?;
+        for (i, p) in phases.iter().enumerate() {
+            if phases[..i].iter().any(|q| q.table == p.table) {
+                continue;
+            }
+            let horizon = (p.end_s - p.start_s).min(HORIZON_S);
+            for item in along(model, &robot, &p.reference, p.start_s, horizon)? {
+                out.push(Advice::InPhase {
+                    phase: i,
+                    start_s: p.start_s,
+                    end_s: p.end_s,
+                    item: Box::new(item),
+                });
+            }
+        }
+        return Ok(out);
+    }
     let Some(trajectory) = &config.trajectory else {
         return Ok(out);
     };
@@ -343,8 +390,22 @@ pub fn advise(model: &Model, config: &Config) -> Result<Vec<Advice>, AdviceError
         names: &names,
     };
     let reference = trajectory.bind(&joints)?;
+    out.extend(along(model, &robot, &reference, 0.0, horizon_s(config))?);
+    Ok(out)
+}
+
+/// The motor, joint-range and contact items along `reference` over `[from_s, from_s +
+/// horizon_s]` (see the module docs).
+fn along(
+    model: &Model,
+    robot: &Robot,
+    reference: &dyn Reference,
+    from_s: f64,
+    horizon: f64,
+) -> Result<Vec<Advice>, AdviceError> {
+    let mut out = Vec::new();
+    let names = robot.joint_names();
     let n = robot.dof();
-    let horizon = horizon_s(config);
     let steps = (horizon / SAMPLE_S).round() as usize;
     let limits_on = !model.disabled(DisableFlag::Limit) && !model.disabled(DisableFlag::Constraint);
     let ranges = model.jnt_range();
@@ -371,12 +432,12 @@ pub fn advise(model: &Model, config: &Config) -> Result<Vec<Advice>, AdviceError
     let mut q_out = vec![0usize; n];
     let mut q_beyond = vec![0.0f64; n];
     let mut q_first = vec![f64::NAN; n];
-    let mut ideal = IdealTorque::new(Chain::new(&robot));
+    let mut ideal = IdealTorque::new(Chain::new(robot));
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for k in 0..=steps {
-        let t = k as f64 * SAMPLE_S;
+        let t = from_s + k as f64 * SAMPLE_S;
         reference.sample(t, &mut q, &mut dq, &mut ddq);
-        let tau = ideal.at(&reference, t);
+        let tau = ideal.at(reference, t);
         for j in 0..n {
             let (lo, hi) = &mut tau_span[j];
             *lo = lo.min(tau[j]);
@@ -427,7 +488,7 @@ pub fn advise(model: &Model, config: &Config) -> Result<Vec<Advice>, AdviceError
             });
         }
     }
-    out.extend(contacts(model, &robot, &reference, horizon)?);
+    out.extend(contacts(model, robot, reference, from_s, horizon)?);
     Ok(out)
 }
 
@@ -437,6 +498,7 @@ fn contacts(
     model: &Model,
     robot: &Robot,
     reference: &dyn Reference,
+    from_s: f64,
     horizon_s: f64,
 ) -> Result<Vec<Advice>, AdviceError> {
     if model.disabled(DisableFlag::Contact) || model.disabled(DisableFlag::Constraint) {
@@ -450,7 +512,7 @@ fn contacts(
     let mut found: BTreeMap<(usize, usize), (f64, usize, f64)> = BTreeMap::new();
     let mut seen = Vec::new();
     for k in 0..=poses {
-        let t = k as f64 * CONTACT_SAMPLE_S;
+        let t = from_s + k as f64 * CONTACT_SAMPLE_S;
         reference.sample(t, &mut q, &mut dq, &mut ddq);
         for (joint, qj) in robot.joints.iter().zip(&q) {
             data.qpos_mut()[joint.qpos_adr] = *qj;
