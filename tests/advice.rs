@@ -354,7 +354,10 @@ fn each_phase_reference_is_checked_and_named() {
     // -0.8 ∓ 1.0 sin(...): [-1.8, 0.2] rad, 0.1 rad beyond at both ends.
     let limited = r#"<joint name="elbow" type="hinge" axis="0 -1 0" pos="0 0 0" limited="true" range="-1.7 0.1"/>"#;
     let model = variant(dir.path(), "limited.xml", ELBOW, limited);
-    let phases = "phases=[{duration_s=4}, {duration_s=2, learn=false, \
+    // Phase 2 repeats phase 1's reference (checked once); phase 1 lasts 40 s (its first 30 s
+    // are checked); phase 3 repeats the main one.
+    let phases = "phases=[{duration_s=4}, {duration_s=40, learn=false, \
+                  trajectory={amplitude_rad=[0.8, -1.0]}}, {duration_s=2, \
                   trajectory={amplitude_rad=[0.8, -1.0]}}, {duration_s=2, learn=false}]";
     let out = common::run(&["config", model.to_str().unwrap(), "--set", phases]);
     assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
@@ -368,7 +371,7 @@ fn each_phase_reference_is_checked_and_named() {
             end_s,
             item,
         }] => {
-            assert_eq!((*start_s, *end_s), (4.0, 6.0));
+            assert_eq!((*start_s, *end_s), (4.0, 44.0));
             match item.as_ref() {
                 Advice::JointRange {
                     joint,
@@ -383,7 +386,7 @@ fn each_phase_reference_is_checked_and_named() {
                     assert!((beyond_rad - 0.1).abs() < 1e-6, "{beyond_rad}");
                     // Sampled at the run's absolute times, from the phase's start.
                     assert!((4.0..6.0).contains(first_t_s), "{first_t_s}");
-                    assert_eq!(*horizon_s, 2.0);
+                    assert_eq!(*horizon_s, 30.0);
                 }
                 other => panic!("{other:?}"),
             }
@@ -396,8 +399,8 @@ fn each_phase_reference_is_checked_and_named() {
     assert_eq!(lines.len(), 1, "{lines:?}");
     assert!(
         lines[0].starts_with(
-            "warning: phases[1] (4–6 s): joint 'elbow': the reference q_des spans [-1.8, 0.2] rad"
-        ),
+            "warning: phases[1] (4–44 s): joint 'elbow': the reference q_des spans [-1.8, 0.2] rad"
+        ) && lines[0].contains("of its first 30 s, first at t = 4 s"),
         "{}",
         lines[0]
     );

@@ -64,7 +64,7 @@ fn the_design_is_deterministic_and_is_what_the_run_uses() {
     assert_eq!(d1, d2);
     assert_eq!(c1.pd, c2.pd);
     assert_eq!(c1.nn, c2.nn);
-    assert_eq!(d1.auto.len(), 7, "{:?}", d1.auto);
+    assert_eq!(d1.auto.len(), 9, "{:?}", d1.auto);
     assert_eq!(c1.nn.hidden, HIDDEN);
     let kp: Vec<f64> = d1.joints.iter().map(|j| j.kp).collect();
     assert_eq!(c1.pd.as_ref().unwrap().kp, PerJoint::Each(kp.clone()));
@@ -372,4 +372,84 @@ fn the_output_scale_keeps_the_initial_networks_slopes_under_half_the_pd_gains() 
         "{paper:?}"
     );
     drop(config);
+}
+
+#[test]
+fn the_hidden_layers_radius_and_bound_follow_the_network() {
+    // configs/robust.toml's 12 and 4 for 200 neurons, inputs (e, ė), weights in ±1, exactly;
+    // ‖W1‖_F's expected initial value √(n (m + 1) r²/3) scales the radius, a row's √((m + 1)
+    // r²/3) the bound.
+    let model = root().join("models/three_link.xml");
+    let (c, d) = design_of(&model, &REFERENCE);
+    assert_eq!(
+        (d.sigma_w1_radius, d.projection_b_w1),
+        (Some(12.0), Some(4.0))
+    );
+    let robust = c.nn.robust.as_ref().unwrap();
+    assert_eq!(
+        (robust.sigma_w1_radius, robust.projection_b_w1),
+        (Some(12.0), Some(4.0))
+    );
+    // 50 neurons: ‖W1‖_F halves, a row's norm stays. Weights in ±0.5: both halve.
+    let mut sets = REFERENCE.to_vec();
+    sets.push("nn.hidden=50");
+    let (c, d) = design_of(&model, &sets);
+    assert!((d.sigma_w1_radius.unwrap() - 6.0).abs() < 1e-12, "{d:?}");
+    assert_eq!(d.projection_b_w1, Some(4.0));
+    assert_eq!(c.nn.robust.unwrap().sigma_w1_radius, d.sigma_w1_radius);
+    sets.push("nn.init_range=0.5");
+    let (_, d) = design_of(&model, &sets);
+    assert!((d.sigma_w1_radius.unwrap() - 3.0).abs() < 1e-12, "{d:?}");
+    assert!((d.projection_b_w1.unwrap() - 2.0).abs() < 1e-12, "{d:?}");
+    // Four input signals (e, ė and the arm's three q_des, minus ...): m = 5, so √(6/3).
+    let mut sets = REFERENCE.to_vec();
+    sets.push(r#"nn.inputs=["e", "de", "arm_q_des"]"#);
+    let (_, d) = design_of(&model, &sets);
+    let b = 4.0 * 2f64.sqrt();
+    assert!((d.projection_b_w1.unwrap() - b).abs() < 1e-12, "{d:?}");
+    // A number given is kept, and the design says it derived nothing for it.
+    let mut sets = REFERENCE.to_vec();
+    sets.push("nn.robust.sigma_w1_radius=9");
+    let (c, d) = design_of(&model, &sets);
+    assert_eq!(c.nn.robust.unwrap().sigma_w1_radius, Some(9.0));
+    assert_eq!(d.sigma_w1_radius, None);
+}
+
+#[test]
+fn a_sinusoidal_ideal_torque_has_peak_rate_sqrt_2_times_its_rms_rate() {
+    // One hinge about the vertical, a point mass: gravity does nothing, M is constant, and
+    // τ* = M q̈_des is a sinusoid of the reference's period. Its rate over 10 ms windows has
+    // peak / RMS = √2, as any sinusoid (the windows scale both alike).
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("turntable.xml");
+    std::fs::write(
+        &model,
+        r#"<mujoco model="turntable">
+  <option timestep="0.001"/>
+  <worldbody>
+    <body name="arm">
+      <joint name="yaw" type="hinge" axis="0 0 1"/>
+      <geom type="sphere" size="0.05" pos="0.5 0 0" mass="2" contype="0" conaffinity="0"/>
+    </body>
+  </worldbody>
+  <actuator><motor name="m" joint="yaw"/></actuator>
+</mujoco>"#,
+    )
+    .unwrap();
+    let sets = [
+        "trajectory.offset_rad=[0.0]",
+        "trajectory.amplitude_rad=[0.5]",
+        "trajectory.period_s=[2.0]",
+        "trajectory.phase_rad=0.0",
+    ];
+    let (_, d) = design_of(&model, &sets);
+    let j = &d.joints[0];
+    let ratio = j.tau_star_rate_nm_s / j.tau_star_rate_rms_nm_s;
+    assert!((ratio - 2f64.sqrt()).abs() < 1e-3, "{ratio} {j:?}");
+    // And the peak rate is the sinusoid's: M a ω³ (sinc of the 10 ms window aside).
+    let (m, w) = (j.m_jj_max, std::f64::consts::PI);
+    assert!(
+        (j.tau_star_rate_nm_s / (m * 0.5 * w.powi(3)) - 1.0).abs() < 1e-3,
+        "{j:?}"
+    );
 }

@@ -1,7 +1,8 @@
 //! `"auto"`: the design numbers of a run derived from the arm and its reference.
 //!
 //! The keys `pd.kp`, `pd.kd`, `nn.alpha`, `nn.delta` (per joint, the whole key), `nn.hidden`,
-//! `nn.robust.sigma_w2_radius` and `nn.robust.projection_b_w2` accept the string `"auto"`. [`Config::load_for_model`] then derives them, deterministically,
+//! `nn.robust.sigma_w1_radius`, `sigma_w2_radius`, `projection_b_w1` and `projection_b_w2`
+//! accept the string `"auto"` (and `nn.input_scale` is `"auto"` by default). [`Config::load_for_model`] then derives them, deterministically,
 //! from the analytic chain model of the MJCF (M(q) and G(q), armature and joint damping
 //! included) along the reference (`[trajectory]`) and its ideal torque τ* = M(q_des) q̈_des +
 //! C(q_des, q̇_des) q̇_des + G(q_des) − τ_passive(q̇_des) ([`crate::log::ideal`]). The rule:
@@ -28,9 +29,12 @@
 //!   α β is [`KAPPA`] = 5 times the torque rate the reference needs: α_j = κ ρ_j / β. Why 5:
 //!   κ > 1 lets τn outrun the rate the arm needs (with margin for β, which varies over the
 //!   run), and once the law switches sign every step, Δτ ≈ α β dt = κ ρ_j dt against the
-//!   ideal torque's std(Δτ*) ≈ ρ_j dt / √2 for a sinusoidal τ*, so std(Δτ)/std(Δτ*) ≈ √2 κ:
-//!   κ = 10 (α = the presets' α / 10) read 10–16 on the heavy joints over 120 s, κ = 5
-//!   reads 2.6–7.2 on the three-link arm and the PUMA. With the wide network,
+//!   ideal torque's std(Δτ*) ≈ ρ_j dt / √2 for a sinusoidal τ*, so std(Δτ)/std(Δτ*) ≈ √2 κ
+//!   at most: κ = 10 (α = the presets' α / 10) read 10–16 on the heavy joints over 120 s,
+//!   κ = 5 read 3.1–7.1 on the three-link arm and the PUMA with the thin δ of before
+//!   2026-12-18 and reads 1.0–4.3 with the half-step δ below (a τ* whose largest rate is more
+//!   than √2 × its RMS rate can exceed the estimate: the user arm's elbow, 3.3 ×, read 13.8
+//!   with the thin δ). With the wide network,
 //!   α_j ≈ 0.097 ρ_j, the presets' α (2 ρ_j) / 20.
 //! * **δ of (23)**: δ_j = [`DELTA_STEPS`] (½) × the law's full step α_j β_j dt = ½ κ ρ_j dt
 //!   (dt = `sim.dt_s`). Law (23) moves the weights by α s/(|s| + δ): for |s_c| ≫ δ a step of
@@ -38,12 +42,13 @@
 //!   sliding surface the sign law overshoots by up to one full step and switches sign, so τc
 //!   rings at about a step's size; a δ much smaller than a step never takes the proportional
 //!   branch there. The rule before 2026-12-18, δ_j = ρ_j / 3000 s (the presets' α / 6000 s),
-//!   was a fifteenth of a full step at dt = 1 ms and a thirtieth at 2 ms, and chattered: the
-//!   user arm's elbow read std(Δτ) = 13.8 × std(Δτ*) over 120 s, and three joints of the two
-//!   arms of tests/models missed (τc 11.7 % and 10.6 %, Δτ 10.3 ×). Half a step cuts std(Δτ)
-//!   to 0.16–0.67 × on every joint of scripts/any_arm.sh's arms (its `*_thin_delta` runs are
-//!   the ablation) and raises RMS e on most, at most to 1.38 mrad; one full step, the other
-//!   value tried (not stored), tracked worse on the heaviest joints.
+//!   was a fifteenth of a full step at dt = 1 ms and a thirtieth at 2 ms, so the law was the
+//!   sign law: the user arm's elbow chattered, std(Δτ) = 13.8 × std(Δτ*) over 120 s, and three
+//!   joints of the two arms of tests/models missed (τc 11.7 % and 10.6 %, Δτ 10.3 ×). Half a
+//!   step removes all four misses, cuts std(Δτ) to 0.16–0.67 × the thin layer's on every joint
+//!   of scripts/any_arm.sh's arms (its `*_thin_delta` runs are the ablation), and raises RMS e
+//!   on most, at most to 1.38 mrad; one full step, the other value tried (not stored), tracked
+//!   worse on the heaviest joints.
 //!   `tau_star_rate_rms_nm_s` records the RMS rate beside the peak ρ_j: std(Δτ*) ≈ that × dt.
 //! * **The output layer, per joint** (when `nn.robust.sigma_w2_radius` or
 //!   `nn.robust.projection_b_w2` is `"auto"`). The σ radius 7 N m ([`SIGMA_W2_RADIUS`]), the
@@ -57,11 +62,19 @@
 //!   below [`OUTPUT_SCALE_FLOOR`]). Joint j's initial w2 (bias included) is drawn in ±r and
 //!   multiplied by s_j, its σ radius is 7 s_j and its projection bound 2 s_j (each for the key
 //!   given as `"auto"`; the radius of W1 and B_W1 are about the hidden layer, which sees the
-//!   same inputs on every arm, and stay). The network's output is linear in w2, so the whole
+//!   same inputs on every arm: see the next item). The network's output is linear in w2, so the whole
 //!   output layer, its initial error and its ceiling scale with the torque the joint needs.
 //!   Identity (15) then has the bracket β_j = 1 + s_j² (β − 1) (every w2_i² scales by s_j²),
 //!   and α_j = κ ρ_j / β_j keeps the effective gain α_j β_j = κ ρ_j. Condition (11)'s design
 //!   check (`theorem[j].design`) reads joint j's own B_W2 = 2 N m × s_j.
+//! * **The hidden layer** (when `nn.robust.sigma_w1_radius` or `projection_b_w1` is `"auto"`,
+//!   [`hidden_layer`]): its inputs are the joint's e and ė (or whatever `nn.inputs` lists), the
+//!   same kind of signal on every arm, so nothing of the arm enters. What enters is the
+//!   network: the σ radius is [`SIGMA_W1_RADIUS`] (12) × the expected initial ‖W1‖_F,
+//!   √(n (m + 1) r²/3) for n neurons, m input signals and weights in ±r, over that of the
+//!   200-neuron two-input network in ±1 (14.1), i.e. 0.85 × the initial norm, just below it
+//!   as configs/robust.toml chose; the projection bound B_W1 is [`PROJECTION_B_W1`] (4) × the
+//!   expected initial row norm √((m + 1) r²/3). Both are exactly 12 and 4 for that network.
 //! * **The output layer under the PD's damping.** The initial network is a random static map
 //!   of its inputs, and τ = τc − τn puts its slopes beside the PD's gains: the effective kD is
 //!   kD − ∂τn/∂ė, and kP − ∂τn/∂e. At the initial weights these slopes have zero mean and an
@@ -100,7 +113,9 @@ pub const AUTO_KEYS: &[(&str, &str)] = &[
     ("nn", "alpha"),
     ("nn", "delta"),
     ("nn", "hidden"),
+    ("nn.robust", "sigma_w1_radius"),
     ("nn.robust", "sigma_w2_radius"),
+    ("nn.robust", "projection_b_w1"),
     ("nn.robust", "projection_b_w2"),
 ];
 /// The reference is sampled over its first 30 s (s).
@@ -132,6 +147,13 @@ pub const RATE_FLOOR: f64 = 1e-3;
 /// `nn.robust.sigma_w2_radius = "auto"` at output scale 1: M0 of the hidden w2 of the
 /// 200-neuron network in ±1 (configs/robust.toml; its initial ‖w2‖ is about 8) (N m).
 pub const SIGMA_W2_RADIUS: f64 = 7.0;
+/// `nn.robust.sigma_w1_radius = "auto"` for the 200-neuron network of two inputs in ±1
+/// (configs/robust.toml): 0.85 × its expected initial ‖W1‖_F, √(200 · 3 / 3) = 14.1; another
+/// network gets this × its own expected initial norm over 14.1 ([`hidden_layer`]).
+pub const SIGMA_W1_RADIUS: f64 = 12.0;
+/// `nn.robust.projection_b_w1 = "auto"` for a network of two inputs in ±1 (configs/robust.toml):
+/// 4 × the expected initial norm of a row of W1, √(3 / 3) = 1 ([`hidden_layer`]).
+pub const PROJECTION_B_W1: f64 = 4.0;
 /// `nn.robust.projection_b_w2 = "auto"` at output scale 1 (configs/robust.toml) (N m).
 pub const PROJECTION_B_W2: f64 = 2.0;
 /// The smallest peak torque max |τ*_j| the output layer at scale 1 suits (N m): the PUMA
@@ -161,6 +183,12 @@ pub struct Design {
     /// keeps at most [`PD_SHARE`] of the PD's gains.
     #[serde(default)]
     pub input_gain: f64,
+    /// `nn.robust.sigma_w1_radius` derived for the hidden layer, when that key is `"auto"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma_w1_radius: Option<f64>,
+    /// `nn.robust.projection_b_w1` derived for the hidden layer, when that key is `"auto"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub projection_b_w1: Option<f64>,
     /// The rule's constants (ωn, ζ, sag, κ, δ time, horizon, windows), for the record.
     pub rule: Rule,
     /// Per joint, joint 1 first: the derived numbers and what they came from.
@@ -261,6 +289,8 @@ pub(crate) fn take_auto(table: &mut toml::Table) -> Vec<String> {
         if sub.get(k).and_then(|v| v.as_str()) == Some("auto") {
             let placeholder = match k {
                 "hidden" => toml::Value::Integer(HIDDEN as i64),
+                "sigma_w1_radius" => toml::Value::Float(SIGMA_W1_RADIUS),
+                "projection_b_w1" => toml::Value::Float(PROJECTION_B_W1),
                 "sigma_w2_radius" => toml::Value::Float(SIGMA_W2_RADIUS),
                 "projection_b_w2" => toml::Value::Float(PROJECTION_B_W2),
                 _ => toml::Value::Float(1.0),
@@ -299,6 +329,20 @@ pub fn output_scale(tau_max: f64, [low, high]: [f64; 2]) -> f64 {
 pub fn scales_output(auto: &[String]) -> bool {
     auto.iter()
         .any(|k| k == "nn.robust.sigma_w2_radius" || k == "nn.robust.projection_b_w2")
+}
+
+/// The hidden layer's σ radius and projection bound for a network of `hidden` neurons, `inputs`
+/// input signals (the bias column adds one) and initial weights uniform in ±`init_range`:
+/// [`SIGMA_W1_RADIUS`] × √(n (m + 1) r² / 3) / √200 and [`PROJECTION_B_W1`] × √((m + 1) r² / 3),
+/// the expected initial ‖W1‖_F and row norm scaled as configs/robust.toml's 12 and 4 are for
+/// its network (n = 200, m = 2, r = 1, where this gives them exactly).
+pub fn hidden_layer(hidden: usize, inputs: usize, init_range: f64) -> (f64, f64) {
+    let cols = (inputs + 1) as f64;
+    let r2 = init_range * init_range;
+    (
+        SIGMA_W1_RADIUS * (hidden as f64 * cols * r2 / 3.0).sqrt() / 200f64.sqrt(),
+        PROJECTION_B_W1 * (cols * r2 / 3.0).sqrt(),
+    )
 }
 
 /// β = 1 + n (r²/3) E[f'(u)], u uniform in ±r (midpoint rule, 1000 points; f'(0) at r = 0).
@@ -525,11 +569,27 @@ impl Config {
         if is("nn.delta") {
             self.nn.delta = each(|j| j.delta);
         }
+        let inputs: usize = self.nn.inputs.iter().map(|i| i.width(names.len())).sum();
+        let (w1_radius, b_w1) = hidden_layer(self.nn.hidden, inputs, self.nn.init_range);
+        let (sigma_w1_radius, projection_b_w1) = (
+            is("nn.robust.sigma_w1_radius").then_some(w1_radius),
+            is("nn.robust.projection_b_w1").then_some(b_w1),
+        );
+        if let Some(robust) = &mut self.nn.robust {
+            if let Some(v) = sigma_w1_radius {
+                robust.sigma_w1_radius = Some(v);
+            }
+            if let Some(v) = projection_b_w1 {
+                robust.projection_b_w1 = Some(v);
+            }
+        }
         self.design = Some(Design {
             auto,
             hidden: self.nn.hidden,
             network_factor: beta,
             input_gain: gain,
+            sigma_w1_radius,
+            projection_b_w1,
             rule: Rule {
                 omega_n_rad_s: OMEGA_N,
                 zeta: ZETA,
@@ -560,6 +620,15 @@ impl std::fmt::Display for Design {
             self.hidden,
             self.network_factor
         )?;
+        if self.sigma_w1_radius.is_some() || self.projection_b_w1.is_some() {
+            let show = |v: Option<f64>| v.map_or("as given".to_string(), |v| format!("{v:.4}"));
+            writeln!(
+                f,
+                "# hidden layer: sigma_w1_radius {}, projection_b_w1 {}",
+                show(self.sigma_w1_radius),
+                show(self.projection_b_w1)
+            )?;
+        }
         writeln!(
             f,
             "# joint: M_jj,max (kg m^2), |G|max, |tau*|max, RMS tau* (N m), rate (N m/s) -> kp, kd, alpha, delta"
