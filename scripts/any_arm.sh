@@ -19,6 +19,7 @@ scripts/setup.sh
 cargo build --release --quiet
 out=${1:-docs/figures/any_arm}
 mkdir -p "$out"
+start=$(date +%s.%N)
 duration=120
 run() { # NAME MODEL ARGS... (DURATION in the environment overrides $duration)
     local name=$1 model=$2
@@ -86,3 +87,5 @@ chatter="$out/chatter.md"
     done
 } > "$chatter"
 cat "$chatter"
+awk -v a="$start" -v b="$(date +%s.%N)" -v c="$(nproc)" \
+    'BEGIN { printf "wall time: %.1f s on %s cores (runs only, after the build)\n", b - a, c }' | tee "$out/time.txt"

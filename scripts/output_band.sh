@@ -15,6 +15,7 @@ cargo build --release --quiet
 out=${1:-docs/figures/any_arm/output_band}
 jobs=${JOBS:-2}
 mkdir -p "$out"
+start=$(date +%s.%N)
 arms="two_link:models/two_link.xml three_link:models/three_link.xml puma560:models/puma560.xml
 heavy_two_link:models/generated/heavy_two_link.xml spatial_wrist:models/generated/spatial_wrist.xml
 light_four_link:models/generated/light_four_link.xml"
@@ -47,3 +48,5 @@ wait
 # The claims are in each summary.json; the per-second logs (8 MB in all) are not kept.
 rm -f "$out"/band_*/*/seconds.csv
 cat "$out/table.md"
+awk -v a="$start" -v b="$(date +%s.%N)" -v c="$(nproc)" \
+    'BEGIN { printf "wall time: %.1f s on %s cores (runs only, after the build)\n", b - a, c }' | tee "$out/time.txt"
